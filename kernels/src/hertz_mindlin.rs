@@ -1,0 +1,141 @@
+//! The Hertz–Mindlin contact law with tangential history and Coulomb limit
+//! (MODEL.md, "Hertz–Mindlin with tangential history"), for one contact.
+//!
+//! This is the scalar *reference*: the slow, obvious statement of the law that every fast
+//! path is tested against. Sphere–sphere and sphere–wall contacts both go through
+//! [`hertz_mindlin`]; a wall differs only in its effective radius and mass (`R_j, m_j → ∞`),
+//! so a wall contact is exactly the limit of a sphere–sphere contact.
+
+use crate::vec3::{add, dot, norm2, scale, sub, Vec3};
+
+/// Constants of the law for one pair of materials (or a material and a wall), found once at
+/// start-up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairLaw {
+    /// Effective Young's modulus `Y*`, Pa.
+    pub youngs_modulus: f64,
+    /// Effective shear modulus `G*`, Pa.
+    pub shear_modulus: f64,
+    /// Normal damping `γ_n`: `c_n = γ_n sqrt(k_n m*)` (see [`crate::damping`]).
+    pub gamma_n: f64,
+    /// Tangential damping `γ_t`: `c_t = γ_t sqrt(k_t m*)`.
+    pub gamma_t: f64,
+    /// Coulomb friction coefficient `μ`.
+    pub friction: f64,
+}
+
+/// Geometry and kinematics of one contact, seen from particle `i`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactKinematics {
+    /// Unit normal `n`, from `j` (or the wall) towards `i`.
+    pub normal: Vec3,
+    /// Overlap `δ = R_i + R_j − d > 0`, m.
+    pub overlap: f64,
+    /// Effective radius `R*`, m (`R_i` for a wall).
+    pub radius: f64,
+    /// Effective mass `m*`, kg (`m_i` for a wall).
+    pub mass: f64,
+    /// Velocity of `i`'s contact point relative to `j`'s,
+    /// `v_rel = (v_i − v_j) − (R_i ω_i + R_j ω_j) × n`, m/s.
+    pub relative_velocity: Vec3,
+}
+
+/// What one contact does during one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactForce {
+    /// Total contact force on `i`, `F_n n + F_t`, N (on `j` it is the opposite).
+    pub force: Vec3,
+    /// Tangential force `F_t` on `i`, N; the torques are `T_i = −R_i n × F_t`, `T_j = −R_j n × F_t`.
+    pub tangential: Vec3,
+    /// Normal force magnitude `F_n = max(k_n δ − c_n v_rel·n, 0) ≥ 0`, N.
+    pub normal: f64,
+    /// Elastic energy stored in the contact after the step, `2/5 k_n δ² + 1/2 k_t |ξ|²`, J.
+    pub elastic_energy: f64,
+    /// Energy dissipated by the normal and tangential dashpots during the step, J (≥ 0).
+    pub damping_loss: f64,
+    /// Work of the tangential spring force not stored in the spring during the step, J:
+    /// the Coulomb slip loss (≥ 0 up to the `½ k_t |v_t|² Δt²` of the implicit spring update).
+    pub friction_loss: f64,
+    /// Whether the Coulomb limit was active (the contact slid).
+    pub sliding: bool,
+}
+
+/// Hertz–Mindlin force on `i` for one step of length `dt`; updates the tangential spring `ξ`.
+///
+/// With `s = sqrt(R* δ)`: `k_n = 4/3 Y* s`, `k_t = 8 G* s`, `c_n = γ_n sqrt(k_n m*)`,
+/// `c_t = γ_t sqrt(k_t m*)`.
+/// 1. `F_n = max(k_n δ − c_n v_rel·n, 0)`: the normal force is never attractive.
+/// 2. `ξ ← ξ − (ξ·n) n`, rescaled to its old length (rotation into the tangent plane),
+///    then `ξ ← ξ + v_t Δt` with `v_t = v_rel − (v_rel·n) n`.
+/// 3. `F_t = −k_t ξ − c_t v_t`; if `|F_t| > μ F_n` it is scaled to `μ F_n` and the spring is
+///    reset to `ξ = −(F_t + c_t v_t)/k_t` (MODEL.md, paper eq. 4).
+///
+/// The caller guarantees `overlap > 0`; if `R* δ` underflows so that `k_t = 0`, the contact
+/// carries no force and its spring is zeroed (no division by zero).
+#[inline]
+pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce {
+    let n = c.normal;
+    let s = (c.radius * c.overlap).sqrt();
+    let k_n = 4.0 / 3.0 * law.youngs_modulus * s;
+    let k_t = 8.0 * law.shear_modulus * s;
+    if !(k_t > 0.0) {
+        *spring = [0.0; 3];
+        return ContactForce {
+            force: [0.0; 3],
+            tangential: [0.0; 3],
+            normal: 0.0,
+            elastic_energy: 0.0,
+            damping_loss: 0.0,
+            friction_loss: 0.0,
+            sliding: false,
+        };
+    }
+    let c_n = law.gamma_n * (k_n * c.mass).sqrt();
+    let c_t = law.gamma_t * (k_t * c.mass).sqrt();
+
+    // Normal part.
+    let v_n = dot(c.relative_velocity, n);
+    let elastic_normal = k_n * c.overlap;
+    let f_n = (elastic_normal - c_n * v_n).max(0.0);
+    // Power of the clipped force beyond its elastic part; ≥ 0 (dissipative) in both branches.
+    let damping_normal = -(f_n - elastic_normal) * v_n * dt;
+
+    // Tangential spring: rotate into the tangent plane, keep its length.
+    let v_t = sub(c.relative_velocity, scale(n, v_n));
+    let old = *spring;
+    let old_len2 = norm2(old);
+    let projected = sub(old, scale(n, dot(old, n)));
+    let projected_len2 = norm2(projected);
+    let rotated = if projected_len2 > 0.0 {
+        scale(projected, (old_len2 / projected_len2).sqrt())
+    } else {
+        [0.0; 3]
+    };
+    let trial = add(rotated, scale(v_t, dt));
+    let mut f_t = sub(scale(trial, -k_t), scale(v_t, c_t));
+    let mut xi = trial;
+    let limit = law.friction * f_n;
+    let f_t_len2 = norm2(f_t);
+    let sliding = f_t_len2 > limit * limit;
+    if sliding {
+        f_t = scale(f_t, limit / f_t_len2.sqrt());
+        xi = scale(add(f_t, scale(v_t, c_t)), -1.0 / k_t);
+    }
+    *spring = xi;
+
+    let spring_energy_old = 0.5 * k_t * norm2(rotated);
+    let spring_energy = 0.5 * k_t * norm2(xi);
+    // Work of the spring part −k_t ξ of F_t on the relative motion, minus what it stored.
+    let friction_loss = k_t * dot(xi, v_t) * dt - (spring_energy - spring_energy_old);
+    let damping_tangential = c_t * norm2(v_t) * dt;
+
+    ContactForce {
+        force: add(scale(n, f_n), f_t),
+        tangential: f_t,
+        normal: f_n,
+        elastic_energy: 0.4 * k_n * c.overlap * c.overlap + spring_energy,
+        damping_loss: damping_normal + damping_tangential,
+        friction_loss,
+        sliding,
+    }
+}

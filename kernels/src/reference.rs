@@ -1,0 +1,246 @@
+//! The scalar reference platform: the contact stage written plainly, one contact at a time.
+//!
+//! Every fast path (the SIMD kernel, specialised variants, threads) computes the same
+//! quantities with the same signatures and is tested against these functions.
+//!
+//! The stage has two passes so that the sum of forces on a particle never depends on how
+//! the contacts were evaluated: [`pair_forces`] writes one force per pair into pair-ordered
+//! buffers, then [`accumulate_pairs`] adds them to the particles in list order.
+
+use crate::hertz_mindlin::{hertz_mindlin, ContactKinematics, PairLaw};
+use crate::particles::Particles;
+use crate::vec3::{cross, neg, scale, sub, Vec3};
+use crate::walls::{Wall, WallShape};
+
+/// Pair constants for every (material, material) pair, symmetric, row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LawTable {
+    /// Number of materials.
+    pub materials: usize,
+    /// `laws[a * materials + b]` for materials `a`, `b`; `laws[a*m+b] == laws[b*m+a]`.
+    pub laws: Vec<PairLaw>,
+}
+
+impl LawTable {
+    /// The law between materials `a` and `b`.
+    #[inline]
+    pub fn get(&self, a: u16, b: u16) -> &PairLaw {
+        &self.laws[a as usize * self.materials + b as usize]
+    }
+}
+
+/// Energy bookkeeping of one contact stage, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyTally {
+    /// Elastic energy stored in all contacts after the stage.
+    pub elastic: f64,
+    /// Energy dissipated by the dashpots during the step.
+    pub damping: f64,
+    /// Energy dissipated by Coulomb slip during the step.
+    pub friction: f64,
+}
+
+impl EnergyTally {
+    #[inline]
+    fn add(&mut self, elastic: f64, damping: f64, friction: f64) {
+        self.elastic += elastic;
+        self.damping += damping;
+        self.friction += friction;
+    }
+}
+
+/// Pair-ordered results of the contact kernel: the force on `i` and the torque lever
+/// `c = −n × F_t`, from which `T_i = R_i c`, `T_j = R_j c`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PairForces {
+    /// Force on `i`, N (on `j` the opposite).
+    pub fx: Vec<f64>,
+    /// Force on `i`, N.
+    pub fy: Vec<f64>,
+    /// Force on `i`, N.
+    pub fz: Vec<f64>,
+    /// `−n × F_t`, N.
+    pub cx: Vec<f64>,
+    /// `−n × F_t`, N.
+    pub cy: Vec<f64>,
+    /// `−n × F_t`, N.
+    pub cz: Vec<f64>,
+}
+
+impl PairForces {
+    /// Resizes every column to `n` entries (no allocation once the capacity suffices).
+    pub fn resize(&mut self, n: usize) {
+        for col in [&mut self.fx, &mut self.fy, &mut self.fz, &mut self.cx, &mut self.cy, &mut self.cz] {
+            col.resize(n, 0.0);
+        }
+    }
+
+    #[inline]
+    fn set(&mut self, k: usize, f: Vec3, c: Vec3) {
+        self.fx[k] = f[0];
+        self.fy[k] = f[1];
+        self.fz[k] = f[2];
+        self.cx[k] = c[0];
+        self.cy[k] = c[1];
+        self.cz[k] = c[2];
+    }
+}
+
+/// Kinematics of the pair `(i, j)` if its spheres overlap (`δ > 0` and distinct centres).
+///
+/// `d = sqrt(|r|²)` is correctly rounded: `δ = R_i + R_j − d` cancels for barely touching
+/// pairs, so any error in `d` is amplified there. Effective quantities are written
+/// symmetrically (`R_i R_j/(R_i + R_j)`) so that swapping `i` and `j` negates the result
+/// exactly.
+#[inline]
+pub fn pair_kinematics(p: &Particles, i: usize, j: usize) -> Option<ContactKinematics> {
+    let r = sub(p.position(i), p.position(j));
+    let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+    let (ri, rj) = (p.radius[i], p.radius[j]);
+    let overlap = ri + rj - d;
+    if !(overlap > 0.0 && d > 0.0) {
+        return None;
+    }
+    let n = scale(r, 1.0 / d);
+    let (mi, mj) = (p.mass[i], p.mass[j]);
+    let spin = [
+        ri * p.wx[i] + rj * p.wx[j],
+        ri * p.wy[i] + rj * p.wy[j],
+        ri * p.wz[i] + rj * p.wz[j],
+    ];
+    let relative_velocity = sub(sub(p.velocity(i), p.velocity(j)), cross(spin, n));
+    Some(ContactKinematics {
+        normal: n,
+        overlap,
+        radius: ri * rj / (ri + rj),
+        mass: mi * mj / (mi + mj),
+        relative_velocity,
+    })
+}
+
+/// Contact forces of every candidate pair `(pair_i[k], pair_j[k])` into `out` (resized to
+/// the list), updating `springs[k]`. A pair that does not overlap gets zero force and a zero
+/// spring (its contact has ended).
+pub fn pair_forces(
+    p: &Particles,
+    pair_i: &[u32],
+    pair_j: &[u32],
+    laws: &LawTable,
+    springs: &mut [Vec3],
+    dt: f64,
+    out: &mut PairForces,
+) -> EnergyTally {
+    out.resize(pair_i.len());
+    let mut tally = EnergyTally::default();
+    for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        match pair_kinematics(p, i, j) {
+            Some(kin) => {
+                let law = laws.get(p.material[i], p.material[j]);
+                let f = hertz_mindlin(law, &kin, &mut springs[k], dt);
+                out.set(k, f.force, neg(cross(kin.normal, f.tangential)));
+                tally.add(f.elastic_energy, f.damping_loss, f.friction_loss);
+            }
+            None => {
+                springs[k] = [0.0; 3];
+                out.set(k, [0.0; 3], [0.0; 3]);
+            }
+        }
+    }
+    tally
+}
+
+/// Adds the pair forces to the particles in list order: `F_i += F`, `F_j −= F`,
+/// `T_i += R_i c`, `T_j += R_j c`. The order of additions onto each particle is the order
+/// of its pairs in the list, independent of how the forces were computed.
+pub fn accumulate_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces) {
+    for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        p.fx[i] += f.fx[k];
+        p.fy[i] += f.fy[k];
+        p.fz[i] += f.fz[k];
+        p.fx[j] -= f.fx[k];
+        p.fy[j] -= f.fy[k];
+        p.fz[j] -= f.fz[k];
+        let (ri, rj) = (p.radius[i], p.radius[j]);
+        p.tx[i] += ri * f.cx[k];
+        p.ty[i] += ri * f.cy[k];
+        p.tz[i] += ri * f.cz[k];
+        p.tx[j] += rj * f.cx[k];
+        p.ty[j] += rj * f.cy[k];
+        p.tz[j] += rj * f.cz[k];
+    }
+}
+
+/// Per-wall material and state used by the wall stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallBody {
+    /// The wall's shape.
+    pub shape: Wall,
+    /// Index of the wall's material in the law table.
+    pub material: u16,
+    /// Velocity of the wall surface, m/s (zero for a fixed wall).
+    pub velocity: Vec3,
+}
+
+/// Kinematics of particle `k` against a wall, if they overlap: the pair kinematics with
+/// `R_j, m_j → ∞` (`R* = R_k`, `m* = m_k`) and `v_rel = v_k − v_wall − R_k ω_k × n`.
+#[inline]
+pub fn wall_kinematics(p: &Particles, k: usize, wall: &WallBody) -> Option<(ContactKinematics, u8)> {
+    let sp = wall.shape.surface(p.position(k))?;
+    let r = p.radius[k];
+    let overlap = sp.overlap(r);
+    if !(overlap > 0.0) {
+        return None;
+    }
+    let n = sp.normal;
+    let spin = scale(p.angular_velocity(k), r);
+    let relative_velocity = sub(sub(p.velocity(k), wall.velocity), cross(spin, n));
+    Some((
+        ContactKinematics { normal: n, overlap, radius: r, mass: p.mass[k], relative_velocity },
+        sp.part,
+    ))
+}
+
+/// Forces of the wall contact candidates `(contact_particle[k], contact_wall[k])`, added to
+/// the particles in list order; the opposite force on each wall part is added to
+/// `wall_force[part_offset[wall] + part]`.
+#[allow(clippy::too_many_arguments)]
+pub fn wall_forces(
+    p: &mut Particles,
+    contact_particle: &[u32],
+    contact_wall: &[u32],
+    walls: &[WallBody],
+    part_offset: &[usize],
+    laws: &LawTable,
+    springs: &mut [Vec3],
+    dt: f64,
+    wall_force: &mut [Vec3],
+) -> EnergyTally {
+    let mut tally = EnergyTally::default();
+    for (k, (&pk, &w)) in contact_particle.iter().zip(contact_wall).enumerate() {
+        let (pk, w) = (pk as usize, w as usize);
+        let wall = &walls[w];
+        match wall_kinematics(p, pk, wall) {
+            Some((kin, part)) => {
+                let law = laws.get(p.material[pk], wall.material);
+                let f = hertz_mindlin(law, &kin, &mut springs[k], dt);
+                let c = neg(cross(kin.normal, f.tangential));
+                let r = p.radius[pk];
+                p.fx[pk] += f.force[0];
+                p.fy[pk] += f.force[1];
+                p.fz[pk] += f.force[2];
+                p.tx[pk] += r * c[0];
+                p.ty[pk] += r * c[1];
+                p.tz[pk] += r * c[2];
+                let slot = &mut wall_force[part_offset[w] + part as usize];
+                slot[0] -= f.force[0];
+                slot[1] -= f.force[1];
+                slot[2] -= f.force[2];
+                tally.add(f.elastic_energy, f.damping_loss, f.friction_loss);
+            }
+            None => springs[k] = [0.0; 3],
+        }
+    }
+    tally
+}

@@ -1,0 +1,19 @@
+//! # granula
+//!
+//! A discrete element method (DEM) simulator for dense, fast granular impacts: spheres with
+//! Hertz–Mindlin contacts with tangential history and Coulomb friction, analytic walls, and
+//! velocity-Verlet integration. The compute kernels live in the `granula-kernels` crate;
+//! this crate holds the scene format, the world and its time loop, outputs and the CLI.
+
+pub mod neighbour;
+pub mod output;
+pub mod packing;
+pub mod run;
+pub mod scales;
+pub mod scene;
+pub mod walls;
+pub mod world;
+
+pub use granula_kernels as kernels;
+pub use scene::{Scene, SceneError};
+pub use world::World;

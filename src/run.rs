@@ -1,0 +1,95 @@
+//! Running a scene to its end and writing its outputs.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde_json::json;
+
+use crate::output::{energy_row, walls_header, write_json_atomic, write_state, AtPath, Csv, OutputError, ENERGY_HEADER};
+use crate::scales::Scales;
+use crate::scene::Scene;
+use crate::world::World;
+
+/// What a finished run reports (also written to `summary.json`).
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall-clock time of the time loop, s.
+    pub wall_seconds: f64,
+    /// Particle-steps per second of wall-clock time.
+    pub particle_steps_per_second: f64,
+    /// Particle–particle and particle–wall contacts at the end.
+    pub contacts: (usize, usize),
+    /// The final world.
+    pub world: World,
+}
+
+/// Runs `scene` and writes `walls.csv`, `energy.csv`, `state.csv` (and intermediate states
+/// if asked) and finally `summary.json` into `out`.
+pub fn run(scene: &Scene, out: &Path) -> Result<RunSummary, OutputError> {
+    std::fs::create_dir_all(out).at(out)?;
+    // A summary from an earlier run must not make this directory look complete.
+    let summary_path = out.join("summary.json");
+    match std::fs::remove_file(&summary_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).at(&summary_path),
+        _ => {}
+    }
+    let scales = Scales::of(scene);
+    let parts: Vec<String> = scene.walls.iter().flat_map(crate::walls::part_names).collect();
+    let mut walls_csv = Csv::create(out.join("walls.csv"), &walls_header(&parts))?;
+    let mut energy_csv = Csv::create(out.join("energy.csv"), ENERGY_HEADER)?;
+
+    let start = Instant::now();
+    let mut world = World::new(scene);
+    let steps = scene.steps();
+    let every = scene.output.wall_every;
+    let write_rows = |world: &World, walls_csv: &mut Csv, energy_csv: &mut Csv| -> Result<(), OutputError> {
+        let mut row = Vec::with_capacity(1 + 3 * parts.len());
+        row.push(world.time());
+        for f in world.wall_forces() {
+            row.extend_from_slice(f);
+        }
+        walls_csv.row(&row)?;
+        energy_csv.row(&energy_row(world.time(), &world.energy()))
+    };
+    write_rows(&world, &mut walls_csv, &mut energy_csv)?;
+    for _ in 0..steps {
+        world.step();
+        let s = world.steps();
+        if s % every == 0 {
+            write_rows(&world, &mut walls_csv, &mut energy_csv)?;
+        }
+        if scene.output.state_every > 0 && s % scene.output.state_every == 0 {
+            write_state(&out.join(format!("state_{s:08}.csv")), &world)?;
+        }
+    }
+    let wall_seconds = start.elapsed().as_secs_f64();
+    walls_csv.finish()?;
+    energy_csv.finish()?;
+    write_state(&out.join("state.csv"), &world)?;
+
+    let n = world.particles.len();
+    let summary = RunSummary {
+        steps,
+        wall_seconds,
+        particle_steps_per_second: (n as f64 * steps as f64) / wall_seconds.max(1e-12),
+        contacts: world.contacts(),
+        world,
+    };
+    write_json_atomic(
+        &summary_path,
+        &json!({
+            "granula_version": env!("CARGO_PKG_VERSION"),
+            "particles": n,
+            "steps": summary.steps,
+            "dt": scene.dt,
+            "t_end": summary.world.time(),
+            "wall_seconds": summary.wall_seconds,
+            "particle_steps_per_second": summary.particle_steps_per_second,
+            "contacts": { "particle_particle": summary.contacts.0, "particle_wall": summary.contacts.1 },
+            "scales": scales,
+        }),
+    )?;
+    Ok(summary)
+}
