@@ -725,3 +725,47 @@ fn lower_wall(
     };
     Ok(WallSpec { name, kind, material })
 }
+
+impl Material {
+    /// A material from its constants (SI units); checked when the scene is validated.
+    pub fn new(name: &str, youngs_modulus: f64, poisson_ratio: f64, density: f64, restitution: f64, friction: f64) -> Self {
+        Material { name: name.into(), youngs_modulus, poisson_ratio, density, restitution, friction }
+    }
+
+    /// The benchmark's steel: E = 200 GPa, ν = 0.3, ρ = 7800 kg/m³, e = 0.9, μ = 0.3 (MODEL.md).
+    pub fn steel() -> Self {
+        Material::new("steel", 200e9, 0.3, 7800.0, 0.9, 0.3)
+    }
+}
+
+impl Scene {
+    /// An empty scene built in code: no gravity, zero skin, exact damping, outputs in `out`.
+    /// Add materials, particles and walls through the public fields or the helpers below,
+    /// then call [`Scene::validate`].
+    pub fn new(dt: f64, t_end: f64, materials: Vec<Material>) -> Scene {
+        Scene {
+            dt,
+            t_end,
+            gravity: [0.0; 3],
+            skin: 0.0,
+            damping: DampingMode::Exact,
+            materials,
+            pairs: Vec::new(),
+            particles: Vec::new(),
+            walls: Vec::new(),
+            output: OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0 },
+        }
+    }
+
+    /// Adds a particle at rest in spin; returns its stable id.
+    pub fn add_particle(&mut self, material: usize, radius: f64, position: [f64; 3], velocity: [f64; 3]) -> usize {
+        self.particles.push(ParticleSpec { material, radius, position, velocity, angular_velocity: [0.0; 3] });
+        self.particles.len() - 1
+    }
+
+    /// Adds a wall; returns its index.
+    pub fn add_wall(&mut self, name: &str, kind: WallKind, material: usize) -> usize {
+        self.walls.push(WallSpec { name: name.into(), kind, material });
+        self.walls.len() - 1
+    }
+}
