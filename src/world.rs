@@ -186,6 +186,12 @@ impl World {
         (self.pairs.keys.len(), self.wall_contacts.keys.len())
     }
 
+    /// The particle–particle contacts of the last force evaluation, read-only: storage slots
+    /// `(first[k], second[k])` (lower stable id first, sorted by id pair) and their forces.
+    pub fn pair_contacts(&self) -> (&[u32], &[u32], &PairForces) {
+        (&self.pairs.first, &self.pairs.second, &self.pair_forces)
+    }
+
     /// Current energies.
     pub fn energy(&self) -> Energy {
         let p = &self.particles;
