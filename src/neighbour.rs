@@ -1,30 +1,27 @@
-//! Contact detection and the tangential-spring table.
+//! Contact detection: the cell search, the Verlet skin list with its rebuild criterion, the
+//! tangential-spring table carried across rebuilds, and the deterministic accumulation
+//! order.
 //!
-//! The reference search is a uniform-grid cell search redone every step: it finds every pair
-//! with `|x_i − x_j| < R_i + R_j + margin`. Pairs are oriented so that the lower stable id
-//! comes first and sorted by `(id_i, id_j)`; a pair's force is then computed the same way
-//! whatever the storage order, and the forces on a particle are summed in ascending order
-//! of partner id, so the trajectory does not depend on how the list was built.
+//! * Pairs are stored as structure-of-arrays `(first, second)` of storage slots with
+//!   `first < second`, sorted by `(first, second)`, so the kernel streams through memory.
+//!   Their key is `first << 32 | second`.
+//! * Swapping the two particles of a pair negates its force exactly (every operation of the
+//!   kernel is symmetric), so the orientation only decides the sign: the tangential spring
+//!   is stored in the list's orientation and negated when a Morton re-sort flips a pair.
+//! * The forces on a particle are summed in ascending order of the partner's *stable id*
+//!   (the [`Csr`] index), not in list order, so the trajectory does not depend on the
+//!   storage order, on how the list was built, or on which candidates are not in contact
+//!   (they contribute `±0.0`, which leaves a sum that started at `+0.0` unchanged).
 
 use granula_kernels::particles::Particles;
 use granula_kernels::vec3::Vec3;
 
 use crate::scene::{Scene, SceneError, MAX_INITIAL_OVERLAP};
 
-/// Key of a contact between stable ids `a < b` (pairs) or of particle `a` with wall `b`.
+/// Key of a pair of slots `a < b`, or of particle (stable id) `a` with wall `b`.
 #[inline]
 pub fn contact_key(a: u32, b: u32) -> u64 {
     ((a as u64) << 32) | b as u64
-}
-
-/// Reusable buffers of the cell search (no allocation once they have grown).
-#[derive(Debug, Default, Clone)]
-pub struct CellSearch {
-    cell_of: Vec<u32>,
-    cell_start: Vec<u32>,
-    sorted: Vec<u32>,
-    fill: Vec<u32>,
-    found: Vec<(u64, u32, u32)>,
 }
 
 /// Positions, radii and stable ids as plain slices.
@@ -53,14 +50,27 @@ impl<'a> Spheres<'a> {
 /// the memory (the search stays correct, only slower).
 const CELLS_PER_SPHERE: usize = 8;
 
+/// Reusable buffers of the cell search (no allocation once they have grown).
+#[derive(Debug, Default, Clone)]
+pub struct CellSearch {
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    sorted: Vec<u32>,
+    fill: Vec<u32>,
+    partners: Vec<u32>,
+}
+
 impl CellSearch {
-    /// All pairs of slots `(a, b)` with `|x_a − x_b| < R_a + R_b + margin`, written to
-    /// `pair_i`, `pair_j` and their keys to `keys`, oriented `id[a] < id[b]` and sorted by key.
-    pub fn find(&mut self, s: Spheres<'_>, margin: f64, pair_i: &mut Vec<u32>, pair_j: &mut Vec<u32>, keys: &mut Vec<u64>) {
-        pair_i.clear();
-        pair_j.clear();
+    /// All pairs of slots `a < b` with `|x_a − x_b| < R_a + R_b + margin`, appended to
+    /// `first`, `second` (cleared first) sorted by `(a, b)`, with their keys.
+    ///
+    /// Cells are at least `2 R_max + margin` wide, the largest distance at which two
+    /// spheres can be listed, so every partner is in the 27 cells around a sphere's own,
+    /// whatever the radii (polydisperse packings included).
+    pub fn find(&mut self, s: Spheres<'_>, margin: f64, first: &mut Vec<u32>, second: &mut Vec<u32>, keys: &mut Vec<u64>) {
+        first.clear();
+        second.clear();
         keys.clear();
-        self.found.clear();
         let n = s.x.len();
         if n < 2 {
             return;
@@ -73,10 +83,13 @@ impl CellSearch {
                 hi[d] = hi[d].max(c);
             }
         }
-        // Cells at least as wide as the largest possible contact distance, so that every
-        // partner is in the 27 cells around a sphere's own.
         let mut h = 2.0 * r_max + margin;
-        let dims = |h: f64| -> [usize; 3] { core::array::from_fn(|d| ((hi[d] - lo[d]) / h).floor() as usize + 1) };
+        let dims = |h: f64| -> [usize; 3] {
+            core::array::from_fn(|d| {
+                let c = ((hi[d] - lo[d]) / h).floor();
+                if c.is_finite() && c >= 0.0 { c as usize + 1 } else { 1 }
+            })
+        };
         let mut dim = dims(h);
         while dim.iter().map(|&d| d as f64).product::<f64>() > (CELLS_PER_SPHERE * n) as f64 {
             h *= 2.0;
@@ -111,36 +124,43 @@ impl CellSearch {
         for a in 0..n {
             let ca = cell3(a);
             let xa = [s.x[a], s.y[a], s.z[a]];
+            let ra = s.radius[a] + margin;
+            self.partners.clear();
             for dz in -1i64..=1 {
+                let cz = ca[2] as i64 + dz;
+                if cz < 0 || cz >= dim[2] as i64 {
+                    continue;
+                }
                 for dy in -1i64..=1 {
-                    for dx in -1i64..=1 {
-                        let c = [ca[0] as i64 + dx, ca[1] as i64 + dy, ca[2] as i64 + dz];
-                        if (0..3).any(|d| c[d] < 0 || c[d] >= dim[d] as i64) {
+                    let cy = ca[1] as i64 + dy;
+                    if cy < 0 || cy >= dim[1] as i64 {
+                        continue;
+                    }
+                    let row = (cz as usize * dim[1] + cy as usize) * dim[0];
+                    let x0 = ca[0].saturating_sub(1);
+                    let x1 = (ca[0] + 1).min(dim[0] - 1);
+                    // The cells x0..=x1 of one row are contiguous in the binned order.
+                    let range = self.cell_start[row + x0] as usize..self.cell_start[row + x1 + 1] as usize;
+                    for &b in &self.sorted[range] {
+                        let bu = b as usize;
+                        if bu <= a {
                             continue;
                         }
-                        let idx = ((c[2] as usize * dim[1]) + c[1] as usize) * dim[0] + c[0] as usize;
-                        let range = self.cell_start[idx] as usize..self.cell_start[idx + 1] as usize;
-                        for &b in &self.sorted[range] {
-                            let b = b as usize;
-                            if s.id[b] <= s.id[a] {
-                                continue;
-                            }
-                            let r = [xa[0] - s.x[b], xa[1] - s.y[b], xa[2] - s.z[b]];
-                            let d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-                            let reach = s.radius[a] + s.radius[b] + margin;
-                            if d2 < reach * reach {
-                                self.found.push((contact_key(s.id[a], s.id[b]), a as u32, b as u32));
-                            }
+                        let r = [xa[0] - s.x[bu], xa[1] - s.y[bu], xa[2] - s.z[bu]];
+                        let d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                        let reach = ra + s.radius[bu];
+                        if d2 < reach * reach {
+                            self.partners.push(b);
                         }
                     }
                 }
             }
-        }
-        self.found.sort_unstable_by_key(|&(key, _, _)| key);
-        for &(key, a, b) in &self.found {
-            keys.push(key);
-            pair_i.push(a);
-            pair_j.push(b);
+            self.partners.sort_unstable();
+            for &b in &self.partners {
+                first.push(a as u32);
+                second.push(b);
+                keys.push(contact_key(a as u32, b));
+            }
         }
     }
 }
@@ -159,6 +179,136 @@ pub fn transfer_springs(old_keys: &[u64], old_springs: &[Vec3], new_keys: &[u64]
             new_springs.push(old_springs[k]);
         } else {
             new_springs.push([0.0; 3]);
+        }
+    }
+}
+
+/// Contacts (pairs or particle–wall) with their sorted keys and tangential springs, and
+/// the buffers the next list is built in.
+#[derive(Clone, Debug, Default)]
+pub struct ContactList {
+    /// First slot of each entry (a particle slot).
+    pub first: Vec<u32>,
+    /// Second slot (a particle slot for pairs, a wall index for wall contacts).
+    pub second: Vec<u32>,
+    /// Sorted keys.
+    pub keys: Vec<u64>,
+    /// Tangential spring `ξ` of each entry, m, in the entry's orientation.
+    pub springs: Vec<Vec3>,
+    /// The list being built.
+    pub next_first: Vec<u32>,
+    /// The list being built.
+    pub next_second: Vec<u32>,
+    /// The list being built.
+    pub next_keys: Vec<u64>,
+    next_springs: Vec<Vec3>,
+    remap: Vec<(u64, Vec3)>,
+}
+
+impl ContactList {
+    /// Installs the list built in `next_*`, carrying springs over by key.
+    pub fn commit(&mut self) {
+        transfer_springs(&self.keys, &self.springs, &self.next_keys, &mut self.next_springs);
+        std::mem::swap(&mut self.first, &mut self.next_first);
+        std::mem::swap(&mut self.second, &mut self.next_second);
+        std::mem::swap(&mut self.keys, &mut self.next_keys);
+        std::mem::swap(&mut self.springs, &mut self.next_springs);
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+
+    /// Whether the list is empty.
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+
+    /// After particles moved from slot `old` to slot `new_slot[old]`, rewrites the pair
+    /// list in the new slots: each pair is re-oriented `first < second` (its spring negated
+    /// if that swapped the two, which negates its force exactly) and the list re-sorted by
+    /// key. Entries with a zero spring are dropped: a new list starts them at zero anyway.
+    pub fn remap_pairs(&mut self, new_slot: &[u32]) {
+        self.remap.clear();
+        for k in 0..self.keys.len() {
+            let xi = self.springs[k];
+            if xi == [0.0; 3] {
+                continue;
+            }
+            let (a, b) = (new_slot[self.first[k] as usize], new_slot[self.second[k] as usize]);
+            let (key, xi) = if a < b { (contact_key(a, b), xi) } else { (contact_key(b, a), [-xi[0], -xi[1], -xi[2]]) };
+            self.remap.push((key, xi));
+        }
+        self.remap.sort_unstable_by_key(|&(key, _)| key);
+        self.first.clear();
+        self.second.clear();
+        self.keys.clear();
+        self.springs.clear();
+        for &(key, xi) in &self.remap {
+            self.first.push((key >> 32) as u32);
+            self.second.push(key as u32);
+            self.keys.push(key);
+            self.springs.push(xi);
+        }
+    }
+}
+
+/// For each particle slot, its pair-list entries in ascending order of partner stable id:
+/// entry `e` is pair `e >> 1`, with the particle first (`e & 1 == 0`) or second.
+#[derive(Clone, Debug, Default)]
+pub struct Csr {
+    /// `entries[offsets[k]..offsets[k + 1]]` belong to slot `k`.
+    pub offsets: Vec<u32>,
+    /// Encoded pair entries.
+    pub entries: Vec<u32>,
+    partner_id: Vec<u32>,
+    cursor: Vec<u32>,
+}
+
+impl Csr {
+    /// Builds the index of the pair list `(first, second)` over `n` slots with stable ids `id`.
+    pub fn build(&mut self, n: usize, first: &[u32], second: &[u32], id: &[u32]) {
+        self.offsets.clear();
+        self.offsets.resize(n + 1, 0);
+        for (&a, &b) in first.iter().zip(second) {
+            self.offsets[a as usize + 1] += 1;
+            self.offsets[b as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.offsets[k + 1] += self.offsets[k];
+        }
+        let total = self.offsets[n] as usize;
+        self.entries.clear();
+        self.entries.resize(total, 0);
+        self.partner_id.clear();
+        self.partner_id.resize(total, 0);
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.offsets[..n]);
+        for (p, (&a, &b)) in first.iter().zip(second).enumerate() {
+            let p = p as u32;
+            let (a, b) = (a as usize, b as usize);
+            let ea = self.cursor[a] as usize;
+            self.entries[ea] = p << 1;
+            self.partner_id[ea] = id[b];
+            self.cursor[a] += 1;
+            let eb = self.cursor[b] as usize;
+            self.entries[eb] = (p << 1) | 1;
+            self.partner_id[eb] = id[a];
+            self.cursor[b] += 1;
+        }
+        for k in 0..n {
+            let r = self.offsets[k] as usize..self.offsets[k + 1] as usize;
+            let (ents, ids) = (&mut self.entries[r.clone()], &mut self.partner_id[r]);
+            // Insertion sort: a particle has a handful of partners.
+            for i in 1..ents.len() {
+                let mut j = i;
+                while j > 0 && ids[j - 1] > ids[j] {
+                    ids.swap(j - 1, j);
+                    ents.swap(j - 1, j);
+                    j -= 1;
+                }
+            }
         }
     }
 }

@@ -6,11 +6,14 @@ use granula_kernels::hertz_mindlin::PairLaw;
 use granula_kernels::integrate::{drift, kick, spin_kick};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
-use granula_kernels::reference::{self, EnergyTally, LawTable, PairForces, WallBody};
+use granula_kernels::reference::{self, StageTally, LawTable, PairForces, WallBody};
 use granula_kernels::vec3::Vec3;
 use granula_kernels::walls::WallShape;
 
-use crate::neighbour::{contact_key, transfer_springs, CellSearch, Spheres};
+use granula_kernels::morton;
+use granula_kernels::particles::PermuteScratch;
+
+use crate::neighbour::{contact_key, CellSearch, ContactList, Csr, Spheres};
 use crate::scene::Scene;
 
 /// Cumulative energy bookkeeping, J (MODEL.md conventions; `energy.csv` columns).
@@ -39,28 +42,60 @@ impl Energy {
     }
 }
 
-/// Contact pairs (or wall contacts) with their keys and tangential springs, kept sorted.
-#[derive(Clone, Debug, Default)]
-struct ContactList {
-    first: Vec<u32>,
-    second: Vec<u32>,
-    keys: Vec<u64>,
-    springs: Vec<Vec3>,
-    next_first: Vec<u32>,
-    next_second: Vec<u32>,
-    next_keys: Vec<u64>,
-    next_springs: Vec<Vec3>,
+/// How contacts are found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NeighbourMode {
+    /// Verlet skin list, rebuilt when the accumulated `Σ v_max Δt` would pass `s/2`, with
+    /// Morton re-sorting of the particles (the default).
+    Verlet,
+    /// A cell search of the contacts redone every step (the reference the list is tested
+    /// against); no re-sorting.
+    Reference,
 }
 
-impl ContactList {
-    /// Installs the candidates in `next_*`, carrying springs over by key.
-    fn commit(&mut self) {
-        transfer_springs(&self.keys, &self.springs, &self.next_keys, &mut self.next_springs);
-        std::mem::swap(&mut self.first, &mut self.next_first);
-        std::mem::swap(&mut self.second, &mut self.next_second);
-        std::mem::swap(&mut self.keys, &mut self.next_keys);
-        std::mem::swap(&mut self.springs, &mut self.next_springs);
+/// When the Verlet path re-sorts particles into Morton order (always at the first build).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Resort {
+    /// Never after the first build.
+    Never,
+    /// At every `n`-th rebuild.
+    EveryRebuilds(u32),
+    /// When the mean slot distance `|first − second|` of the listed pairs exceeds this
+    /// factor times its value just after the last sort (the order has decayed).
+    Decay(f64),
+}
+
+/// Default Morton decay factor: re-sort once listed partners are twice as far apart in
+/// memory as just after the last sort.
+pub const RESORT_DECAY: f64 = 2.0;
+
+/// Options of a world beyond its scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldOptions {
+    /// Contact detection.
+    pub neighbours: NeighbourMode,
+    /// Morton re-sorting rule (Verlet mode).
+    pub resort: Resort,
+    /// Test switch: never rebuild the list after the first build (violates the skin
+    /// criterion on purpose, to show that the criterion is what keeps contacts found).
+    pub skip_skin_check: bool,
+}
+
+impl Default for WorldOptions {
+    fn default() -> Self {
+        WorldOptions { neighbours: NeighbourMode::Verlet, resort: Resort::Decay(RESORT_DECAY), skip_skin_check: false }
     }
+}
+
+/// Counters of the neighbour list.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ListStats {
+    /// List builds (the first one included).
+    pub builds: u64,
+    /// Morton re-sorts (the first one included).
+    pub resorts: u64,
+    /// Accumulated `Σ v_max Δt` since the last build, m.
+    pub displacement: f64,
 }
 
 /// A world ready to step.
@@ -75,13 +110,24 @@ pub struct World {
     gravity: Vec3,
     time: f64,
     step: u64,
+    options: WorldOptions,
+    skin: f64,
+    stats: ListStats,
+    sorted_locality: f64,
     search: CellSearch,
     pairs: ContactList,
+    csr: Csr,
     pair_forces: PairForces,
     wall_contacts: ContactList,
     wall_candidates: Vec<(u64, u32, u32)>,
+    morton_codes: Vec<u64>,
+    morton_order: Vec<u32>,
+    morton_keys: Vec<(u64, u32)>,
+    new_slot: Vec<u32>,
+    permute_scratch: PermuteScratch,
     wall_force: Vec<Vec3>,
-    contact_energy: EnergyTally,
+    pair_tally: StageTally,
+    wall_tally: StageTally,
     dissipated_damping: f64,
     dissipated_friction: f64,
     gravity_work: f64,
@@ -102,8 +148,14 @@ pub fn pair_law(scene: &Scene, a: usize, b: usize) -> PairLaw {
 }
 
 impl World {
-    /// Builds the world of a validated scene and computes the forces of its initial state.
+    /// Builds the world of a validated scene with the default options and computes the
+    /// forces of its initial state.
     pub fn new(scene: &Scene) -> World {
+        World::with_options(scene, WorldOptions::default())
+    }
+
+    /// Builds the world of a validated scene and computes the forces of its initial state.
+    pub fn with_options(scene: &Scene, options: WorldOptions) -> World {
         let m = scene.materials.len();
         let mut laws = Vec::with_capacity(m * m);
         for a in 0..m {
@@ -143,17 +195,29 @@ impl World {
             gravity: scene.gravity,
             time: 0.0,
             step: 0,
+            options,
+            skin: scene.skin,
+            stats: ListStats::default(),
+            sorted_locality: 0.0,
             search: CellSearch::default(),
             pairs: ContactList::default(),
+            csr: Csr::default(),
             pair_forces: PairForces::default(),
             wall_contacts: ContactList::default(),
             wall_candidates: Vec::new(),
+            morton_codes: Vec::new(),
+            morton_order: Vec::new(),
+            morton_keys: Vec::new(),
+            new_slot: Vec::new(),
+            permute_scratch: PermuteScratch::default(),
             wall_force: vec![[0.0; 3]; parts],
-            contact_energy: EnergyTally::default(),
+            pair_tally: StageTally::default(),
+            wall_tally: StageTally::default(),
             dissipated_damping: 0.0,
             dissipated_friction: 0.0,
             gravity_work: 0.0,
         };
+        world.update_contacts(true);
         // Initial forces without advancing the springs (as LAMMPS's setup with
         // shearupdate = 0): the first half kick needs F(0).
         world.compute_forces(0.0);
@@ -181,9 +245,26 @@ impl World {
         &self.wall_force
     }
 
-    /// Number of particle–particle and particle–wall contacts in the last force evaluation.
+    /// Number of listed particle–particle pairs and particle–wall candidates (in reference
+    /// mode these are exactly the contacts).
+    pub fn candidates(&self) -> (usize, usize) {
+        (self.pairs.len(), self.wall_contacts.len())
+    }
+
+    /// Number of particle–particle and particle–wall contacts (overlap > 0) in the last
+    /// force evaluation.
     pub fn contacts(&self) -> (usize, usize) {
-        (self.pairs.keys.len(), self.wall_contacts.keys.len())
+        (self.pair_tally.contacts, self.wall_tally.contacts)
+    }
+
+    /// Neighbour-list counters.
+    pub fn list_stats(&self) -> ListStats {
+        self.stats
+    }
+
+    /// The particle slot holding stable id `id` (slots change with Morton re-sorting).
+    pub fn slot_of(&self, id: u32) -> Option<usize> {
+        self.particles.id.iter().position(|&k| k == id)
     }
 
     /// The particle–particle contacts of the last force evaluation, read-only: storage slots
@@ -204,7 +285,7 @@ impl World {
         Energy {
             kinetic_translational: kt,
             kinetic_rotational: kr,
-            elastic: self.contact_energy.elastic,
+            elastic: self.pair_tally.elastic + self.wall_tally.elastic,
             gravity_work: self.gravity_work,
             dissipated_damping: self.dissipated_damping,
             dissipated_friction: self.dissipated_friction,
@@ -234,6 +315,8 @@ impl World {
         drift(&mut p.x, &p.vx, self.dt);
         drift(&mut p.y, &p.vy, self.dt);
         drift(&mut p.z, &p.vz, self.dt);
+        self.stats.displacement += max_speed(p) * self.dt;
+        self.update_contacts(false);
         self.compute_forces(self.dt);
         let p = &mut self.particles;
         kick(&mut p.vx, &p.fx, &p.inv_mass, g[0], h);
@@ -246,20 +329,110 @@ impl World {
         self.time = self.step as f64 * self.dt;
     }
 
+    /// Rebuilds the contact candidates where needed: every step in reference mode; in
+    /// Verlet mode when `Σ v_max Δt` since the last build exceeds `s/2` (each particle has
+    /// then possibly moved half the skin, so an unlisted pair could touch).
+    fn update_contacts(&mut self, initial: bool) {
+        let margin = match self.options.neighbours {
+            NeighbourMode::Reference => 0.0,
+            NeighbourMode::Verlet => {
+                let due = 2.0 * self.stats.displacement > self.skin && !self.options.skip_skin_check;
+                if !(initial || due) {
+                    return;
+                }
+                if self.resort_due(initial) {
+                    self.resort();
+                }
+                self.skin
+            }
+        };
+        let pairs = &mut self.pairs;
+        self.search.find(Spheres::of(&self.particles), margin, &mut pairs.next_first, &mut pairs.next_second, &mut pairs.next_keys);
+        pairs.commit();
+        let p = &self.particles;
+        self.csr.build(p.len(), &pairs.first, &pairs.second, &p.id);
+        if self.options.neighbours == NeighbourMode::Verlet && self.stats.resorts > 0 && self.sorted_locality == 0.0 {
+            self.sorted_locality = self.locality();
+        }
+
+        // Wall candidates, ordered by (particle id, wall).
+        let wc = &mut self.wall_contacts;
+        let order = &mut self.wall_candidates;
+        order.clear();
+        for (w, wall) in self.walls.iter().enumerate() {
+            for k in 0..p.len() {
+                if let Some(sp) = wall.shape.surface(p.position(k)) {
+                    if sp.overlap(p.radius[k] + margin) > 0.0 {
+                        order.push((contact_key(p.id[k], w as u32), k as u32, w as u32));
+                    }
+                }
+            }
+        }
+        order.sort_unstable_by_key(|&(key, _, _)| key);
+        wc.next_first.clear();
+        wc.next_second.clear();
+        wc.next_keys.clear();
+        for &(key, k, w) in order.iter() {
+            wc.next_keys.push(key);
+            wc.next_first.push(k);
+            wc.next_second.push(w);
+        }
+        wc.commit();
+        self.stats.builds += 1;
+        self.stats.displacement = 0.0;
+    }
+
+    /// Mean `|first − second|` of the listed pairs: how far apart in memory partners are.
+    fn locality(&self) -> f64 {
+        let n = self.pairs.len().max(1) as f64;
+        self.pairs.first.iter().zip(&self.pairs.second).map(|(&a, &b)| (b - a) as f64).sum::<f64>() / n
+    }
+
+    fn resort_due(&self, initial: bool) -> bool {
+        if initial {
+            return true;
+        }
+        match self.options.resort {
+            Resort::Never => false,
+            Resort::EveryRebuilds(n) => n > 0 && self.stats.builds % n as u64 == 0,
+            Resort::Decay(factor) => self.sorted_locality > 0.0 && self.locality() > factor * self.sorted_locality,
+        }
+    }
+
+    /// Permutes the particles into Morton order of their cells (cells of the list's width,
+    /// `2 R_max + s`) and rewrites the pair list and its springs in the new slots.
+    fn resort(&mut self) {
+        let p = &self.particles;
+        let n = p.len();
+        let r_max = p.radius.iter().fold(0.0f64, |a, &b| a.max(b));
+        let h = 2.0 * r_max + self.skin;
+        let lo = [p.x.iter(), p.y.iter(), p.z.iter()].map(|c| c.fold(f64::INFINITY, |a, &b| a.min(b)));
+        self.morton_codes.clear();
+        for k in 0..n {
+            self.morton_codes.push(morton::encode(
+                morton::cell_coordinate(p.x[k], lo[0], h),
+                morton::cell_coordinate(p.y[k], lo[1], h),
+                morton::cell_coordinate(p.z[k], lo[2], h),
+            ));
+        }
+        self.morton_order.resize(n, 0);
+        self.morton_keys.resize(n, (0, 0));
+        morton::sort_order(&self.morton_codes, &mut self.morton_order, &mut self.morton_keys);
+        self.new_slot.resize(n, 0);
+        for (new, &old) in self.morton_order.iter().enumerate() {
+            self.new_slot[old as usize] = new as u32;
+        }
+        self.particles.permute(&self.morton_order, &mut self.permute_scratch);
+        self.pairs.remap_pairs(&self.new_slot);
+        self.stats.resorts += 1;
+        self.sorted_locality = 0.0;
+    }
+
     /// Contact forces and torques at the current positions; `spring_dt` is the time over
     /// which the tangential springs advance (0 at set-up).
     fn compute_forces(&mut self, spring_dt: f64) {
-        self.particles.clear_forces();
         let pairs = &mut self.pairs;
-        self.search.find(
-            Spheres::of(&self.particles),
-            0.0,
-            &mut pairs.next_first,
-            &mut pairs.next_second,
-            &mut pairs.next_keys,
-        );
-        pairs.commit();
-        let pair_energy = reference::pair_forces(
+        self.pair_tally = reference::pair_forces(
             &self.particles,
             &pairs.first,
             &pairs.second,
@@ -268,34 +441,10 @@ impl World {
             spring_dt,
             &mut self.pair_forces,
         );
-        reference::accumulate_pairs(&mut self.particles, &pairs.first, &pairs.second, &self.pair_forces);
-
-        // Wall contacts, ordered by (particle id, wall): checked against every wall.
+        reference::accumulate_pairs(&mut self.particles, &self.csr.offsets, &self.csr.entries, &self.pair_forces);
         let wc = &mut self.wall_contacts;
-        wc.next_first.clear();
-        wc.next_second.clear();
-        wc.next_keys.clear();
-        let p = &self.particles;
-        let order = &mut self.wall_candidates;
-        order.clear();
-        for (w, wall) in self.walls.iter().enumerate() {
-            for k in 0..p.len() {
-                if let Some(sp) = wall.shape.surface(p.position(k)) {
-                    if sp.overlap(p.radius[k]) > 0.0 {
-                        order.push((contact_key(p.id[k], w as u32), k as u32, w as u32));
-                    }
-                }
-            }
-        }
-        order.sort_unstable_by_key(|&(key, _, _)| key);
-        for &(key, k, w) in order.iter() {
-            wc.next_keys.push(key);
-            wc.next_first.push(k);
-            wc.next_second.push(w);
-        }
-        wc.commit();
         self.wall_force.iter_mut().for_each(|f| *f = [0.0; 3]);
-        let wall_energy = reference::wall_forces(
+        self.wall_tally = reference::wall_forces(
             &mut self.particles,
             &wc.first,
             &wc.second,
@@ -306,12 +455,16 @@ impl World {
             spring_dt,
             &mut self.wall_force,
         );
-        self.contact_energy = EnergyTally {
-            elastic: pair_energy.elastic + wall_energy.elastic,
-            damping: pair_energy.damping + wall_energy.damping,
-            friction: pair_energy.friction + wall_energy.friction,
-        };
-        self.dissipated_damping += self.contact_energy.damping;
-        self.dissipated_friction += self.contact_energy.friction;
+        self.dissipated_damping += self.pair_tally.damping + self.wall_tally.damping;
+        self.dissipated_friction += self.pair_tally.friction + self.wall_tally.friction;
     }
+}
+
+/// Largest particle speed, m/s.
+fn max_speed(p: &Particles) -> f64 {
+    let mut v2 = 0.0f64;
+    for k in 0..p.len() {
+        v2 = v2.max(p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
+    }
+    v2.sqrt()
 }

@@ -12,6 +12,7 @@ pub mod damping;
 pub mod hertz_mindlin;
 pub mod integrate;
 pub mod material;
+pub mod morton;
 pub mod particles;
 pub mod reference;
 pub mod vec3;

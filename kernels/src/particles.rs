@@ -141,4 +141,34 @@ impl Particles {
             col.fill(0.0);
         }
     }
+
+    /// Reorders every column so that new slot `k` holds old slot `order[k]` (a gather).
+    /// `scratch` is reused storage; nothing is allocated once it has grown to `len()`.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
+        let f = &mut scratch.f64s;
+        for col in [
+            &mut self.x, &mut self.y, &mut self.z, &mut self.vx, &mut self.vy, &mut self.vz, &mut self.wx,
+            &mut self.wy, &mut self.wz, &mut self.fx, &mut self.fy, &mut self.fz, &mut self.tx, &mut self.ty,
+            &mut self.tz, &mut self.radius, &mut self.mass, &mut self.inv_mass, &mut self.inv_inertia,
+        ] {
+            gather(col, order, f);
+        }
+        gather(&mut self.material, order, &mut scratch.u16s);
+        gather(&mut self.id, order, &mut scratch.u32s);
+    }
+}
+
+/// Reusable buffers for [`Particles::permute`].
+#[derive(Clone, Debug, Default)]
+pub struct PermuteScratch {
+    f64s: Vec<f64>,
+    u16s: Vec<u16>,
+    u32s: Vec<u32>,
+}
+
+/// `col ← [col[order[0]], col[order[1]], …]` through `scratch`.
+fn gather<T: Copy>(col: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
+    scratch.clear();
+    scratch.extend(order.iter().map(|&k| col[k as usize]));
+    core::mem::swap(col, scratch);
 }

@@ -5,7 +5,7 @@
 //!
 //! The stage has two passes so that the sum of forces on a particle never depends on how
 //! the contacts were evaluated: [`pair_forces`] writes one force per pair into pair-ordered
-//! buffers, then [`accumulate_pairs`] adds them to the particles in list order.
+//! buffers, then [`accumulate_pairs`] sums them per particle in an order fixed by an index.
 
 use crate::hertz_mindlin::{hertz_mindlin, ContactKinematics, PairLaw};
 use crate::particles::Particles;
@@ -29,20 +29,23 @@ impl LawTable {
     }
 }
 
-/// Energy bookkeeping of one contact stage, J.
+/// Contact count and energy bookkeeping of one contact stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EnergyTally {
-    /// Elastic energy stored in all contacts after the stage.
+pub struct StageTally {
+    /// Candidates that were in contact (overlap > 0).
+    pub contacts: usize,
+    /// Elastic energy stored in all contacts after the stage, J.
     pub elastic: f64,
-    /// Energy dissipated by the dashpots during the step.
+    /// Energy dissipated by the dashpots during the step, J.
     pub damping: f64,
-    /// Energy dissipated by Coulomb slip during the step.
+    /// Energy dissipated by Coulomb slip during the step, J.
     pub friction: f64,
 }
 
-impl EnergyTally {
+impl StageTally {
     #[inline]
     fn add(&mut self, elastic: f64, damping: f64, friction: f64) {
+        self.contacts += 1;
         self.elastic += elastic;
         self.damping += damping;
         self.friction += friction;
@@ -129,9 +132,9 @@ pub fn pair_forces(
     springs: &mut [Vec3],
     dt: f64,
     out: &mut PairForces,
-) -> EnergyTally {
+) -> StageTally {
     out.resize(pair_i.len());
-    let mut tally = EnergyTally::default();
+    let mut tally = StageTally::default();
     for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
         let (i, j) = (i as usize, j as usize);
         match pair_kinematics(p, i, j) {
@@ -150,25 +153,37 @@ pub fn pair_forces(
     tally
 }
 
-/// Adds the pair forces to the particles in list order: `F_i += F`, `F_j −= F`,
-/// `T_i += R_i c`, `T_j += R_j c`. The order of additions onto each particle is the order
-/// of its pairs in the list, independent of how the forces were computed.
-pub fn accumulate_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces) {
-    for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
-        let (i, j) = (i as usize, j as usize);
-        p.fx[i] += f.fx[k];
-        p.fy[i] += f.fy[k];
-        p.fz[i] += f.fz[k];
-        p.fx[j] -= f.fx[k];
-        p.fy[j] -= f.fy[k];
-        p.fz[j] -= f.fz[k];
-        let (ri, rj) = (p.radius[i], p.radius[j]);
-        p.tx[i] += ri * f.cx[k];
-        p.ty[i] += ri * f.cy[k];
-        p.tz[i] += ri * f.cz[k];
-        p.tx[j] += rj * f.cx[k];
-        p.ty[j] += rj * f.cy[k];
-        p.tz[j] += rj * f.cz[k];
+/// Sets each particle's force and torque to the sum of its pair forces:
+/// `F_k = Σ ±F_p`, `T_k = Σ R_k c_p` over the entries `entries[offsets[k]..offsets[k+1]]`
+/// of slot `k` (entry `e`: pair `e >> 1`, `+` if the particle is the pair's first, `−` if
+/// second), in the order of the entries. The index fixes the order of the additions, so the
+/// sums do not depend on how or in which order the pair forces were computed.
+pub fn accumulate_pairs(p: &mut Particles, offsets: &[u32], entries: &[u32], f: &PairForces) {
+    for k in 0..p.len() {
+        let (mut fx, mut fy, mut fz) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut cx, mut cy, mut cz) = (0.0f64, 0.0f64, 0.0f64);
+        for &e in &entries[offsets[k] as usize..offsets[k + 1] as usize] {
+            let q = (e >> 1) as usize;
+            if e & 1 == 0 {
+                fx += f.fx[q];
+                fy += f.fy[q];
+                fz += f.fz[q];
+            } else {
+                fx -= f.fx[q];
+                fy -= f.fy[q];
+                fz -= f.fz[q];
+            }
+            cx += f.cx[q];
+            cy += f.cy[q];
+            cz += f.cz[q];
+        }
+        let r = p.radius[k];
+        p.fx[k] = fx;
+        p.fy[k] = fy;
+        p.fz[k] = fz;
+        p.tx[k] = r * cx;
+        p.ty[k] = r * cy;
+        p.tz[k] = r * cz;
     }
 }
 
@@ -216,8 +231,8 @@ pub fn wall_forces(
     springs: &mut [Vec3],
     dt: f64,
     wall_force: &mut [Vec3],
-) -> EnergyTally {
-    let mut tally = EnergyTally::default();
+) -> StageTally {
+    let mut tally = StageTally::default();
     for (k, (&pk, &w)) in contact_particle.iter().zip(contact_wall).enumerate() {
         let (pk, w) = (pk as usize, w as usize);
         let wall = &walls[w];
