@@ -7,6 +7,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 
 use granula::scales::Scales;
+use granula::world::{NeighbourMode, WorldOptions};
 use granula::Scene;
 
 #[derive(Parser)]
@@ -25,12 +26,22 @@ enum Command {
         /// Output directory (overrides `[output] dir`).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Contact detection: the Verlet skin list, or the every-step cell search it is
+        /// tested against.
+        #[arg(long, value_enum, default_value_t = Neighbours::Verlet)]
+        neighbours: Neighbours,
     },
     /// Validate a scene file and print its derived scales and a verdict on its time step.
     Check {
         /// The scene (TOML).
         scene: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Neighbours {
+    Verlet,
+    Reference,
 }
 
 fn main() -> ExitCode {
@@ -46,10 +57,17 @@ fn main() -> ExitCode {
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, out } => {
+        Command::Run { scene, out, neighbours } => {
             let s = Scene::from_file(&scene)?;
             let out = out.unwrap_or_else(|| s.output.dir.clone());
-            let summary = granula::run::run(&s, &out).with_context(|| format!("running {}", scene.display()))?;
+            let options = WorldOptions {
+                neighbours: match neighbours {
+                    Neighbours::Verlet => NeighbourMode::Verlet,
+                    Neighbours::Reference => NeighbourMode::Reference,
+                },
+                ..WorldOptions::default()
+            };
+            let summary = granula::run::run(&s, &out, options).with_context(|| format!("running {}", scene.display()))?;
             println!(
                 "{} particles, {} steps in {:.3} s ({:.3e} particle-steps/s); outputs in {}",
                 summary.world.particles.len(),

@@ -8,7 +8,7 @@ use serde_json::json;
 use crate::output::{energy_row, walls_header, write_json_atomic, write_state, AtPath, Csv, OutputError, ENERGY_HEADER};
 use crate::scales::Scales;
 use crate::scene::Scene;
-use crate::world::World;
+use crate::world::{World, WorldOptions};
 
 /// What a finished run reports (also written to `summary.json`).
 #[derive(Debug, Clone)]
@@ -27,7 +27,7 @@ pub struct RunSummary {
 
 /// Runs `scene` and writes `walls.csv`, `energy.csv`, `state.csv` (and intermediate states
 /// if asked) and finally `summary.json` into `out`.
-pub fn run(scene: &Scene, out: &Path) -> Result<RunSummary, OutputError> {
+pub fn run(scene: &Scene, out: &Path, options: WorldOptions) -> Result<RunSummary, OutputError> {
     std::fs::create_dir_all(out).at(out)?;
     // A summary from an earlier run must not make this directory look complete.
     let summary_path = out.join("summary.json");
@@ -41,7 +41,7 @@ pub fn run(scene: &Scene, out: &Path) -> Result<RunSummary, OutputError> {
     let mut energy_csv = Csv::create(out.join("energy.csv"), ENERGY_HEADER)?;
 
     let start = Instant::now();
-    let mut world = World::new(scene);
+    let mut world = World::with_options(scene, options);
     let steps = scene.steps();
     let every = scene.output.wall_every;
     let write_rows = |world: &World, walls_csv: &mut Csv, energy_csv: &mut Csv| -> Result<(), OutputError> {
@@ -77,6 +77,7 @@ pub fn run(scene: &Scene, out: &Path) -> Result<RunSummary, OutputError> {
         contacts: world.contacts(),
         world,
     };
+    let stats = summary.world.list_stats();
     write_json_atomic(
         &summary_path,
         &json!({
@@ -88,6 +89,14 @@ pub fn run(scene: &Scene, out: &Path) -> Result<RunSummary, OutputError> {
             "wall_seconds": summary.wall_seconds,
             "particle_steps_per_second": summary.particle_steps_per_second,
             "contacts": { "particle_particle": summary.contacts.0, "particle_wall": summary.contacts.1 },
+            "neighbour_list": {
+                "mode": format!("{:?}", options.neighbours).to_lowercase(),
+                "skin": scene.skin,
+                "builds": stats.builds,
+                "rebuilds": stats.builds.saturating_sub(1),
+                "mean_steps_per_rebuild": summary.steps as f64 / stats.builds.saturating_sub(1).max(1) as f64,
+                "morton_resorts": stats.resorts,
+            },
             "scales": scales,
         }),
     )?;
