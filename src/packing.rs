@@ -78,3 +78,55 @@ fn first_content_line(text: &str) -> usize {
     })
     .unwrap_or(0)
 }
+
+/// A deterministic generator for packings built in code (tests, benches, examples).
+pub type Rng = rand_xoshiro::Xoshiro256PlusPlus;
+
+/// A generator seeded with `seed`.
+pub fn rng(seed: u64) -> Rng {
+    use rand_core::SeedableRng;
+    Rng::seed_from_u64(seed)
+}
+
+/// Uniform `f64` in `[0, 1)` from the top 53 bits of the next output.
+pub fn uniform(rng: &mut Rng) -> f64 {
+    use rand_core::Rng as _;
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Centres of `count` spheres of radius `radius` on a face-centred cubic lattice filling a
+/// roughly cubic block from the origin, neighbours `2R(1 + gap)` apart, each centre moved
+/// by a uniform random offset of at most `jitter·R` per axis, in random order.
+///
+/// The spheres do not overlap when `√3·jitter ≤ gap`: two neighbours approach each other
+/// by at most `2√3·jitter·R`, and the gap between them is `2·gap·R`.
+pub fn fcc_block(count: usize, radius: f64, gap: f64, jitter: f64, seed: u64) -> Vec<[f64; 3]> {
+    let a = 2.0 * radius * (1.0 + gap) * std::f64::consts::SQRT_2; // cubic cell edge
+    let cells = ((count as f64 / 4.0).cbrt().ceil() as usize).max(1);
+    let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
+    let mut out = Vec::with_capacity(count);
+    'fill: for k in 0..cells {
+        for j in 0..cells {
+            for i in 0..cells {
+                for b in &basis {
+                    if out.len() == count {
+                        break 'fill;
+                    }
+                    out.push([(i as f64 + b[0]) * a, (j as f64 + b[1]) * a, (k as f64 + b[2]) * a]);
+                }
+            }
+        }
+    }
+    let mut g = rng(seed);
+    for c in &mut out {
+        for x in c.iter_mut() {
+            *x += (2.0 * uniform(&mut g) - 1.0) * jitter * radius;
+        }
+    }
+    // Fisher–Yates shuffle: storage order unrelated to position.
+    for k in (1..out.len()).rev() {
+        let j = (uniform(&mut g) * (k + 1) as f64) as usize;
+        out.swap(k, j.min(k));
+    }
+    out
+}
