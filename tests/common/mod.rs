@@ -23,19 +23,22 @@ pub struct Collision {
 
 /// Runs `scene` (one or two particles, optionally walls) from its initial state until the
 /// contact has ended (or `max_steps`), recording the collision. `overlap_of` gives the
-/// current overlap; `normal` is the unit line of impact (from partner to particle 0).
+/// current overlap; `normal` is the unit line of impact (from partner to the particle of
+/// stable id 0; see [`line_of_centres`]).
 pub fn collide(scene: &Scene, normal: Vec3, overlap_of: impl Fn(&World) -> f64, max_steps: u64) -> (Collision, World) {
     scene.validate().expect("valid scene");
     let mut w = World::new(scene);
+    // Particles by stable id: the world stores them in Morton order.
+    let slot = |w: &World, id: u32| w.slot_of(id).expect("particle exists");
     let rel_v = |w: &World| -> Vec3 {
         let p = &w.particles;
         if p.len() == 2 {
-            sub(p.velocity(0), p.velocity(1))
+            sub(p.velocity(slot(w, 0)), p.velocity(slot(w, 1)))
         } else {
             p.velocity(0)
         }
     };
-    let force_on_0 = |w: &World| norm(w.particles.force(0));
+    let force_on_0 = |w: &World| norm(w.particles.force(slot(w, 0)));
     let vin = dot(rel_v(&w), normal);
     let (mut first, mut last) = (None, None);
     let mut peak_overlap = 0.0f64;
@@ -71,8 +74,16 @@ pub fn collide(scene: &Scene, normal: Vec3, overlap_of: impl Fn(&World) -> f64, 
     (c, w)
 }
 
-/// Overlap of particles 0 and 1.
+/// Overlap of the two particles of a world.
 pub fn pair_overlap(w: &World) -> f64 {
     let p = &w.particles;
     p.radius[0] + p.radius[1] - norm(sub(p.position(0), p.position(1)))
+}
+
+/// The `normal` to pass to [`collide`] for a two-particle `scene`: the unit line of centres
+/// from particle 1 to particle 0 (stable ids, i.e. the order they were added).
+pub fn line_of_centres(scene: &Scene) -> Vec3 {
+    let r = sub(scene.particles[0].position, scene.particles[1].position);
+    let d = norm(r);
+    [r[0] / d, r[1] / d, r[2] / d]
 }
