@@ -29,7 +29,9 @@ pub struct Energy {
     pub gravity_work: f64,
     /// Energy dissipated by the dashpots since the start.
     pub dissipated_damping: f64,
-    /// Energy dissipated by Coulomb slip since the start.
+    /// Tangential energy dissipated since the start other than by the sticking dashpot:
+    /// Coulomb slip, the energy of springs dropped when their contact ends, and the change of
+    /// spring energy as `k_t` follows `δ` at fixed `ξ` (which may be of either sign).
     pub dissipated_friction: f64,
 }
 
@@ -128,9 +130,45 @@ pub struct World {
     wall_force: Vec<Vec3>,
     pair_tally: StageTally,
     wall_tally: StageTally,
-    dissipated_damping: f64,
-    dissipated_friction: f64,
+    wall_contact_forces: PairForces,
+    ledger: EnergyLedger,
     gravity_work: f64,
+}
+
+/// `Σ w_n d_n` with trapezoid weights: 1 inside, ½ for the first and the latest term.
+#[derive(Clone, Copy, Debug, Default)]
+struct Trapezoid {
+    sum: f64,
+    first: Option<f64>,
+    last: f64,
+}
+
+impl Trapezoid {
+    fn push(&mut self, d: f64) {
+        self.sum += d;
+        self.first.get_or_insert(d);
+        self.last = d;
+    }
+
+    fn value(&self) -> f64 {
+        self.sum - 0.5 * (self.first.unwrap_or(0.0) + self.last)
+    }
+}
+
+/// Dissipation measured as work. In velocity Verlet the kinetic energy changes by exactly
+/// `Σ_n w_n F_n·v_n Δt` (forces of evaluation n on the full-step velocities after it,
+/// trapezoid weights `w_n`), so the dashpot and tangential work are measured that way,
+/// after each second half kick, from the stored contact forces.
+#[derive(Clone, Copy, Debug, Default)]
+struct EnergyLedger {
+    /// Energy taken by the normal dashpots.
+    normal_damping: Trapezoid,
+    /// Energy taken by the tangential forces.
+    tangential: Trapezoid,
+    /// Estimated share of the tangential dashpots in `tangential` (sticking contacts).
+    tangential_damping: f64,
+    /// Spring energy at set-up.
+    initial_spring_energy: f64,
 }
 
 /// The pair law of two materials (or a material and a wall's material) in a scene.
@@ -213,14 +251,16 @@ impl World {
             wall_force: vec![[0.0; 3]; parts],
             pair_tally: StageTally::default(),
             wall_tally: StageTally::default(),
-            dissipated_damping: 0.0,
-            dissipated_friction: 0.0,
+            wall_contact_forces: PairForces::default(),
+            ledger: EnergyLedger::default(),
             gravity_work: 0.0,
         };
         world.update_contacts(true);
         // Initial forces without advancing the springs (as LAMMPS's setup with
         // shearupdate = 0): the first half kick needs F(0).
         world.compute_forces(0.0);
+        world.ledger.initial_spring_energy = world.pair_tally.spring_energy + world.wall_tally.spring_energy;
+        world.record_work();
         world
     }
 
@@ -267,8 +307,9 @@ impl World {
         self.particles.id.iter().position(|&k| k == id)
     }
 
-    /// The particle–particle contacts of the last force evaluation, read-only: storage slots
-    /// `(first[k], second[k])` (lower stable id first, sorted by id pair) and their forces.
+    /// The particle–particle candidates of the last force evaluation, read-only: storage
+    /// slots `(first[k], second[k])` with `first < second`, sorted, and their forces (zero
+    /// for candidates not in contact). Slots change at Morton re-sorts; see [`World::slot_of`].
     pub fn pair_contacts(&self) -> (&[u32], &[u32], &PairForces) {
         (&self.pairs.first, &self.pairs.second, &self.pair_forces)
     }
@@ -282,13 +323,19 @@ impl World {
             kt += 0.5 * p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
             kr += 0.5 / p.inv_inertia[k] * (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]);
         }
+        let t = self.pair_tally.plus(&self.wall_tally);
+        let l = &self.ledger;
+        // What the tangential forces took and the springs do not hold any more is lost:
+        // slip, springs dropped when their contact ended, and the work-free change of k_t
+        // with δ at fixed ξ (Mindlin's law with a varying normal load).
+        let tangential_loss = l.tangential.value() - (t.spring_energy - l.initial_spring_energy);
         Energy {
             kinetic_translational: kt,
             kinetic_rotational: kr,
-            elastic: self.pair_tally.elastic + self.wall_tally.elastic,
+            elastic: t.normal_energy + t.spring_energy,
             gravity_work: self.gravity_work,
-            dissipated_damping: self.dissipated_damping,
-            dissipated_friction: self.dissipated_friction,
+            dissipated_damping: l.normal_damping.value() + l.tangential_damping,
+            dissipated_friction: tangential_loss - l.tangential_damping,
         }
     }
 
@@ -325,6 +372,7 @@ impl World {
         spin_kick(&mut p.wx, &p.tx, &p.inv_inertia, h);
         spin_kick(&mut p.wy, &p.ty, &p.inv_inertia, h);
         spin_kick(&mut p.wz, &p.tz, &p.inv_inertia, h);
+        self.record_work();
         self.step += 1;
         self.time = self.step as f64 * self.dt;
     }
@@ -444,6 +492,7 @@ impl World {
         reference::accumulate_pairs(&mut self.particles, &self.csr.offsets, &self.csr.entries, &self.pair_forces);
         let wc = &mut self.wall_contacts;
         self.wall_force.iter_mut().for_each(|f| *f = [0.0; 3]);
+        let out = &mut self.wall_contact_forces;
         self.wall_tally = reference::wall_forces(
             &mut self.particles,
             &wc.first,
@@ -454,9 +503,28 @@ impl World {
             &mut wc.springs,
             spring_dt,
             &mut self.wall_force,
+            out,
         );
-        self.dissipated_damping += self.pair_tally.damping + self.wall_tally.damping;
-        self.dissipated_friction += self.pair_tally.friction + self.wall_tally.friction;
+        self.ledger.tangential_damping += self.pair_tally.tangential_damping_loss + self.wall_tally.tangential_damping_loss;
+    }
+}
+
+impl World {
+    /// Adds the work of the latest contact forces on the current (full-step) velocities to
+    /// the energy ledger. Reads the state only.
+    fn record_work(&mut self) {
+        let pairs = reference::pair_power(&self.particles, &self.pairs.first, &self.pairs.second, &self.laws, &self.pair_forces);
+        let walls = reference::wall_power(
+            &self.particles,
+            &self.wall_contacts.first,
+            &self.wall_contacts.second,
+            &self.walls,
+            &self.laws,
+            &self.wall_contact_forces,
+        );
+        let power = pairs.plus(&walls);
+        self.ledger.normal_damping.push(-power.normal_damping * self.dt);
+        self.ledger.tangential.push(-power.tangential * self.dt);
     }
 }
 

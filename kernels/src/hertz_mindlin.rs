@@ -49,13 +49,14 @@ pub struct ContactForce {
     pub tangential: Vec3,
     /// Normal force magnitude `F_n = max(k_n δ − c_n v_rel·n, 0) ≥ 0`, N.
     pub normal: f64,
-    /// Elastic energy stored in the contact after the step, `2/5 k_n δ² + 1/2 k_t |ξ|²`, J.
-    pub elastic_energy: f64,
-    /// Energy dissipated by the normal and tangential dashpots during the step, J (≥ 0).
-    pub damping_loss: f64,
-    /// Work of the tangential spring force not stored in the spring during the step, J:
-    /// the Coulomb slip loss (≥ 0 up to the `½ k_t |v_t|² Δt²` of the implicit spring update).
-    pub friction_loss: f64,
+    /// Hertz elastic energy of the normal spring, `2/5 k_n δ²`, J (an exact potential).
+    pub normal_energy: f64,
+    /// Energy of the tangential spring after the step, `½ k_t |ξ|²`, J.
+    pub spring_energy: f64,
+    /// Estimated loss of the tangential dashpot during the step, `c_t |v_t|² Δt` while the
+    /// contact sticks (0 while it slides: all tangential loss is then friction), J. Only
+    /// used to split the tangential dissipation between damping and friction.
+    pub tangential_damping_loss: f64,
     /// Whether the Coulomb limit was active (the contact slid).
     pub sliding: bool,
 }
@@ -84,9 +85,9 @@ pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt
             force: [0.0; 3],
             tangential: [0.0; 3],
             normal: 0.0,
-            elastic_energy: 0.0,
-            damping_loss: 0.0,
-            friction_loss: 0.0,
+            normal_energy: 0.0,
+            spring_energy: 0.0,
+            tangential_damping_loss: 0.0,
             sliding: false,
         };
     }
@@ -97,8 +98,6 @@ pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt
     let v_n = dot(c.relative_velocity, n);
     let elastic_normal = k_n * c.overlap;
     let f_n = (elastic_normal - c_n * v_n).max(0.0);
-    // Power of the clipped force beyond its elastic part; ≥ 0 (dissipative) in both branches.
-    let damping_normal = -(f_n - elastic_normal) * v_n * dt;
 
     // Tangential spring: rotate into the tangent plane, keep its length.
     let v_t = sub(c.relative_velocity, scale(n, v_n));
@@ -123,19 +122,13 @@ pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt
     }
     *spring = xi;
 
-    let spring_energy_old = 0.5 * k_t * norm2(rotated);
-    let spring_energy = 0.5 * k_t * norm2(xi);
-    // Work of the spring part −k_t ξ of F_t on the relative motion, minus what it stored.
-    let friction_loss = k_t * dot(xi, v_t) * dt - (spring_energy - spring_energy_old);
-    let damping_tangential = c_t * norm2(v_t) * dt;
-
     ContactForce {
         force: add(scale(n, f_n), f_t),
         tangential: f_t,
         normal: f_n,
-        elastic_energy: 0.4 * k_n * c.overlap * c.overlap + spring_energy,
-        damping_loss: damping_normal + damping_tangential,
-        friction_loss,
+        normal_energy: 0.4 * k_n * c.overlap * c.overlap,
+        spring_energy: 0.5 * k_t * norm2(xi),
+        tangential_damping_loss: if sliding { 0.0 } else { c_t * norm2(v_t) * dt },
         sliding,
     }
 }

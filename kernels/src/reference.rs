@@ -7,7 +7,7 @@
 //! the contacts were evaluated: [`pair_forces`] writes one force per pair into pair-ordered
 //! buffers, then [`accumulate_pairs`] sums them per particle in an order fixed by an index.
 
-use crate::hertz_mindlin::{hertz_mindlin, ContactKinematics, PairLaw};
+use crate::hertz_mindlin::{hertz_mindlin, ContactForce, ContactKinematics, PairLaw};
 use crate::particles::Particles;
 use crate::vec3::{cross, neg, scale, sub, Vec3};
 use crate::walls::{Wall, WallShape};
@@ -29,26 +29,37 @@ impl LawTable {
     }
 }
 
-/// Contact count and energy bookkeeping of one contact stage.
+/// Contact count and energy bookkeeping of one contact stage (sums of the
+/// [`ContactForce`](crate::hertz_mindlin::ContactForce) energy terms), J.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTally {
     /// Candidates that were in contact (overlap > 0).
     pub contacts: usize,
-    /// Elastic energy stored in all contacts after the stage, J.
-    pub elastic: f64,
-    /// Energy dissipated by the dashpots during the step, J.
-    pub damping: f64,
-    /// Energy dissipated by Coulomb slip during the step, J.
-    pub friction: f64,
+    /// Hertz elastic energy of the normal springs.
+    pub normal_energy: f64,
+    /// Energy of the tangential springs after the step.
+    pub spring_energy: f64,
+    /// Estimated tangential dashpot loss (sticking contacts) during the step.
+    pub tangential_damping_loss: f64,
 }
 
 impl StageTally {
     #[inline]
-    fn add(&mut self, elastic: f64, damping: f64, friction: f64) {
+    fn add(&mut self, f: &ContactForce) {
         self.contacts += 1;
-        self.elastic += elastic;
-        self.damping += damping;
-        self.friction += friction;
+        self.normal_energy += f.normal_energy;
+        self.spring_energy += f.spring_energy;
+        self.tangential_damping_loss += f.tangential_damping_loss;
+    }
+
+    /// The sum of two tallies.
+    pub fn plus(&self, o: &StageTally) -> StageTally {
+        StageTally {
+            contacts: self.contacts + o.contacts,
+            normal_energy: self.normal_energy + o.normal_energy,
+            spring_energy: self.spring_energy + o.spring_energy,
+            tangential_damping_loss: self.tangential_damping_loss + o.tangential_damping_loss,
+        }
     }
 }
 
@@ -142,7 +153,7 @@ pub fn pair_forces(
                 let law = laws.get(p.material[i], p.material[j]);
                 let f = hertz_mindlin(law, &kin, &mut springs[k], dt);
                 out.set(k, f.force, neg(cross(kin.normal, f.tangential)));
-                tally.add(f.elastic_energy, f.damping_loss, f.friction_loss);
+                tally.add(&f);
             }
             None => {
                 springs[k] = [0.0; 3];
@@ -218,7 +229,8 @@ pub fn wall_kinematics(p: &Particles, k: usize, wall: &WallBody) -> Option<(Cont
 }
 
 /// Forces of the wall contact candidates `(contact_particle[k], contact_wall[k])`, added to
-/// the particles in list order; the opposite force on each wall part is added to
+/// the particles in list order and written to `out[k]` (force on the particle and torque
+/// lever `c`); the opposite force on each wall part is added to
 /// `wall_force[part_offset[wall] + part]`.
 #[allow(clippy::too_many_arguments)]
 pub fn wall_forces(
@@ -231,7 +243,9 @@ pub fn wall_forces(
     springs: &mut [Vec3],
     dt: f64,
     wall_force: &mut [Vec3],
+    out: &mut PairForces,
 ) -> StageTally {
+    out.resize(contact_particle.len());
     let mut tally = StageTally::default();
     for (k, (&pk, &w)) in contact_particle.iter().zip(contact_wall).enumerate() {
         let (pk, w) = (pk as usize, w as usize);
@@ -248,14 +262,87 @@ pub fn wall_forces(
                 p.tx[pk] += r * c[0];
                 p.ty[pk] += r * c[1];
                 p.tz[pk] += r * c[2];
+                out.set(k, f.force, c);
                 let slot = &mut wall_force[part_offset[w] + part as usize];
                 slot[0] -= f.force[0];
                 slot[1] -= f.force[1];
                 slot[2] -= f.force[2];
-                tally.add(f.elastic_energy, f.damping_loss, f.friction_loss);
+                tally.add(&f);
             }
-            None => springs[k] = [0.0; 3],
+            None => {
+                springs[k] = [0.0; 3];
+                out.set(k, [0.0; 3], [0.0; 3]);
+            }
         }
     }
     tally
+}
+
+/// Power of the contact forces of one stage on the current velocities, W, split into the
+/// parts that the energy bookkeeping needs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactPower {
+    /// Power of the normal dashpots, `(F·n − k_n δ)(v_rel·n)` summed (≤ 0: dissipative).
+    pub normal_damping: f64,
+    /// Power of the tangential forces, `F_t·v_rel` summed.
+    pub tangential: f64,
+}
+
+impl ContactPower {
+    /// The sum of two powers.
+    pub fn plus(&self, o: &ContactPower) -> ContactPower {
+        ContactPower { normal_damping: self.normal_damping + o.normal_damping, tangential: self.tangential + o.tangential }
+    }
+}
+
+/// Splits a stored contact force into its dashpot and tangential powers at `kin`'s
+/// velocity: the normal force beyond the Hertz spring `k_n δ` is the dashpot's.
+#[inline]
+fn contact_power(law: &PairLaw, kin: &ContactKinematics, force: Vec3) -> ContactPower {
+    let n = kin.normal;
+    let k_n = 4.0 / 3.0 * law.youngs_modulus * (kin.radius * kin.overlap).sqrt();
+    let f_n = force[0] * n[0] + force[1] * n[1] + force[2] * n[2];
+    let v_n = kin.relative_velocity[0] * n[0] + kin.relative_velocity[1] * n[1] + kin.relative_velocity[2] * n[2];
+    let f_t = sub(force, scale(n, f_n));
+    ContactPower {
+        normal_damping: (f_n - k_n * kin.overlap) * v_n,
+        tangential: f_t[0] * kin.relative_velocity[0] + f_t[1] * kin.relative_velocity[1] + f_t[2] * kin.relative_velocity[2],
+    }
+}
+
+/// [`ContactPower`] of the pair forces `f` (from [`pair_forces`] at the current positions)
+/// on the current velocities. In velocity Verlet the kinetic energy changes by exactly
+/// `Σ F_n·v_n Δt` (full-step velocities, half weight at the ends), so evaluating the power
+/// after the second half kick measures the work that the forces did.
+pub fn pair_power(p: &Particles, pair_i: &[u32], pair_j: &[u32], laws: &LawTable, f: &PairForces) -> ContactPower {
+    let mut total = ContactPower::default();
+    for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        if let Some(kin) = pair_kinematics(p, i, j) {
+            let law = laws.get(p.material[i], p.material[j]);
+            total = total.plus(&contact_power(law, &kin, [f.fx[k], f.fy[k], f.fz[k]]));
+        }
+    }
+    total
+}
+
+/// [`ContactPower`] of the wall contact forces `f` (from [`wall_forces`]) on the current
+/// velocities.
+pub fn wall_power(
+    p: &Particles,
+    contact_particle: &[u32],
+    contact_wall: &[u32],
+    walls: &[WallBody],
+    laws: &LawTable,
+    f: &PairForces,
+) -> ContactPower {
+    let mut total = ContactPower::default();
+    for (k, (&pk, &w)) in contact_particle.iter().zip(contact_wall).enumerate() {
+        let (pk, wall) = (pk as usize, &walls[w as usize]);
+        if let Some((kin, _)) = wall_kinematics(p, pk, wall) {
+            let law = laws.get(p.material[pk], wall.material);
+            total = total.plus(&contact_power(law, &kin, [f.fx[k], f.fy[k], f.fz[k]]));
+        }
+    }
+    total
 }

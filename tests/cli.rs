@@ -1,0 +1,571 @@
+//! End-to-end tests of the `granula` command line (issue 2, "Scene file and CLI").
+//!
+//! * Every scene in `examples/` passes `granula check` with a time-step verdict of "ok" or
+//!   "coarse", and `granula run --out DIR` writes `walls.csv`, `energy.csv`, `state.csv` and
+//!   `summary.json` with the documented headers (`t` then `NAME.fx,NAME.fy,NAME.fz` per wall
+//!   part, a rod giving `NAME.head` and `NAME.shaft`), one row per `wall_every` steps plus the
+//!   initial row, one state row per particle in stable-id order, every field a finite number.
+//! * Each scene mistake listed in the issue (missing field, unknown material, ν ≥ 0.5, E ≤ 0,
+//!   e outside (0, 1], negative radius, NaN, initial overlap above
+//!   `granula::scene::MAX_INITIAL_OVERLAP`, coincident centres, unknown keys, unknown wall
+//!   type, a key of another wall type, malformed packing CSV) makes both `check` and `run`
+//!   exit non-zero without a panic, with ONE stderr line that names the field, the file and
+//!   line where the parser knows it, and the valid range or the fix; `run` then leaves no
+//!   `summary.json` behind.
+//! * A failed run into a directory that holds an earlier `summary.json` does not leave that
+//!   file looking like the result of the failed run (see `stale_summary_*`).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use granula::scene::{WallKind, MAX_INITIAL_OVERLAP};
+use granula::Scene;
+
+/// The scenes shipped in `examples/`; each has its own test below.
+const EXAMPLES: [&str; 7] = [
+    "ball_on_plane.toml",
+    "container.toml",
+    "mixed_materials.toml",
+    "oblique_wall.toml",
+    "rod_impact_small.toml",
+    "sphere_wall.toml",
+    "two_balls.toml",
+];
+
+const ENERGY_HEADER: &str =
+    "t,kinetic_translational,kinetic_rotational,elastic,gravity_work,dissipated_damping,dissipated_friction";
+const STATE_HEADER: &str = "id,x,y,z,vx,vy,vz,wx,wy,wz,radius";
+
+fn granula(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granula")).args(args).output().expect("the granula binary starts")
+}
+
+/// A fresh, empty directory under the system temp dir, unique to this process and `tag`.
+fn fresh_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("granula-cli-{}-{tag}", std::process::id()));
+    if dir.exists() {
+        fs::remove_dir_all(&dir).expect("remove an old temp dir");
+    }
+    fs::create_dir_all(&dir).expect("create a temp dir");
+    dir
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn example_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)
+}
+
+/// The `walls.csv` header expected for a scene, built from its walls' names and kinds.
+fn expected_walls_header(scene: &Scene) -> String {
+    let mut header = String::from("t");
+    for w in &scene.walls {
+        let parts = match w.kind {
+            WallKind::Rod { .. } => vec![format!("{}.head", w.name), format!("{}.shaft", w.name)],
+            _ => vec![w.name.clone()],
+        };
+        for p in parts {
+            header.push_str(&format!(",{p}.fx,{p}.fy,{p}.fz"));
+        }
+    }
+    header
+}
+
+/// Reads a CSV, checks its header and that every row has the header's number of fields,
+/// each a finite number; returns the rows.
+fn read_csv(path: &Path, header: &str) -> Vec<Vec<f64>> {
+    let content = fs::read_to_string(path).unwrap_or_else(|e| panic!("{} is readable: {e}", path.display()));
+    let mut lines = content.lines();
+    assert_eq!(lines.next(), Some(header), "header of {}", path.display());
+    let columns = header.split(',').count();
+    lines
+        .enumerate()
+        .map(|(k, line)| {
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields.len(), columns, "{} row {}: {line}", path.display(), k + 2);
+            fields
+                .iter()
+                .map(|f| {
+                    let v: f64 = f.parse().unwrap_or_else(|_| panic!("{} row {}: {f:?} is not a number", path.display(), k + 2));
+                    assert!(v.is_finite(), "{} row {}: {f} is not finite", path.display(), k + 2);
+                    v
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `granula check` and `granula run --out DIR` on one example, with all output checks.
+fn check_and_run_example(name: &str) {
+    let path = example_path(name);
+    let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("{name} is a valid scene: {e}"));
+
+    let check = granula(&["check".as_ref(), path.as_os_str()]);
+    let stdout = text(&check.stdout);
+    assert!(check.status.success(), "check {name} failed: {stdout}{}", text(&check.stderr));
+    let verdict = stdout
+        .lines()
+        .find_map(|l| l.trim_start().strip_prefix("verdict"))
+        .unwrap_or_else(|| panic!("check {name} prints a verdict: {stdout}"))
+        .trim();
+    assert!(verdict.starts_with("ok:") || verdict.starts_with("coarse:"), "{name}: verdict {verdict}");
+
+    let out = fresh_dir(&format!("example-{name}"));
+    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(run.status.success(), "run {name} failed: {}{}", text(&run.stdout), text(&run.stderr));
+
+    // Rows at step 0 and at every multiple of wall_every up to the last step.
+    let rows = 1 + scene.steps() / scene.output.wall_every;
+    let walls = read_csv(&out.join("walls.csv"), &expected_walls_header(&scene));
+    assert_eq!(walls.len() as u64, rows, "{name}: walls.csv rows");
+    let energy = read_csv(&out.join("energy.csv"), ENERGY_HEADER);
+    assert_eq!(energy.len() as u64, rows, "{name}: energy.csv rows");
+    assert_eq!(energy[0][0], 0.0, "{name}: energy.csv starts at t = 0");
+
+    let n = scene.particles.len();
+    // The final state, and one intermediate state every `state_every` steps (0: none).
+    let every = scene.output.state_every;
+    let mut states = vec![out.join("state.csv")];
+    if let Some(snapshots) = scene.steps().checked_div(every) {
+        states.extend((1..=snapshots).map(|k| out.join(format!("state_{:08}.csv", k * every))));
+    }
+    for state in &states {
+        let rows = read_csv(state, STATE_HEADER);
+        let ids: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+        let expected: Vec<f64> = (0..n).map(|k| k as f64).collect();
+        assert_eq!(ids, expected, "{name}: {} holds every particle once, by id", state.display());
+    }
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).expect("summary.json exists"))
+            .expect("summary.json is JSON");
+    assert_eq!(summary["steps"].as_u64(), Some(scene.steps()), "{name}: summary steps");
+    assert_eq!(summary["particles"].as_u64(), Some(n as u64), "{name}: summary particles");
+    assert!(summary["wall_seconds"].as_f64().is_some_and(f64::is_finite), "{name}: summary wall_seconds");
+    assert!(summary["scales"].is_object(), "{name}: summary scales");
+    fs::remove_dir_all(&out).expect("remove the output dir");
+}
+
+macro_rules! example_tests {
+    ($($test:ident => $file:literal),* $(,)?) => {
+        $(
+            #[test]
+            fn $test() {
+                check_and_run_example($file);
+            }
+        )*
+    };
+}
+
+example_tests! {
+    example_ball_on_plane => "ball_on_plane.toml",
+    example_container => "container.toml",
+    example_mixed_materials => "mixed_materials.toml",
+    example_oblique_wall => "oblique_wall.toml",
+    example_rod_impact_small => "rod_impact_small.toml",
+    example_sphere_wall => "sphere_wall.toml",
+    example_two_balls => "two_balls.toml",
+}
+
+/// Every `examples/*.toml` is one of the scenes tested above.
+#[test]
+fn examples_directory_holds_exactly_the_tested_scenes() {
+    let mut on_disk: Vec<String> = fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"))
+        .expect("examples/ exists")
+        .map(|e| e.expect("directory entry").file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    on_disk.sort();
+    assert_eq!(on_disk, EXAMPLES, "add a test for each new example");
+}
+
+// ---- Scene mistakes -------------------------------------------------------------------
+
+/// A small valid scene; each error case changes one thing in it.
+const BASE: &str = r#"[simulation]
+dt = 1e-8
+t_end = 1e-7
+
+[[material]]
+name = "steel"
+youngs_modulus = 200e9
+poisson_ratio = 0.3
+density = 7800.0
+restitution = 0.9
+friction = 0.3
+
+[[particle]]
+material = "steel"
+radius = 1.0e-3
+position = [0.0, 0.0, 0.0]
+
+[[particle]]
+material = "steel"
+radius = 1e-3
+position = [0.0, 0.0, 3e-3]
+
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, -2e-3]
+normal = [0.0, 0.0, 1.0]
+material = "steel"
+"#;
+
+/// The base scene with the text `old`, which occurs exactly once in it, replaced by `new`.
+fn edit(old: &str, new: &str) -> String {
+    assert_eq!(BASE.matches(old).count(), 1, "the base scene contains {old:?} exactly once");
+    BASE.replacen(old, new, 1)
+}
+
+/// The base scene with the line `new` inserted after the text `after` (which ends a line).
+fn insert_after(after: &str, new: &str) -> String {
+    edit(after, &format!("{after}\n{new}"))
+}
+
+/// 1-based number of the only line of `scene` that contains `needle`.
+fn line_of(scene: &str, needle: &str) -> usize {
+    let found: Vec<usize> = scene.lines().enumerate().filter(|(_, l)| l.contains(needle)).map(|(k, _)| k + 1).collect();
+    assert_eq!(found.len(), 1, "the scene has exactly one line containing {needle:?}");
+    found[0]
+}
+
+/// What the one-line error must contain.
+struct Expected<'a> {
+    /// File name and line, e.g. `scene.toml:7:`, or the file name alone.
+    location: String,
+    /// The field, e.g. `material[0].poisson_ratio`.
+    field: &'a str,
+    /// The valid range or the fix.
+    wording: &'a [&'a str],
+}
+
+/// Writes `scene` (and `files`) to a fresh dir, runs `check` and `run`, and checks the error.
+fn assert_rejected(tag: &str, scene: &str, files: &[(&str, &str)], expected: Expected) {
+    let dir = fresh_dir(&format!("error-{tag}"));
+    let path = dir.join("scene.toml");
+    fs::write(&path, scene).expect("write the scene");
+    for (name, content) in files {
+        fs::write(dir.join(name), content).expect("write a packing file");
+    }
+    let out = dir.join("out");
+    for args in [vec!["check".as_ref(), path.as_os_str()], vec!["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]]
+    {
+        let command = args[0].to_string_lossy().into_owned();
+        let result = granula(&args);
+        let stderr = text(&result.stderr);
+        assert!(
+            result.status.code().is_some_and(|c| c != 0),
+            "{tag}: `{command}` must exit non-zero (got {:?}); stderr: {stderr}",
+            result.status
+        );
+        assert!(!stderr.contains("panicked"), "{tag}: `{command}` panicked: {stderr}");
+        assert!(
+            stderr.ends_with('\n') && stderr.matches('\n').count() == 1,
+            "{tag}: `{command}` stderr must be one line: {stderr:?}"
+        );
+        for needle in [expected.location.as_str(), expected.field].iter().chain(expected.wording) {
+            assert!(stderr.contains(needle), "{tag}: `{command}` stderr lacks {needle:?}: {stderr}");
+        }
+    }
+    assert!(!out.join("summary.json").exists(), "{tag}: a failed run left {}/summary.json", out.display());
+    fs::remove_dir_all(&dir).expect("remove the temp dir");
+}
+
+/// `scene.toml:LINE:` for the only line of `scene` that contains `needle`.
+fn at(scene: &str, needle: &str) -> String {
+    format!("scene.toml:{}:", line_of(scene, needle))
+}
+
+#[test]
+fn base_scene_is_valid() {
+    let dir = fresh_dir("base");
+    let path = dir.join("scene.toml");
+    fs::write(&path, BASE).expect("write the scene");
+    let check = granula(&["check".as_ref(), path.as_os_str()]);
+    assert!(check.status.success(), "the base scene of the error cases must pass: {}", text(&check.stderr));
+    let out = dir.join("out");
+    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(run.status.success(), "the base scene of the error cases must run: {}", text(&run.stderr));
+    assert!(out.join("summary.json").exists(), "the base scene's run writes summary.json");
+    fs::remove_dir_all(&dir).expect("remove the temp dir");
+}
+
+#[test]
+fn error_missing_field() {
+    let scene = edit("density = 7800.0", "");
+    // The parser reports a missing key at the table that lacks it.
+    let location = at(&scene, "[[material]]");
+    assert_rejected("missing", &scene, &[], Expected { location, field: "density", wording: &["missing field"] });
+}
+
+#[test]
+fn error_unknown_material() {
+    // The first particle's material (the only line followed by `radius = 1.0e-3`).
+    let scene = edit("material = \"steel\"\nradius = 1.0e-3", "material = \"stel\"\nradius = 1.0e-3");
+    let location = at(&scene, "\"stel\"");
+    assert_rejected(
+        "unknown-material",
+        &scene,
+        &[],
+        Expected { location, field: "particle[0].material", wording: &["unknown material \"stel\"", "defined: \"steel\""] },
+    );
+}
+
+#[test]
+fn error_poisson_ratio_at_or_above_half() {
+    for nu in ["0.5", "0.7"] {
+        let line = format!("poisson_ratio = {nu}");
+        let scene = edit("poisson_ratio = 0.3", &line);
+        let location = at(&scene, &line);
+        assert_rejected(
+            &format!("poisson-{nu}"),
+            &scene,
+            &[],
+            Expected { location, field: "material[0].poisson_ratio", wording: &["−1 < ν < 0.5"] },
+        );
+    }
+}
+
+#[test]
+fn error_youngs_modulus_not_positive() {
+    for e in ["0.0", "-200e9"] {
+        let line = format!("youngs_modulus = {e}");
+        let scene = edit("youngs_modulus = 200e9", &line);
+        let location = at(&scene, &line);
+        assert_rejected(
+            &format!("youngs-{e}"),
+            &scene,
+            &[],
+            Expected { location, field: "material[0].youngs_modulus", wording: &["> 0"] },
+        );
+    }
+}
+
+#[test]
+fn error_restitution_outside_unit_interval() {
+    for e in ["0.0", "1.5"] {
+        let line = format!("restitution = {e}");
+        let scene = edit("restitution = 0.9", &line);
+        let location = at(&scene, &line);
+        assert_rejected(
+            &format!("restitution-{e}"),
+            &scene,
+            &[],
+            Expected { location, field: "material[0].restitution", wording: &["0 < e ≤ 1"] },
+        );
+    }
+}
+
+#[test]
+fn error_negative_radius() {
+    let scene = edit("radius = 1.0e-3", "radius = -1.0e-3");
+    let location = at(&scene, "radius = -1.0e-3");
+    assert_rejected("radius", &scene, &[], Expected { location, field: "particle[0].radius", wording: &["> 0"] });
+}
+
+#[test]
+fn error_nan_position() {
+    let scene = edit("position = [0.0, 0.0, 0.0]", "position = [nan, 0.0, 0.0]");
+    let location = at(&scene, "position = [nan, 0.0, 0.0]");
+    assert_rejected("nan", &scene, &[], Expected { location, field: "particle[0].position", wording: &["finite"] });
+}
+
+/// Two balls of radius 1 mm whose centres are `d` metres apart.
+fn two_balls_apart(d: f64) -> String {
+    edit("position = [0.0, 0.0, 3e-3]", &format!("position = [0.0, 0.0, {d:e}]"))
+}
+
+#[test]
+fn error_initial_overlap_above_allowed_fraction() {
+    // Overlap 2 × MAX_INITIAL_OVERLAP of R = 1 mm: twice the allowed fraction.
+    let d = 2e-3 - 2.0 * MAX_INITIAL_OVERLAP * 1e-3;
+    let scene = two_balls_apart(d);
+    let location = at(&scene, &format!("position = [0.0, 0.0, {d:e}]"));
+    let allowed = format!("at most {} % allowed", 100.0 * MAX_INITIAL_OVERLAP);
+    assert_rejected(
+        "overlap",
+        &scene,
+        &[],
+        Expected { location, field: "particle[1].position", wording: &["overlaps particle[0]", &allowed] },
+    );
+}
+
+#[test]
+fn initial_overlap_below_allowed_fraction_is_accepted() {
+    // Half the allowed overlap: the limit is the stated fraction, not zero.
+    let d = 2e-3 - 0.5 * MAX_INITIAL_OVERLAP * 1e-3;
+    let dir = fresh_dir("overlap-ok");
+    let path = dir.join("scene.toml");
+    fs::write(&path, two_balls_apart(d)).expect("write the scene");
+    let check = granula(&["check".as_ref(), path.as_os_str()]);
+    assert!(check.status.success(), "an overlap of half the allowed fraction is accepted: {}", text(&check.stderr));
+    fs::remove_dir_all(&dir).expect("remove the temp dir");
+}
+
+#[test]
+fn error_coincident_centres() {
+    let scene = two_balls_apart(0.0);
+    let location = at(&scene, "position = [0.0, 0.0, 0e0]");
+    assert_rejected(
+        "coincident",
+        &scene,
+        &[],
+        Expected { location, field: "particle[1].position", wording: &["same centre as particle[0]"] },
+    );
+}
+
+#[test]
+fn error_unknown_key_in_simulation() {
+    let scene = insert_after("t_end = 1e-7", "time_step = 1e-8");
+    let location = at(&scene, "time_step = 1e-8");
+    assert_rejected("key-simulation", &scene, &[], Expected { location, field: "time_step", wording: &["unknown field", "`dt`"] });
+}
+
+#[test]
+fn error_unknown_key_in_material() {
+    let scene = insert_after("friction = 0.3", "colour = \"grey\"");
+    let location = at(&scene, "colour = \"grey\"");
+    assert_rejected(
+        "key-material",
+        &scene,
+        &[],
+        Expected { location, field: "colour", wording: &["unknown field", "`youngs_modulus`"] },
+    );
+}
+
+#[test]
+fn error_unknown_key_in_wall() {
+    let scene = insert_after("normal = [0.0, 0.0, 1.0]", "velocity = [0.0, 0.0, 1.0]");
+    let location = at(&scene, "velocity = [0.0, 0.0, 1.0]");
+    assert_rejected("key-wall", &scene, &[], Expected { location, field: "velocity", wording: &["unknown field", "`normal`"] });
+}
+
+#[test]
+fn error_unknown_wall_type() {
+    let scene = edit("type = \"plane\"", "type = \"box\"");
+    let location = at(&scene, "type = \"box\"");
+    assert_rejected(
+        "wall-type",
+        &scene,
+        &[],
+        Expected { location, field: "wall[0].type", wording: &["\"plane\", \"cylinder\", \"sphere\" or \"rod\""] },
+    );
+}
+
+#[test]
+fn error_wall_key_of_another_type() {
+    let scene = insert_after("normal = [0.0, 0.0, 1.0]", "radius = 0.01");
+    let location = at(&scene, "radius = 0.01");
+    assert_rejected(
+        "wall-key",
+        &scene,
+        &[],
+        Expected { location, field: "wall[0].radius", wording: &["a plane wall has no `radius`", "point, normal"] },
+    );
+}
+
+/// The base scene's material with its particles taken from `packing.csv`.
+fn packing_scene() -> String {
+    let materials_end = line_of(BASE, "friction = 0.3");
+    let mut scene: String = BASE.lines().take(materials_end).map(|l| format!("{l}\n")).collect();
+    scene.push_str("\n[[particles]]\nfile = \"packing.csv\"\nmaterial = \"steel\"\n");
+    scene
+}
+
+#[test]
+fn packing_scene_is_valid() {
+    let dir = fresh_dir("packing-ok");
+    let path = dir.join("scene.toml");
+    fs::write(&path, packing_scene()).expect("write the scene");
+    fs::write(dir.join("packing.csv"), "x,y,z,radius\n0.0,0.0,0.0,1e-3\n0.0,0.0,3e-3,1e-3\n").expect("write the packing");
+    let check = granula(&["check".as_ref(), path.as_os_str()]);
+    assert!(check.status.success(), "the packing control scene must pass: {}", text(&check.stderr));
+    fs::remove_dir_all(&dir).expect("remove the temp dir");
+}
+
+#[test]
+fn error_packing_bad_number() {
+    let csv = "x,y,z,radius\n0.0,0.0,0.0,1e-3\n0.0,0.0,3e-e,1e-3\n";
+    assert_rejected(
+        "csv-number",
+        &packing_scene(),
+        &[("packing.csv", csv)],
+        Expected {
+            location: "packing.csv:3:".into(),
+            field: "particles.file",
+            wording: &["column 3 (z)", "\"3e-e\" is not a number"],
+        },
+    );
+}
+
+#[test]
+fn error_packing_wrong_column_count() {
+    for (tag, row, count) in [("csv-short", "0.0,0.0,3e-3", "3 columns"), ("csv-long", "0.0,0.0,3e-3,1e-3,1.0", "5 columns")] {
+        let csv = format!("x,y,z,radius\n0.0,0.0,0.0,1e-3\n{row}\n");
+        assert_rejected(
+            tag,
+            &packing_scene(),
+            &[("packing.csv", &csv)],
+            Expected {
+                location: "packing.csv:3:".into(),
+                field: "particles.file",
+                wording: &[count, "expected 4 (x,y,z,radius) or 7 (x,y,z,radius,vx,vy,vz)"],
+            },
+        );
+    }
+}
+
+// ---- Stale outputs --------------------------------------------------------------------
+
+const STALE: &str = "{\"stale\": true}\n";
+
+/// A scene that fails validation is rejected before the output directory is touched: an
+/// earlier run's files stay exactly as they were (including its `summary.json`, which is
+/// from that earlier, finished run), and nothing of the failed run is added.
+#[test]
+fn stale_summary_after_validation_error_is_untouched() {
+    let dir = fresh_dir("stale-validation");
+    let path = dir.join("scene.toml");
+    fs::write(&path, edit("poisson_ratio = 0.3", "poisson_ratio = 0.5")).expect("write the scene");
+    let out = dir.join("out");
+    fs::create_dir_all(&out).expect("create the old output dir");
+    fs::write(out.join("summary.json"), STALE).expect("write an old summary");
+    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(!run.status.success(), "the invalid scene is rejected");
+    assert_eq!(fs::read_to_string(out.join("summary.json")).expect("old summary kept"), STALE);
+    let entries: Vec<_> = fs::read_dir(&out).expect("out exists").map(|e| e.expect("entry").file_name()).collect();
+    assert_eq!(entries, ["summary.json"], "the failed run wrote nothing into {}", out.display());
+    fs::remove_dir_all(&dir).expect("remove the temp dir");
+}
+
+/// A run that fails after it has opened the output directory (here `walls.csv` cannot be
+/// created because a directory of that name is in the way) removes the earlier
+/// `summary.json` first, so the directory does not look complete; a later successful run
+/// writes a fresh one.
+#[test]
+fn stale_summary_removed_when_run_fails_midway() {
+    let dir = fresh_dir("stale-run");
+    let path = dir.join("scene.toml");
+    fs::write(&path, BASE).expect("write the scene");
+    let out = dir.join("out");
+    fs::create_dir_all(out.join("walls.csv")).expect("block walls.csv with a directory");
+    fs::write(out.join("summary.json"), STALE).expect("write an old summary");
+    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let stderr = text(&run.stderr);
+    assert!(run.status.code().is_some_and(|c| c != 0), "the blocked run fails: {stderr}");
+    assert!(!stderr.contains("panicked") && stderr.matches('\n').count() == 1, "one-line error: {stderr:?}");
+    assert!(stderr.contains("walls.csv"), "the error names the file: {stderr}");
+    assert!(!out.join("summary.json").exists(), "the stale summary.json was removed");
+
+    fs::remove_dir_all(out.join("walls.csv")).expect("unblock walls.csv");
+    fs::write(out.join("summary.json"), STALE).expect("write an old summary again");
+    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(run.status.success(), "the unblocked run succeeds: {}", text(&run.stderr));
+    let summary = fs::read_to_string(out.join("summary.json")).expect("a new summary.json");
+    assert_ne!(summary, STALE, "summary.json is the new run's");
+    fs::remove_dir_all(&dir).expect("remove the temp dir");
+}
