@@ -7,26 +7,35 @@ use std::path::Path;
 
 use crate::scene::{ParticleSpec, SceneError};
 
-/// Reads a packing file and appends its balls (material `material`, `velocity` added to
-/// every ball's own velocity) to `out`.
-pub fn read_csv(path: &Path, material: usize, velocity: [f64; 3], out: &mut Vec<ParticleSpec>) -> Result<(), SceneError> {
+/// Reads the packing file of the scene's `[[particles]]` entry `set` and appends its balls
+/// (material `material`, `velocity` added to every ball's own velocity) to `out`; returns
+/// the file line of each appended ball.
+pub fn read_csv(
+    path: &Path,
+    set: usize,
+    material: usize,
+    velocity: [f64; 3],
+    out: &mut Vec<ParticleSpec>,
+) -> Result<Vec<usize>, SceneError> {
     let err = |line: Option<usize>, message: String| SceneError {
         file: Some(path.to_path_buf()),
         line,
-        field: "particles.file".into(),
+        field: format!("particles[{set}].file"),
         message,
     };
     let text = std::fs::read_to_string(path).map_err(|e| err(None, format!("cannot read the packing file: {e}")))?;
     parse_csv(&text, material, velocity, out).map_err(|(line, message)| err(Some(line), message))
 }
 
-/// Parses packing CSV text; on error returns the 1-based line and the message.
+/// Parses packing CSV text, returning the 1-based line of each ball; on error returns the
+/// line and the message.
 pub fn parse_csv(
     text: &str,
     material: usize,
     velocity: [f64; 3],
     out: &mut Vec<ParticleSpec>,
-) -> Result<(), (usize, String)> {
+) -> Result<Vec<usize>, (usize, String)> {
+    let mut ball_lines = Vec::new();
     const COLUMNS: [&str; 7] = ["x", "y", "z", "radius", "vx", "vy", "vz"];
     let header_line = first_content_line(text);
     for (k, line) in text.lines().enumerate() {
@@ -66,8 +75,9 @@ pub fn parse_csv(
             velocity: [own[0] + velocity[0], own[1] + velocity[1], own[2] + velocity[2]],
             angular_velocity: [0.0; 3],
         });
+        ball_lines.push(line_no);
     }
-    Ok(())
+    Ok(ball_lines)
 }
 
 /// Index of the first line that is neither blank nor a comment.

@@ -68,8 +68,8 @@ impl Scales {
     ///
     /// The relative speed bound is the diagonal of the bounding box of all particle
     /// velocities (≥ the largest pairwise relative speed), and, when there are walls, at
-    /// least the largest particle speed: a particle stopped by a wall is then hit by the
-    /// others at up to that speed.
+    /// least the largest particle speed plus `|g| t_end`: a particle stopped by a wall is then
+    /// hit by the others at up to that speed.
     pub fn of(scene: &Scene) -> Scales {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         let mut max_speed = 0.0f64;
@@ -82,7 +82,11 @@ impl Scales {
             max_speed = max_speed.max((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
         }
         let spread = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt();
-        let relative_speed = if scene.walls.is_empty() { spread } else { spread.max(max_speed) };
+        // Gravity cannot change relative speeds between particles, but a particle falling
+        // onto a wall arrives up to |g| t_end faster.
+        let g = scene.gravity;
+        let wall_speed = max_speed + (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt() * scene.t_end;
+        let relative_speed = if scene.walls.is_empty() { spread } else { spread.max(wall_speed) };
 
         // Smallest radius per material: the stiffest, shortest collisions.
         let nm = scene.materials.len();
@@ -124,7 +128,7 @@ impl Scales {
                 for w in &scene.walls {
                     let mw = &scene.materials[w.material];
                     let y = effective_youngs_modulus(ma.youngs_modulus, ma.poisson_ratio, mw.youngs_modulus, mw.poisson_ratio);
-                    consider(HertzCollision::new(ra, mass_a, y, max_speed.max(f64::MIN_POSITIVE)), ra);
+                    consider(HertzCollision::new(ra, mass_a, y, wall_speed.max(f64::MIN_POSITIVE)), ra);
                 }
             }
         }

@@ -190,16 +190,24 @@ impl Scene {
     /// Parses and validates a scene from TOML text; `base` resolves packing files.
     pub fn from_toml(text: &str, base: &Path) -> Result<Scene, SceneError> {
         let lines = LineIndex::new(text);
-        let raw: RawScene = toml::from_str(text).map_err(|e| SceneError {
-            file: None,
-            line: e.span().map(|s| lines.line(s.start)),
-            field: "scene".into(),
-            message: e.message().trim().replace('\n', " "),
+        let raw: RawScene = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| lines.line(s.start));
+            let message = e.message().trim().replace('\n', " ");
+            SceneError { file: None, line, field: parse_error_field(text, line, &message), message }
         })?;
         let mut spans = HashMap::new();
-        let scene = lower(raw, base, &lines, &mut spans)?;
+        let mut sources = Vec::new();
+        let scene = lower(raw, base, &lines, &mut spans, &mut sources)?;
         scene.validate().map_err(|mut e| {
-            e.line = e.line.or_else(|| line_of(&spans, &e.field));
+            // A particle from a packing file is located by its line in that file.
+            let source = particle_index(&e.field).and_then(|k| sources.get(k).cloned().flatten());
+            match source {
+                Some((file, line)) => {
+                    e.file = Some(file);
+                    e.line = Some(line);
+                }
+                None => e.line = e.line.or_else(|| line_of(&spans, &e.field)),
+            }
             e
         })?;
         Ok(scene)
@@ -356,6 +364,41 @@ fn friction(field: &str, mu: f64) -> Result<(), SceneError> {
     }
 }
 
+/// The particle index of a field path `particle[k]…`.
+fn particle_index(field: &str) -> Option<usize> {
+    field.strip_prefix("particle[")?.split(']').next()?.parse().ok()
+}
+
+/// The field a TOML parse error concerns: the table enclosing `line` (`material[1]` for the
+/// second `[[material]]`) and the key named in the message or written on that line.
+fn parse_error_field(text: &str, line: Option<usize>, message: &str) -> String {
+    let Some(line) = line else { return "scene".into() };
+    let mut table = String::new();
+    let mut counts: HashMap<String, usize> = HashMap::new();
+    let mut key = None;
+    for (k, l) in text.lines().take(line).enumerate() {
+        let l = l.trim();
+        if let Some(name) = l.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
+            let n = counts.entry(name.trim().to_string()).or_insert(0);
+            table = format!("{}[{}]", name.trim(), *n);
+            *n += 1;
+        } else if let Some(name) = l.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            table = name.trim().to_string();
+        } else if k + 1 == line {
+            key = l.split('=').next().map(str::trim).filter(|k| !k.is_empty() && !k.starts_with('#') && l.contains('='));
+        }
+    }
+    let named = ["missing field `", "unknown field `"]
+        .iter()
+        .find_map(|p| message.split(p).nth(1).and_then(|r| r.split('`').next()));
+    match (named.or(key), table.is_empty()) {
+        (Some(k), false) => format!("{table}.{k}"),
+        (Some(k), true) => k.to_string(),
+        (None, false) => table,
+        (None, true) => "scene".into(),
+    }
+}
+
 /// Byte offset → 1-based line number.
 struct LineIndex {
     starts: Vec<usize>,
@@ -502,7 +545,16 @@ fn take<T>(s: S<T>, path: String, lines: &LineIndex, spans: &mut HashMap<String,
     s.into_inner()
 }
 
-fn lower(raw: RawScene, base: &Path, lines: &LineIndex, spans: &mut HashMap<String, usize>) -> Result<Scene, SceneError> {
+/// Where a particle came from: `Some((file, line))` for a packing-file ball.
+type Source = Option<(PathBuf, usize)>;
+
+fn lower(
+    raw: RawScene,
+    base: &Path,
+    lines: &LineIndex,
+    spans: &mut HashMap<String, usize>,
+    sources: &mut Vec<Source>,
+) -> Result<Scene, SceneError> {
     let at = |s: &std::ops::Range<usize>| Some(lines.line(s.start));
     let sim = raw.simulation;
     let dt = take(sim.dt, "simulation.dt".into(), lines, spans);
@@ -584,6 +636,7 @@ fn lower(raw: RawScene, base: &Path, lines: &LineIndex, spans: &mut HashMap<Stri
                 .map(|v| take(v, format!("particle[{k}].angular_velocity"), lines, spans))
                 .unwrap_or([0.0; 3]),
         });
+        sources.push(None);
     }
     for (g, set) in raw.particles.into_iter().enumerate() {
         let set_line = lines.line(set.span().start);
@@ -593,10 +646,11 @@ fn lower(raw: RawScene, base: &Path, lines: &LineIndex, spans: &mut HashMap<Stri
         let velocity = set.velocity.map(|v| take(v, format!("particles[{g}].velocity"), lines, spans)).unwrap_or([0.0; 3]);
         let file = base.join(set.file.into_inner());
         let first = particles.len();
-        crate::packing::read_csv(&file, material, velocity, &mut particles)?;
+        let csv_lines = crate::packing::read_csv(&file, g, material, velocity, &mut particles)?;
         for k in first..particles.len() {
             spans.insert(format!("particle[{k}]"), set_line);
         }
+        sources.extend(csv_lines.into_iter().map(|l| Some((file.clone(), l))));
     }
 
     let mut walls = Vec::new();

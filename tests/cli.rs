@@ -299,7 +299,7 @@ fn error_missing_field() {
     let scene = edit("density = 7800.0", "");
     // The parser reports a missing key at the table that lacks it.
     let location = at(&scene, "[[material]]");
-    assert_rejected("missing", &scene, &[], Expected { location, field: "density", wording: &["missing field"] });
+    assert_rejected("missing", &scene, &[], Expected { location, field: "material[0].density", wording: &["missing field"] });
 }
 
 #[test]
@@ -422,7 +422,7 @@ fn error_coincident_centres() {
 fn error_unknown_key_in_simulation() {
     let scene = insert_after("t_end = 1e-7", "time_step = 1e-8");
     let location = at(&scene, "time_step = 1e-8");
-    assert_rejected("key-simulation", &scene, &[], Expected { location, field: "time_step", wording: &["unknown field", "`dt`"] });
+    assert_rejected("key-simulation", &scene, &[], Expected { location, field: "simulation.time_step", wording: &["unknown field", "`dt`"] });
 }
 
 #[test]
@@ -433,7 +433,7 @@ fn error_unknown_key_in_material() {
         "key-material",
         &scene,
         &[],
-        Expected { location, field: "colour", wording: &["unknown field", "`youngs_modulus`"] },
+        Expected { location, field: "material[0].colour", wording: &["unknown field", "`youngs_modulus`"] },
     );
 }
 
@@ -441,7 +441,7 @@ fn error_unknown_key_in_material() {
 fn error_unknown_key_in_wall() {
     let scene = insert_after("normal = [0.0, 0.0, 1.0]", "velocity = [0.0, 0.0, 1.0]");
     let location = at(&scene, "velocity = [0.0, 0.0, 1.0]");
-    assert_rejected("key-wall", &scene, &[], Expected { location, field: "velocity", wording: &["unknown field", "`normal`"] });
+    assert_rejected("key-wall", &scene, &[], Expected { location, field: "wall[0].velocity", wording: &["unknown field", "`normal`"] });
 }
 
 #[test]
@@ -496,7 +496,7 @@ fn error_packing_bad_number() {
         &[("packing.csv", csv)],
         Expected {
             location: "packing.csv:3:".into(),
-            field: "particles.file",
+            field: "particles[0].file",
             wording: &["column 3 (z)", "\"3e-e\" is not a number"],
         },
     );
@@ -512,7 +512,7 @@ fn error_packing_wrong_column_count() {
             &[("packing.csv", &csv)],
             Expected {
                 location: "packing.csv:3:".into(),
-                field: "particles.file",
+                field: "particles[0].file",
                 wording: &[count, "expected 4 (x,y,z,radius) or 7 (x,y,z,radius,vx,vy,vz)"],
             },
         );
@@ -568,4 +568,27 @@ fn stale_summary_removed_when_run_fails_midway() {
     let summary = fs::read_to_string(out.join("summary.json")).expect("a new summary.json");
     assert_ne!(summary, STALE, "summary.json is the new run's");
     fs::remove_dir_all(&dir).expect("remove the temp dir");
+}
+
+#[test]
+fn error_wrong_value_type_names_the_field() {
+    let scene = edit("dt = 1e-8", "dt = \"1e-8\"");
+    let location = at(&scene, "dt = \"1e-8\"");
+    assert_rejected("value-type", &scene, &[], Expected { location, field: "simulation.dt", wording: &["invalid type", "expected f64"] });
+}
+
+#[test]
+fn error_overlap_in_packing_points_at_the_csv_line() {
+    // Balls 1 and 2 (file lines 3 and 4) overlap by 10 % of R.
+    let csv = "x,y,z,radius\n0.0,0.0,0.0,1e-3\n0.0,0.0,5e-3,1e-3\n0.0,0.0,6.9e-3,1e-3\n";
+    assert_rejected(
+        "csv-overlap",
+        &packing_scene(),
+        &[("packing.csv", csv)],
+        Expected {
+            location: "packing.csv:4:".into(),
+            field: "particle[2].position",
+            wording: &["overlaps particle[1]", "move them apart"],
+        },
+    );
 }
