@@ -56,6 +56,7 @@ fn main() -> ExitCode {
 
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
+    granula::cpu::check().map_err(anyhow::Error::msg)?;
     match cli.command {
         Command::Run { scene, out, neighbours } => {
             let s = Scene::from_file(&scene)?;

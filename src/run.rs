@@ -82,6 +82,8 @@ pub fn run(scene: &Scene, out: &Path, options: WorldOptions) -> Result<RunSummar
         &summary_path,
         &json!({
             "granula_version": env!("CARGO_PKG_VERSION"),
+            "instruction_set": crate::cpu::compiled_level(),
+            "kernel": "scalar reference",
             "particles": n,
             "steps": summary.steps,
             "dt": scene.dt,

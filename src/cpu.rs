@@ -1,0 +1,41 @@
+//! The instruction set the binary was compiled for, and a start-up check that the CPU has it.
+//!
+//! Every crate is compiled for one level (`.cargo/config.toml`: x86-64-v3 = AVX2 + FMA), so
+//! that developers, CI and users get the same bits. Running such a binary on an older CPU
+//! would die of SIGILL at the first AVX2 instruction; [`check`] turns that into a message.
+
+/// The instruction-set level the binary was compiled for.
+pub fn compiled_level() -> &'static str {
+    if cfg!(target_feature = "avx512f") {
+        "x86-64-v4 (AVX-512)"
+    } else if cfg!(all(target_feature = "avx2", target_feature = "fma")) {
+        "x86-64-v3 (AVX2 + FMA)"
+    } else if cfg!(target_arch = "x86_64") {
+        "x86-64 (SSE2)"
+    } else {
+        std::env::consts::ARCH
+    }
+}
+
+/// `Err` with the fix when this CPU lacks an instruction set the binary was compiled for.
+pub fn check() -> Result<(), String> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let needed: &[(&str, bool, bool)] = &[
+            ("avx2", cfg!(target_feature = "avx2"), std::arch::is_x86_feature_detected!("avx2")),
+            ("fma", cfg!(target_feature = "fma"), std::arch::is_x86_feature_detected!("fma")),
+            ("avx512f", cfg!(target_feature = "avx512f"), std::arch::is_x86_feature_detected!("avx512f")),
+        ];
+        let missing: Vec<&str> = needed.iter().filter(|(_, built, has)| *built && !*has).map(|(n, _, _)| *n).collect();
+        if !missing.is_empty() {
+            return Err(format!(
+                "this granula was compiled for {} but this CPU lacks {}; rebuild for it with \
+                 `RUSTFLAGS=\"-C target-cpu=native\" cargo build --release` (or `-C target-cpu=x86-64` \
+                 for any x86-64 CPU)",
+                compiled_level(),
+                missing.join(", ")
+            ));
+        }
+    }
+    Ok(())
+}
