@@ -55,10 +55,11 @@ pub enum NeighbourMode {
     Reference,
 }
 
-/// When the Verlet path re-sorts particles into Morton order (always at the first build).
+/// When the Verlet path sorts particles into Morton order: at the first build and then by
+/// the rule, except with `Never`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Resort {
-    /// Never after the first build.
+    /// Never: the particles keep the scene's order (for measuring what sorting buys).
     Never,
     /// At every `n`-th rebuild.
     EveryRebuilds(u32),
@@ -381,13 +382,30 @@ impl World {
     /// Verlet mode when `Σ v_max Δt` since the last build exceeds `s/2` (each particle has
     /// then possibly moved half the skin, so an unlisted pair could touch).
     fn update_contacts(&mut self, initial: bool) {
+        let due = match self.options.neighbours {
+            NeighbourMode::Reference => true,
+            NeighbourMode::Verlet => 2.0 * self.stats.displacement > self.skin && !self.options.skip_skin_check,
+        };
+        if initial || due {
+            self.rebuild(initial);
+        }
+    }
+
+    /// Rebuilds the neighbour list now (Morton re-sorting first if the rule says so). The
+    /// trajectory does not depend on when the list is rebuilt, so this is always safe, e.g.
+    /// after particles were moved by hand. The pair forces shown by
+    /// [`World::pair_contacts`] are zero until the next step.
+    pub fn rebuild_contacts(&mut self) {
+        self.rebuild(false);
+        let n = self.pairs.len();
+        self.pair_forces.resize(0);
+        self.pair_forces.resize(n);
+    }
+
+    fn rebuild(&mut self, initial: bool) {
         let margin = match self.options.neighbours {
             NeighbourMode::Reference => 0.0,
             NeighbourMode::Verlet => {
-                let due = 2.0 * self.stats.displacement > self.skin && !self.options.skip_skin_check;
-                if !(initial || due) {
-                    return;
-                }
                 if self.resort_due(initial) {
                     self.resort();
                 }
@@ -438,7 +456,7 @@ impl World {
 
     fn resort_due(&self, initial: bool) -> bool {
         if initial {
-            return true;
+            return self.options.resort != Resort::Never;
         }
         match self.options.resort {
             Resort::Never => false,
