@@ -68,6 +68,11 @@ pub enum Resort {
     Decay(f64),
 }
 
+/// The list is rebuilt once the accumulated `Σ v_max Δt` exceeds this fraction of the skin:
+/// two particles then have approached by at most `2 · ½ s = s`, so a pair that was not
+/// listed (`d ≥ R_i + R_j + s`) cannot touch (the skin-safety lemma of `proofs/`).
+pub const REBUILD_FRACTION: f64 = 0.5;
+
 /// Default Morton decay factor: re-sort once listed partners are twice as far apart in
 /// memory as just after the last sort.
 pub const RESORT_DECAY: f64 = 2.0;
@@ -384,7 +389,9 @@ impl World {
     fn update_contacts(&mut self, initial: bool) {
         let due = match self.options.neighbours {
             NeighbourMode::Reference => true,
-            NeighbourMode::Verlet => 2.0 * self.stats.displacement > self.skin && !self.options.skip_skin_check,
+            NeighbourMode::Verlet => {
+                self.stats.displacement > REBUILD_FRACTION * self.skin && !self.options.skip_skin_check
+            }
         };
         if initial || due {
             self.rebuild(initial);
