@@ -40,11 +40,29 @@ fn rebuild(c: &mut Criterion) {
     group.finish();
 }
 
+/// The parts of one rebuild of the 12 250-ball packing: the cell search and the
+/// accumulation index.
+fn rebuild_parts(c: &mut Criterion) {
+    use granula::neighbour::{CellSearch, Csr, Spheres};
+    let mut group = c.benchmark_group("rebuild_parts_12250");
+    group.sample_size(20);
+    let world = World::new(&dense_packing(12_250));
+    let p = &world.particles;
+    let mut search = CellSearch::default();
+    let (mut first, mut second, mut keys) = (Vec::new(), Vec::new(), Vec::new());
+    group.bench_function("cell_search", |b| {
+        b.iter(|| search.find(Spheres::of(p), 1e-4, &mut first, &mut second, &mut keys))
+    });
+    let mut csr = Csr::default();
+    group.bench_function("accumulation_index", |b| b.iter(|| csr.build(p.len(), &first, &second)));
+    group.finish();
+}
+
 fn step_morton(c: &mut Criterion) {
     let mut group = c.benchmark_group("step_12250");
     group.sample_size(10);
     let scene = dense_packing(12_250);
-    for (name, resort) in [("morton", Resort::Decay(granula::world::RESORT_DECAY)), ("shuffled", Resort::Never)] {
+    for (name, resort) in [("morton", Resort::AfterCells(granula::world::RESORT_CELLS)), ("shuffled", Resort::Never)] {
         let mut world = World::with_options(&scene, WorldOptions { resort, ..WorldOptions::default() });
         group.throughput(Throughput::Elements(12_250));
         group.bench_function(name, |b| b.iter(|| world.step()));
@@ -52,5 +70,5 @@ fn step_morton(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rebuild, step_morton);
+criterion_group!(benches, rebuild, rebuild_parts, step_morton);
 criterion_main!(benches);

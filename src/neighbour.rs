@@ -8,10 +8,12 @@
 //! * Swapping the two particles of a pair negates its force exactly (every operation of the
 //!   kernel is symmetric), so the orientation only decides the sign: the tangential spring
 //!   is stored in the list's orientation and negated when a Morton re-sort flips a pair.
-//! * The forces on a particle are summed in ascending order of the partner's *stable id*
-//!   (the [`Csr`] index), not in list order, so the trajectory does not depend on the
-//!   storage order, on how the list was built, or on which candidates are not in contact
-//!   (they contribute `±0.0`, which leaves a sum that started at `+0.0` unchanged).
+//! * The forces on a particle are summed in ascending order of the partner's slot (the
+//!   [`Csr`] index), so for a given storage order the trajectory does not depend on how the
+//!   list was built or on which candidates are not in contact (they contribute `±0.0`, which
+//!   leaves a sum that started at `+0.0` unchanged). The storage order itself follows a
+//!   Morton re-sort rule that depends on the motion only (`World`), the same for the skin
+//!   list and the every-step search.
 
 use granula_kernels::particles::Particles;
 use granula_kernels::vec3::Vec3;
@@ -55,9 +57,17 @@ const CELLS_PER_SPHERE: usize = 8;
 pub struct CellSearch {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
-    sorted: Vec<u32>,
     fill: Vec<u32>,
     partners: Vec<u32>,
+    found_lo: Vec<u32>,
+    found_hi: Vec<u32>,
+    first_start: Vec<u32>,
+    /// Centres, radii and slots in cell order, so the scan of a cell streams memory.
+    binned_x: Vec<f64>,
+    binned_y: Vec<f64>,
+    binned_z: Vec<f64>,
+    binned_r: Vec<f64>,
+    binned_slot: Vec<u32>,
 }
 
 impl CellSearch {
@@ -112,51 +122,115 @@ impl CellSearch {
         for c in 0..cells {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        self.sorted.clear();
-        self.sorted.resize(n, 0);
+        // Every entry of these buffers is overwritten below: resize only (no clearing).
+        for col in [&mut self.binned_x, &mut self.binned_y, &mut self.binned_z, &mut self.binned_r] {
+            col.resize(n, 0.0);
+        }
+        self.binned_slot.resize(n, 0);
         self.fill.clear();
         self.fill.extend_from_slice(&self.cell_start);
         for k in 0..n {
             let c = self.cell_of[k] as usize;
-            self.sorted[self.fill[c] as usize] = k as u32;
+            let q = self.fill[c] as usize;
             self.fill[c] += 1;
+            self.binned_x[q] = s.x[k];
+            self.binned_y[q] = s.y[k];
+            self.binned_z[q] = s.z[k];
+            self.binned_r[q] = s.radius[k];
+            self.binned_slot[q] = k as u32;
         }
-        for a in 0..n {
-            let ca = cell3(a);
-            let xa = [s.x[a], s.y[a], s.z[a]];
-            let ra = s.radius[a] + margin;
-            self.partners.clear();
-            for dz in -1i64..=1 {
-                let cz = ca[2] as i64 + dz;
-                if cz < 0 || cz >= dim[2] as i64 {
-                    continue;
-                }
-                for dy in -1i64..=1 {
-                    let cy = ca[1] as i64 + dy;
-                    if cy < 0 || cy >= dim[1] as i64 {
+        // Half stencil: each sphere against the later spheres of its own cell and every sphere
+        // of the 13 cells "after" it (+x; the row +y; the three rows of the layer +z), so
+        // each pair is met once. Hits are compacted branch-free into (lower, higher) slots.
+        let mut used = 0usize;
+        let (dx, dy) = (dim[0], dim[1]);
+        for cz in 0..dim[2] {
+            for cy in 0..dy {
+                for cx in 0..dx {
+                    let c = (cz * dy + cy) * dx + cx;
+                    let (own_start, own_end) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+                    if own_start == own_end {
                         continue;
                     }
-                    let row = (cz as usize * dim[1] + cy as usize) * dim[0];
-                    let x0 = ca[0].saturating_sub(1);
-                    let x1 = (ca[0] + 1).min(dim[0] - 1);
-                    // The cells x0..=x1 of one row are contiguous in the binned order.
-                    let range = self.cell_start[row + x0] as usize..self.cell_start[row + x1 + 1] as usize;
-                    for &b in &self.sorted[range] {
-                        let bu = b as usize;
-                        if bu <= a {
-                            continue;
+                    // Forward neighbour cells as contiguous ranges of the binned order.
+                    let mut ranges = [(0usize, 0usize); 5];
+                    let mut count = 0;
+                    let x0 = cx.saturating_sub(1);
+                    let x1 = (cx + 1).min(dx - 1);
+                    if cx + 1 < dx {
+                        ranges[count] = (self.cell_start[c + 1] as usize, self.cell_start[c + 2] as usize);
+                        count += 1;
+                    }
+                    if cy + 1 < dy {
+                        let row = (cz * dy + cy + 1) * dx;
+                        ranges[count] = (self.cell_start[row + x0] as usize, self.cell_start[row + x1 + 1] as usize);
+                        count += 1;
+                    }
+                    if cz + 1 < dim[2] {
+                        for ny in cy.saturating_sub(1)..=(cy + 1).min(dy - 1) {
+                            let row = ((cz + 1) * dy + ny) * dx;
+                            ranges[count] = (self.cell_start[row + x0] as usize, self.cell_start[row + x1 + 1] as usize);
+                            count += 1;
                         }
-                        let r = [xa[0] - s.x[bu], xa[1] - s.y[bu], xa[2] - s.z[bu]];
-                        let d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-                        let reach = ra + s.radius[bu];
-                        if d2 < reach * reach {
-                            self.partners.push(b);
+                    }
+                    let forward: usize = ranges[..count].iter().map(|r| r.1 - r.0).sum();
+                    for q in own_start..own_end {
+                        let xa = [self.binned_x[q], self.binned_y[q], self.binned_z[q]];
+                        let ra = self.binned_r[q] + margin;
+                        let a = self.binned_slot[q];
+                        // The compaction writes before it tests: make room for every candidate.
+                        let room = used + (own_end - q) + forward;
+                        if self.found_lo.len() < room {
+                            self.found_lo.resize(room + n, 0);
+                            self.found_hi.resize(room + n, 0);
+                        }
+                        for &(start, end) in core::iter::once(&(q + 1, own_end)).chain(&ranges[..count]) {
+                            let candidates = self.binned_x[start..end]
+                                .iter()
+                                .zip(&self.binned_y[start..end])
+                                .zip(&self.binned_z[start..end])
+                                .zip(&self.binned_r[start..end])
+                                .zip(&self.binned_slot[start..end]);
+                            for ((((&x, &y), &z), &r), &b) in candidates {
+                                let d = [xa[0] - x, xa[1] - y, xa[2] - z];
+                                let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                                let reach = ra + r;
+                                self.found_lo[used] = a.min(b);
+                                self.found_hi[used] = a.max(b);
+                                used += (d2 < reach * reach) as usize;
+                            }
                         }
                     }
                 }
             }
-            self.partners.sort_unstable();
-            for &b in &self.partners {
+        }
+        self.found_lo.truncate(used);
+        self.found_hi.truncate(used);
+        // Counting sort by the lower slot, then each slot's partners by slot: the list comes
+        // out sorted by (first, second) without a global sort.
+        self.first_start.clear();
+        self.first_start.resize(n + 1, 0);
+        for &a in &self.found_lo {
+            self.first_start[a as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.first_start[k + 1] += self.first_start[k];
+        }
+        self.partners.resize(self.found_lo.len(), 0);
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.first_start[..n]);
+        for (&a, &b) in self.found_lo.iter().zip(&self.found_hi) {
+            let slot = &mut self.fill[a as usize];
+            self.partners[*slot as usize] = b;
+            *slot += 1;
+        }
+        first.reserve(self.partners.len());
+        second.reserve(self.partners.len());
+        keys.reserve(self.partners.len());
+        for a in 0..n {
+            let partners = &mut self.partners[self.first_start[a] as usize..self.first_start[a + 1] as usize];
+            partners.sort_unstable();
+            for &b in partners.iter() {
                 first.push(a as u32);
                 second.push(b);
                 keys.push(contact_key(a as u32, b));
@@ -254,21 +328,24 @@ impl ContactList {
     }
 }
 
-/// For each particle slot, its pair-list entries in ascending order of partner stable id:
+/// For each particle slot, its pair-list entries in ascending order of partner slot:
 /// entry `e` is pair `e >> 1`, with the particle first (`e & 1 == 0`) or second.
+///
+/// The list is sorted by `(first, second)` with `first < second`, so scattering its entries
+/// in list order gives each slot its partners in ascending order without a sort: first the
+/// pairs `(a, k)`, `a < k`, by `a`, then the pairs `(k, b)` by `b`.
 #[derive(Clone, Debug, Default)]
 pub struct Csr {
     /// `entries[offsets[k]..offsets[k + 1]]` belong to slot `k`.
     pub offsets: Vec<u32>,
     /// Encoded pair entries.
     pub entries: Vec<u32>,
-    partner_id: Vec<u32>,
     cursor: Vec<u32>,
 }
 
 impl Csr {
-    /// Builds the index of the pair list `(first, second)` over `n` slots with stable ids `id`.
-    pub fn build(&mut self, n: usize, first: &[u32], second: &[u32], id: &[u32]) {
+    /// Builds the index of the sorted pair list `(first, second)` over `n` slots.
+    pub fn build(&mut self, n: usize, first: &[u32], second: &[u32]) {
         self.offsets.clear();
         self.offsets.resize(n + 1, 0);
         for (&a, &b) in first.iter().zip(second) {
@@ -278,37 +355,17 @@ impl Csr {
         for k in 0..n {
             self.offsets[k + 1] += self.offsets[k];
         }
-        let total = self.offsets[n] as usize;
         self.entries.clear();
-        self.entries.resize(total, 0);
-        self.partner_id.clear();
-        self.partner_id.resize(total, 0);
+        self.entries.resize(self.offsets[n] as usize, 0);
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.offsets[..n]);
         for (p, (&a, &b)) in first.iter().zip(second).enumerate() {
-            let p = p as u32;
+            let entry = (p as u32) << 1;
             let (a, b) = (a as usize, b as usize);
-            let ea = self.cursor[a] as usize;
-            self.entries[ea] = p << 1;
-            self.partner_id[ea] = id[b];
+            self.entries[self.cursor[a] as usize] = entry;
             self.cursor[a] += 1;
-            let eb = self.cursor[b] as usize;
-            self.entries[eb] = (p << 1) | 1;
-            self.partner_id[eb] = id[a];
+            self.entries[self.cursor[b] as usize] = entry | 1;
             self.cursor[b] += 1;
-        }
-        for k in 0..n {
-            let r = self.offsets[k] as usize..self.offsets[k + 1] as usize;
-            let (ents, ids) = (&mut self.entries[r.clone()], &mut self.partner_id[r]);
-            // Insertion sort: a particle has a handful of partners.
-            for i in 1..ents.len() {
-                let mut j = i;
-                while j > 0 && ids[j - 1] > ids[j] {
-                    ids.swap(j - 1, j);
-                    ents.swap(j - 1, j);
-                    j -= 1;
-                }
-            }
         }
     }
 }

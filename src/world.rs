@@ -55,17 +55,16 @@ pub enum NeighbourMode {
     Reference,
 }
 
-/// When the Verlet path sorts particles into Morton order: at the first build and then by
-/// the rule, except with `Never`.
+/// When particles are sorted into Morton order: at set-up and then by the rule, except with
+/// `Never`. The rule depends on the motion only, not on the list, so the skin list and the
+/// every-step reference search sort at the same steps and keep the same storage order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Resort {
     /// Never: the particles keep the scene's order (for measuring what sorting buys).
     Never,
-    /// At every `n`-th rebuild.
-    EveryRebuilds(u32),
-    /// When the mean slot distance `|first − second|` of the listed pairs exceeds this
-    /// factor times its value just after the last sort (the order has decayed).
-    Decay(f64),
+    /// Once `Σ v_max Δt` since the last sort exceeds this many cell widths `2 R_max + s`:
+    /// particles may then have changed cells, and the order decays.
+    AfterCells(f64),
 }
 
 /// The list is rebuilt once the accumulated `Σ v_max Δt` exceeds this fraction of the skin:
@@ -73,16 +72,15 @@ pub enum Resort {
 /// listed (`d ≥ R_i + R_j + s`) cannot touch (the skin-safety lemma of `proofs/`).
 pub const REBUILD_FRACTION: f64 = 0.5;
 
-/// Default Morton decay factor: re-sort once listed partners are twice as far apart in
-/// memory as just after the last sort.
-pub const RESORT_DECAY: f64 = 2.0;
+/// Default re-sort rule: once particles may have moved one cell width since the last sort.
+pub const RESORT_CELLS: f64 = 1.0;
 
 /// Options of a world beyond its scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldOptions {
     /// Contact detection.
     pub neighbours: NeighbourMode,
-    /// Morton re-sorting rule (Verlet mode).
+    /// Morton re-sorting rule.
     pub resort: Resort,
     /// Test switch: never rebuild the list after the first build (violates the skin
     /// criterion on purpose, to show that the criterion is what keeps contacts found).
@@ -91,7 +89,7 @@ pub struct WorldOptions {
 
 impl Default for WorldOptions {
     fn default() -> Self {
-        WorldOptions { neighbours: NeighbourMode::Verlet, resort: Resort::Decay(RESORT_DECAY), skip_skin_check: false }
+        WorldOptions { neighbours: NeighbourMode::Verlet, resort: Resort::AfterCells(RESORT_CELLS), skip_skin_check: false }
     }
 }
 
@@ -104,6 +102,8 @@ pub struct ListStats {
     pub resorts: u64,
     /// Accumulated `Σ v_max Δt` since the last build, m.
     pub displacement: f64,
+    /// Accumulated `Σ v_max Δt` since the last Morton sort, m.
+    pub displacement_since_sort: f64,
 }
 
 /// A world ready to step.
@@ -120,8 +120,9 @@ pub struct World {
     step: u64,
     options: WorldOptions,
     skin: f64,
+    /// Width of the Morton cells, `2 R_max + s` (the list's cell width), m.
+    cell_width: f64,
     stats: ListStats,
-    sorted_locality: f64,
     search: CellSearch,
     pairs: ContactList,
     csr: Csr,
@@ -241,8 +242,8 @@ impl World {
             step: 0,
             options,
             skin: scene.skin,
+            cell_width: 2.0 * scene.particles.iter().map(|p| p.radius).fold(0.0, f64::max) + scene.skin,
             stats: ListStats::default(),
-            sorted_locality: 0.0,
             search: CellSearch::default(),
             pairs: ContactList::default(),
             csr: Csr::default(),
@@ -316,8 +317,10 @@ impl World {
     /// The particle–particle candidates of the last force evaluation, read-only: storage
     /// slots `(first[k], second[k])` with `first < second`, sorted, and their forces (zero
     /// for candidates not in contact). Slots change at Morton re-sorts; see [`World::slot_of`].
+    /// Empty after [`World::rebuild_contacts`] until the next step.
     pub fn pair_contacts(&self) -> (&[u32], &[u32], &PairForces) {
-        (&self.pairs.first, &self.pairs.second, &self.pair_forces)
+        let n = self.pair_forces.fx.len();
+        (&self.pairs.first[..n], &self.pairs.second[..n], &self.pair_forces)
     }
 
     /// Current energies.
@@ -368,7 +371,9 @@ impl World {
         drift(&mut p.x, &p.vx, self.dt);
         drift(&mut p.y, &p.vy, self.dt);
         drift(&mut p.z, &p.vz, self.dt);
-        self.stats.displacement += max_speed(p) * self.dt;
+        let moved = max_speed(p) * self.dt;
+        self.stats.displacement += moved;
+        self.stats.displacement_since_sort += moved;
         self.update_contacts(false);
         self.compute_forces(self.dt);
         let p = &mut self.particles;
@@ -385,7 +390,8 @@ impl World {
 
     /// Rebuilds the contact candidates where needed: every step in reference mode; in
     /// Verlet mode when `Σ v_max Δt` since the last build exceeds `s/2` (each particle has
-    /// then possibly moved half the skin, so an unlisted pair could touch).
+    /// then possibly moved half the skin, so an unlisted pair could touch), or when a Morton
+    /// re-sort is due.
     fn update_contacts(&mut self, initial: bool) {
         let due = match self.options.neighbours {
             NeighbourMode::Reference => true,
@@ -393,40 +399,32 @@ impl World {
                 self.stats.displacement > REBUILD_FRACTION * self.skin && !self.options.skip_skin_check
             }
         };
-        if initial || due {
+        if initial || due || self.resort_due(false) {
             self.rebuild(initial);
         }
     }
 
     /// Rebuilds the neighbour list now (Morton re-sorting first if the rule says so). The
     /// trajectory does not depend on when the list is rebuilt, so this is always safe, e.g.
-    /// after particles were moved by hand. The pair forces shown by
-    /// [`World::pair_contacts`] are zero until the next step.
+    /// after particles were moved by hand.
     pub fn rebuild_contacts(&mut self) {
         self.rebuild(false);
-        let n = self.pairs.len();
         self.pair_forces.resize(0);
-        self.pair_forces.resize(n);
     }
 
     fn rebuild(&mut self, initial: bool) {
+        if self.resort_due(initial) {
+            self.resort();
+        }
         let margin = match self.options.neighbours {
             NeighbourMode::Reference => 0.0,
-            NeighbourMode::Verlet => {
-                if self.resort_due(initial) {
-                    self.resort();
-                }
-                self.skin
-            }
+            NeighbourMode::Verlet => self.skin,
         };
         let pairs = &mut self.pairs;
         self.search.find(Spheres::of(&self.particles), margin, &mut pairs.next_first, &mut pairs.next_second, &mut pairs.next_keys);
         pairs.commit();
         let p = &self.particles;
-        self.csr.build(p.len(), &pairs.first, &pairs.second, &p.id);
-        if self.options.neighbours == NeighbourMode::Verlet && self.stats.resorts > 0 && self.sorted_locality == 0.0 {
-            self.sorted_locality = self.locality();
-        }
+        self.csr.build(p.len(), &pairs.first, &pairs.second);
 
         // Wall candidates, ordered by (particle id, wall).
         let wc = &mut self.wall_contacts;
@@ -455,30 +453,20 @@ impl World {
         self.stats.displacement = 0.0;
     }
 
-    /// Mean `|first − second|` of the listed pairs: how far apart in memory partners are.
-    fn locality(&self) -> f64 {
-        let n = self.pairs.len().max(1) as f64;
-        self.pairs.first.iter().zip(&self.pairs.second).map(|(&a, &b)| (b - a) as f64).sum::<f64>() / n
-    }
-
     fn resort_due(&self, initial: bool) -> bool {
-        if initial {
-            return self.options.resort != Resort::Never;
-        }
         match self.options.resort {
             Resort::Never => false,
-            Resort::EveryRebuilds(n) => n > 0 && self.stats.builds % n as u64 == 0,
-            Resort::Decay(factor) => self.sorted_locality > 0.0 && self.locality() > factor * self.sorted_locality,
+            Resort::AfterCells(cells) => initial || self.stats.displacement_since_sort > cells * self.cell_width,
         }
     }
+
 
     /// Permutes the particles into Morton order of their cells (cells of the list's width,
     /// `2 R_max + s`) and rewrites the pair list and its springs in the new slots.
     fn resort(&mut self) {
+        let h = self.cell_width;
         let p = &self.particles;
         let n = p.len();
-        let r_max = p.radius.iter().fold(0.0f64, |a, &b| a.max(b));
-        let h = 2.0 * r_max + self.skin;
         let lo = [p.x.iter(), p.y.iter(), p.z.iter()].map(|c| c.fold(f64::INFINITY, |a, &b| a.min(b)));
         self.morton_codes.clear();
         for k in 0..n {
@@ -498,7 +486,7 @@ impl World {
         self.particles.permute(&self.morton_order, &mut self.permute_scratch);
         self.pairs.remap_pairs(&self.new_slot);
         self.stats.resorts += 1;
-        self.sorted_locality = 0.0;
+        self.stats.displacement_since_sort = 0.0;
     }
 
     /// Contact forces and torques at the current positions; `spring_dt` is the time over

@@ -131,14 +131,17 @@ fn bits(v: &[[f64; 3]]) -> Vec<u64> {
     v.iter().flatten().map(|x| x.to_bits()).collect()
 }
 
-/// The skin list (with Morton re-sorts) and the every-step reference give bitwise the same
-/// trajectory: the accumulation order is fixed by partner ids, non-contacting candidates add
-/// exact zeros, and pair forces are exactly antisymmetric, so how the list was built cannot
-/// show in the bits. With the skin check off, contacts are missed and the run differs.
+/// The skin list and the every-step reference, with the same Morton re-sort rule, give
+/// bitwise the same trajectory: the storage order follows the motion only, the accumulation
+/// order is fixed by partner slots, non-contacting candidates add exact zeros, and pair
+/// forces are exactly antisymmetric, so how the list was built cannot show in the bits.
+/// With the skin check off, contacts are missed and the run differs.
 #[test]
 fn skin_list_matches_every_step_search_bitwise() {
     let scene = dense_impact(3000, 2000);
-    let verlet = WorldOptions { resort: Resort::EveryRebuilds(3), ..WorldOptions::default() };
+    // Re-sort whenever particles may have moved a fifth of a cell: many re-sorts in the run.
+    let resort = Resort::AfterCells(0.2);
+    let verlet = WorldOptions { resort, ..WorldOptions::default() };
     let (state_v, forces_v, w) = trajectory(&scene, verlet);
     let stats = w.list_stats();
     assert!(stats.builds >= 20, "the run must exercise many rebuilds, got {}", stats.builds);
@@ -146,7 +149,7 @@ fn skin_list_matches_every_step_search_bitwise() {
     let head_peak = forces_v.chunks(2).map(|f| f[0][2].abs()).fold(0.0, f64::max);
     assert!(head_peak > 1e3, "the balls must hit the head hard (peak {head_peak} N)");
 
-    let reference = WorldOptions { neighbours: NeighbourMode::Reference, ..WorldOptions::default() };
+    let reference = WorldOptions { neighbours: NeighbourMode::Reference, resort, ..WorldOptions::default() };
     let (state_r, forces_r, _) = trajectory(&scene, reference);
     assert_eq!(bits(&forces_v), bits(&forces_r), "wall-force histories differ");
     let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
@@ -179,8 +182,8 @@ fn normal_and_tangential(w: &World, id_a: u32, id_b: u32) -> Option<(f64, [f64; 
 
 /// Two frictional contacts, one sliding and one sticking, each a pair of balls squeezed
 /// between two plane walls, persist while far-away free balls at 100 m/s force a rebuild
-/// every ~50 steps and a Morton re-sort every 4th rebuild. Their tangential force history
-/// is bitwise that of a run whose list is never rebuilt. (The chains keep their relative
+/// every ~50 steps and a Morton re-sort every ~210 steps. Their tangential force history is
+/// bitwise that of a run whose list is never rebuilt and never re-sorted. (The chains keep their relative
 /// Morton order here; a pair whose orientation flips at a re-sort is covered by
 /// `swapping_a_pair_negates_its_force_and_spring` and by the bitwise dense-impact test.)
 #[test]
@@ -229,10 +232,10 @@ fn springs_survive_rebuilds_and_resorts() {
         }
         (h, w.list_stats())
     };
-    let (moving, stats) = history(WorldOptions { resort: Resort::EveryRebuilds(4), ..WorldOptions::default() });
+    let (moving, stats) = history(WorldOptions { resort: Resort::AfterCells(0.1), ..WorldOptions::default() });
     assert!(stats.builds >= 21, "at least 20 rebuilds, got {}", stats.builds - 1);
     assert!(stats.resorts >= 5, "at least 5 Morton re-sorts, got {}", stats.resorts);
-    let (fixed, fixed_stats) = history(WorldOptions { skip_skin_check: true, ..WorldOptions::default() });
+    let (fixed, fixed_stats) = history(WorldOptions { skip_skin_check: true, resort: Resort::Never, ..WorldOptions::default() });
     assert_eq!(fixed_stats.builds, 1, "the comparison run never rebuilds");
 
     let sliding_steps = moving.chunks(2).filter(|c| norm(c[0].1) >= mu * c[0].0 * (1.0 - 1e-9)).count();
