@@ -55,80 +55,109 @@ fn gamma_t_from_gamma_n(gamma_n: f64) -> f64 {
 
 /// Restitution of the dimensionless collision (D) for damping `γ_n`, integrated with RK4.
 ///
-/// The step is `h = min(1e-4, 0.1/γ_n)` so that the damping term stays well inside RK4's
-/// stability region for large `γ_n`. The collision ends at the first step where the
-/// (clipped) force has vanished during the rebound or the overlap has returned to zero; the
-/// force is continuous and tends to zero there, so the exit speed is exact to O(h²).
+/// The step is `h = min(5e-4, 0.1/γ_n)` so that the damping term stays well inside RK4's
+/// stability region for large `γ_n`, graded near `τ = 0`. The end of the collision, where
+/// the force vanishes during the rebound, is located inside its step.
 pub fn restitution_of_gamma(gamma_n: f64) -> f64 {
-    let h = if gamma_n > 1e3 { 0.1 / gamma_n } else { 1e-4 };
-    restitution_of_gamma_with_step(gamma_n, h)
+    restitution_of_gamma_with_step(gamma_n, (0.1 / gamma_n).min(5e-4))
 }
 
 /// [`restitution_of_gamma`] with an explicit largest RK4 step `h_max` (dimensionless time).
 pub fn restitution_of_gamma_with_step(gamma_n: f64, h_max: f64) -> f64 {
-    let force = |x: f64, v: f64| -> f64 {
-        if x <= 0.0 {
-            0.0
-        } else {
-            let f = x * x.sqrt() + gamma_n * x.sqrt().sqrt() * v;
-            if f > 0.0 {
-                f
-            } else {
-                0.0
-            }
-        }
+    // The force of (D) before clipping; the collision ends where it reaches zero.
+    let raw = |x: f64, v: f64| -> f64 {
+        let x = x.max(0.0);
+        x * x.sqrt() + gamma_n * x.sqrt().sqrt() * v
     };
-    let (mut x, mut v, mut tau) = (0.0f64, 1.0f64, 0.0f64);
-    // Far longer than any collision of (D) with γ_n ≤ 1e6; a safety bound only.
-    let max_steps = 2_000_000_000u64;
-    let mut steps = 0u64;
-    loop {
-        // x^(1/4) is not smooth at τ = 0: grade the step geometrically there (h ∝ τ) so that
-        // RK4 keeps its fourth order instead of the O(h^(5/4)) of a uniform start.
-        let h = h_max.min((0.05 * tau).max(1e-3 * h_max));
+    let step = |x: f64, v: f64, h: f64| -> (f64, f64) {
         let k1x = v;
-        let k1v = -force(x, v);
+        let k1v = -raw(x, v);
         let k2x = v + 0.5 * h * k1v;
-        let k2v = -force(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+        let k2v = -raw(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
         let k3x = v + 0.5 * h * k2v;
-        let k3v = -force(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+        let k3v = -raw(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
         let k4x = v + h * k3v;
-        let k4v = -force(x + h * k3x, v + h * k3v);
-        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-        v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        let k4v = -raw(x + h * k3x, v + h * k3v);
+        (x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x), v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v))
+    };
+    // x^(1/4) is not smooth at τ = 0. Start from the series solution of (D),
+    // x = τ − 16/45 γ τ^(9/4) − 4/35 τ^(7/2), v = 1 − 4/5 γ τ^(5/4) − 2/5 τ^(5/2) (to the
+    // orders shown), at τ₀ = 1e-6 h_max, then grade the step geometrically (h ∝ τ) so that RK4
+    // keeps its fourth order instead of the O(h^(5/4)) of a uniform start.
+    let tau0 = 1e-6 * h_max;
+    let t14 = tau0.sqrt().sqrt();
+    let (mut x, mut v, mut tau) = (
+        tau0 - 16.0 / 45.0 * gamma_n * tau0 * tau0 * t14 - 4.0 / 35.0 * tau0 * tau0 * tau0.sqrt() * tau0,
+        1.0 - 0.8 * gamma_n * tau0 * t14 - 0.4 * tau0 * tau0 * tau0.sqrt(),
+        tau0,
+    );
+    // Far longer than any collision of (D) with γ_n ≤ 1e6; a safety bound only.
+    for _ in 0..2_000_000_000u64 {
+        let h = h_max.min(0.05 * tau);
+        let (xn, vn) = step(x, v, h);
+        if vn < 0.0 && raw(xn, vn) <= 0.0 {
+            // The force vanished inside this step: locate the end by bisection on the step
+            // length, integrating the smooth unclipped force up to it; after it the spheres
+            // separate at constant speed.
+            let (mut lo, mut hi) = (0.0f64, h);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                let (xm, vm) = step(x, v, mid);
+                if vm < 0.0 && raw(xm, vm) <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return -step(x, v, hi).1;
+        }
+        (x, v) = (xn, vn);
         tau += h;
-        steps += 1;
-        if v < 0.0 && (x <= 0.0 || force(x, v) == 0.0) {
-            return -v;
-        }
-        if steps >= max_steps {
-            return -v.min(0.0);
-        }
     }
+    -v.min(0.0)
 }
 
-/// The `γ_n` for which (D) rebounds with restitution `e` (0 < e ≤ 1), by bisection.
+/// The `γ_n` for which (D) rebounds with restitution `e` (0 < e ≤ 1).
 ///
-/// `e(γ)` decreases monotonically from `e(0) = 1`; the bracket is grown by doubling.
-/// 60 halvings of the bracket leave a relative uncertainty far below the RK4 error.
+/// `e(γ)` decreases monotonically from `e(0) = 1`; the root is bracketed by doubling, then
+/// found by the Illinois variant of regula falsi (superlinear, and never leaves the bracket),
+/// to a relative width of 1e-13 — far below the RK4 error.
 pub fn exact_gamma(restitution: f64) -> f64 {
     if restitution >= 1.0 {
         return 0.0;
     }
-    let mut lo = 0.0f64;
+    let f = |g: f64| restitution_of_gamma(g) - restitution;
+    let (mut lo, mut f_lo) = (0.0f64, 1.0 - restitution);
     let mut hi = 1.0f64;
-    while restitution_of_gamma(hi) > restitution {
-        lo = hi;
+    let mut f_hi = f(hi);
+    while f_hi > 0.0 {
+        (lo, f_lo) = (hi, f_hi);
         hi *= 2.0;
+        f_hi = f(hi);
     }
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if restitution_of_gamma(mid) > restitution {
-            lo = mid;
-        } else {
-            hi = mid;
+    // Which end was replaced last time: when the same end is replaced twice, the other
+    // end's value is halved (Illinois), which keeps the convergence superlinear.
+    let mut replaced = 0i8;
+    for _ in 0..100 {
+        let mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        let f_mid = f(mid);
+        if f_mid == 0.0 {
+            return mid;
         }
-        if hi - lo <= 1e-12 * hi {
+        if f_mid > 0.0 {
+            (lo, f_lo) = (mid, f_mid);
+            if replaced == 1 {
+                f_hi *= 0.5;
+            }
+            replaced = 1;
+        } else {
+            (hi, f_hi) = (mid, f_mid);
+            if replaced == -1 {
+                f_lo *= 0.5;
+            }
+            replaced = -1;
+        }
+        if hi - lo <= 1e-13 * hi {
             break;
         }
     }
@@ -160,7 +189,7 @@ mod tests {
         // the 0.5 % that the DEM restitution test asks of it.
         for &g in &[0.1, 0.5, 1.0, 2.0] {
             let a = restitution_of_gamma(g);
-            let b = restitution_of_gamma_with_step(g, 0.5e-4);
+            let b = restitution_of_gamma_with_step(g, 2.5e-4);
             assert!((a - b).abs() < 1e-10, "γ = {g}: {a} vs {b}");
         }
     }
