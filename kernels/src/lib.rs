@@ -15,5 +15,6 @@ pub mod material;
 pub mod morton;
 pub mod particles;
 pub mod reference;
+pub mod simd;
 pub mod vec3;
 pub mod walls;

@@ -63,10 +63,14 @@ impl StageTally {
     }
 }
 
-/// Pair-ordered results of the contact kernel: the force on `i` and the torque lever
-/// `c = −n × F_t`, from which `T_i = R_i c`, `T_j = R_j c`.
+/// Pair-ordered results of the contact kernel: whether each candidate touches, and for those
+/// that do the force on `i` and the torque lever `c = −n × F_t`, from which `T_i = R_i c`,
+/// `T_j = R_j c`. The force columns of a candidate not in contact are unspecified (a fast
+/// kernel need not write them); [`accumulate_pairs`] skips such candidates.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PairForces {
+    /// Whether candidate `k` is in contact (overlap > 0).
+    pub in_contact: Vec<bool>,
     /// Force on `i`, N (on `j` the opposite).
     pub fx: Vec<f64>,
     /// Force on `i`, N.
@@ -84,13 +88,16 @@ pub struct PairForces {
 impl PairForces {
     /// Resizes every column to `n` entries (no allocation once the capacity suffices).
     pub fn resize(&mut self, n: usize) {
+        self.in_contact.resize(n, false);
         for col in [&mut self.fx, &mut self.fy, &mut self.fz, &mut self.cx, &mut self.cy, &mut self.cz] {
             col.resize(n, 0.0);
         }
     }
 
+    /// Stores the force and lever of candidate `k` and whether it is in contact.
     #[inline]
-    fn set(&mut self, k: usize, f: Vec3, c: Vec3) {
+    pub fn set(&mut self, k: usize, in_contact: bool, f: Vec3, c: Vec3) {
+        self.in_contact[k] = in_contact;
         self.fx[k] = f[0];
         self.fy[k] = f[1];
         self.fz[k] = f[2];
@@ -152,12 +159,12 @@ pub fn pair_forces(
             Some(kin) => {
                 let law = laws.get(p.material[i], p.material[j]);
                 let f = hertz_mindlin(law, &kin, &mut springs[k], dt);
-                out.set(k, f.force, neg(cross(kin.normal, f.tangential)));
+                out.set(k, true, f.force, neg(cross(kin.normal, f.tangential)));
                 tally.add(&f);
             }
             None => {
                 springs[k] = [0.0; 3];
-                out.set(k, [0.0; 3], [0.0; 3]);
+                out.set(k, false, [0.0; 3], [0.0; 3]);
             }
         }
     }
@@ -167,14 +174,19 @@ pub fn pair_forces(
 /// Sets each particle's force and torque to the sum of its pair forces:
 /// `F_k = Σ ±F_p`, `T_k = Σ R_k c_p` over the entries `entries[offsets[k]..offsets[k+1]]`
 /// of slot `k` (entry `e`: pair `e >> 1`, `+` if the particle is the pair's first, `−` if
-/// second), in the order of the entries. The index fixes the order of the additions, so the
-/// sums do not depend on how or in which order the pair forces were computed.
+/// second), in the order of the entries, skipping candidates not in contact. The index fixes
+/// the order of the additions, so the sums do not depend on how or in which order the pair
+/// forces were computed (a skipped candidate would have added ±0, which changes no sum that
+/// started at +0).
 pub fn accumulate_pairs(p: &mut Particles, offsets: &[u32], entries: &[u32], f: &PairForces) {
     for k in 0..p.len() {
         let (mut fx, mut fy, mut fz) = (0.0f64, 0.0f64, 0.0f64);
         let (mut cx, mut cy, mut cz) = (0.0f64, 0.0f64, 0.0f64);
         for &e in &entries[offsets[k] as usize..offsets[k + 1] as usize] {
             let q = (e >> 1) as usize;
+            if !f.in_contact[q] {
+                continue;
+            }
             if e & 1 == 0 {
                 fx += f.fx[q];
                 fy += f.fy[q];
@@ -262,7 +274,7 @@ pub fn wall_forces(
                 p.tx[pk] += r * c[0];
                 p.ty[pk] += r * c[1];
                 p.tz[pk] += r * c[2];
-                out.set(k, f.force, c);
+                out.set(k, true, f.force, c);
                 let slot = &mut wall_force[part_offset[w] + part as usize];
                 slot[0] -= f.force[0];
                 slot[1] -= f.force[1];
@@ -271,7 +283,7 @@ pub fn wall_forces(
             }
             None => {
                 springs[k] = [0.0; 3];
-                out.set(k, [0.0; 3], [0.0; 3]);
+                out.set(k, false, [0.0; 3], [0.0; 3]);
             }
         }
     }
