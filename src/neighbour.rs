@@ -141,62 +141,78 @@ impl CellSearch {
         }
         // Half stencil: each sphere against the later spheres of its own cell and every sphere
         // of the 13 cells "after" it (+x; the row +y; the three rows of the layer +z), so
-        // each pair is met once. Hits are compacted branch-free into (lower, higher) slots.
-        let mut used = 0usize;
-        let (dx, dy) = (dim[0], dim[1]);
-        for cz in 0..dim[2] {
+        // each pair is met once. Those cells form at most 5 contiguous ranges of the binned
+        // order.
+        let (dx, dy, dz) = (dim[0], dim[1], dim[2]);
+        let start = &self.cell_start;
+        let forward_ranges = |cx: usize, cy: usize, cz: usize| -> ([(usize, usize); 5], usize) {
+            let c = (cz * dy + cy) * dx + cx;
+            let mut ranges = [(0usize, 0usize); 5];
+            let mut count = 0;
+            let x0 = cx.saturating_sub(1);
+            let x1 = (cx + 1).min(dx - 1);
+            if cx + 1 < dx {
+                ranges[count] = (start[c + 1] as usize, start[c + 2] as usize);
+                count += 1;
+            }
+            if cy + 1 < dy {
+                let row = (cz * dy + cy + 1) * dx;
+                ranges[count] = (start[row + x0] as usize, start[row + x1 + 1] as usize);
+                count += 1;
+            }
+            if cz + 1 < dz {
+                for ny in cy.saturating_sub(1)..=(cy + 1).min(dy - 1) {
+                    let row = ((cz + 1) * dy + ny) * dx;
+                    ranges[count] = (start[row + x0] as usize, start[row + x1 + 1] as usize);
+                    count += 1;
+                }
+            }
+            (ranges, count)
+        };
+        // The compaction below writes every candidate before testing it: size the buffers
+        // for all candidates once, so the scan needs no capacity checks.
+        let mut bound = 0usize;
+        for cz in 0..dz {
             for cy in 0..dy {
                 for cx in 0..dx {
                     let c = (cz * dy + cy) * dx + cx;
-                    let (own_start, own_end) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+                    let own = (start[c + 1] - start[c]) as usize;
+                    if own > 0 {
+                        let (ranges, count) = forward_ranges(cx, cy, cz);
+                        let forward: usize = ranges[..count].iter().map(|r| r.1 - r.0).sum();
+                        bound += own * (own - 1) / 2 + own * forward;
+                    }
+                }
+            }
+        }
+        self.found_lo.resize(bound, 0);
+        self.found_hi.resize(bound, 0);
+        let (found_lo, found_hi) = (&mut self.found_lo[..], &mut self.found_hi[..]);
+        let (bx, by, bz, br, bs) = (&self.binned_x, &self.binned_y, &self.binned_z, &self.binned_r, &self.binned_slot);
+        let mut used = 0usize;
+        for cz in 0..dz {
+            for cy in 0..dy {
+                for cx in 0..dx {
+                    let c = (cz * dy + cy) * dx + cx;
+                    let (own_start, own_end) = (start[c] as usize, start[c + 1] as usize);
                     if own_start == own_end {
                         continue;
                     }
-                    // Forward neighbour cells as contiguous ranges of the binned order.
-                    let mut ranges = [(0usize, 0usize); 5];
-                    let mut count = 0;
-                    let x0 = cx.saturating_sub(1);
-                    let x1 = (cx + 1).min(dx - 1);
-                    if cx + 1 < dx {
-                        ranges[count] = (self.cell_start[c + 1] as usize, self.cell_start[c + 2] as usize);
-                        count += 1;
-                    }
-                    if cy + 1 < dy {
-                        let row = (cz * dy + cy + 1) * dx;
-                        ranges[count] = (self.cell_start[row + x0] as usize, self.cell_start[row + x1 + 1] as usize);
-                        count += 1;
-                    }
-                    if cz + 1 < dim[2] {
-                        for ny in cy.saturating_sub(1)..=(cy + 1).min(dy - 1) {
-                            let row = ((cz + 1) * dy + ny) * dx;
-                            ranges[count] = (self.cell_start[row + x0] as usize, self.cell_start[row + x1 + 1] as usize);
-                            count += 1;
-                        }
-                    }
-                    let forward: usize = ranges[..count].iter().map(|r| r.1 - r.0).sum();
+                    let (ranges, count) = forward_ranges(cx, cy, cz);
                     for q in own_start..own_end {
-                        let xa = [self.binned_x[q], self.binned_y[q], self.binned_z[q]];
-                        let ra = self.binned_r[q] + margin;
-                        let a = self.binned_slot[q];
-                        // The compaction writes before it tests: make room for every candidate.
-                        let room = used + (own_end - q) + forward;
-                        if self.found_lo.len() < room {
-                            self.found_lo.resize(room + n, 0);
-                            self.found_hi.resize(room + n, 0);
-                        }
-                        for &(start, end) in core::iter::once(&(q + 1, own_end)).chain(&ranges[..count]) {
-                            let candidates = self.binned_x[start..end]
-                                .iter()
-                                .zip(&self.binned_y[start..end])
-                                .zip(&self.binned_z[start..end])
-                                .zip(&self.binned_r[start..end])
-                                .zip(&self.binned_slot[start..end]);
+                        let xa = [bx[q], by[q], bz[q]];
+                        let ra = br[q] + margin;
+                        let a = bs[q];
+                        for &(lo, hi) in core::iter::once(&(q + 1, own_end)).chain(&ranges[..count]) {
+                            let candidates =
+                                bx[lo..hi].iter().zip(&by[lo..hi]).zip(&bz[lo..hi]).zip(&br[lo..hi]).zip(&bs[lo..hi]);
                             for ((((&x, &y), &z), &r), &b) in candidates {
                                 let d = [xa[0] - x, xa[1] - y, xa[2] - z];
                                 let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                                 let reach = ra + r;
-                                self.found_lo[used] = a.min(b);
-                                self.found_hi[used] = a.max(b);
+                                // Branch-free compaction: the test is unpredictable, the store is not.
+                                found_lo[used] = a.min(b);
+                                found_hi[used] = a.max(b);
                                 used += (d2 < reach * reach) as usize;
                             }
                         }
