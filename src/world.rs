@@ -3,7 +3,7 @@
 
 use granula_kernels::damping::damping_coefficients;
 use granula_kernels::hertz_mindlin::PairLaw;
-use granula_kernels::integrate::{drift, kick, spin_kick};
+use granula_kernels::integrate::{drift, half_kick};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
 use granula_kernels::reference::{self, StageTally, LawTable, PairForces, WallBody};
@@ -353,13 +353,8 @@ impl World {
     pub fn step(&mut self) {
         let h = 0.5 * self.dt;
         let g = self.gravity;
+        half_kick(&mut self.particles, g, h);
         let p = &mut self.particles;
-        kick(&mut p.vx, &p.fx, &p.inv_mass, g[0], h);
-        kick(&mut p.vy, &p.fy, &p.inv_mass, g[1], h);
-        kick(&mut p.vz, &p.fz, &p.inv_mass, g[2], h);
-        spin_kick(&mut p.wx, &p.tx, &p.inv_inertia, h);
-        spin_kick(&mut p.wy, &p.ty, &p.inv_inertia, h);
-        spin_kick(&mut p.wz, &p.tz, &p.inv_inertia, h);
         if g != [0.0; 3] {
             // Σ m g·Δx with Δx = v Δt, the drift below.
             let mut w = 0.0;
@@ -376,13 +371,7 @@ impl World {
         self.stats.displacement_since_sort += moved;
         self.update_contacts(false);
         self.compute_forces(self.dt);
-        let p = &mut self.particles;
-        kick(&mut p.vx, &p.fx, &p.inv_mass, g[0], h);
-        kick(&mut p.vy, &p.fy, &p.inv_mass, g[1], h);
-        kick(&mut p.vz, &p.fz, &p.inv_mass, g[2], h);
-        spin_kick(&mut p.wx, &p.tx, &p.inv_inertia, h);
-        spin_kick(&mut p.wy, &p.ty, &p.inv_inertia, h);
-        spin_kick(&mut p.wz, &p.tz, &p.inv_inertia, h);
+        half_kick(&mut self.particles, g, h);
         self.record_work();
         self.step += 1;
         self.time = self.step as f64 * self.dt;

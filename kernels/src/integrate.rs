@@ -25,3 +25,14 @@ pub fn drift(x: &mut [f64], v: &[f64], dt: f64) {
         *x += v * dt;
     }
 }
+
+/// Half kick of every particle: `v ← v + (F/m + g) h`, `ω ← ω + (T/I) h` with `h = Δt/2`.
+#[inline]
+pub fn half_kick(p: &mut crate::particles::Particles, g: [f64; 3], h: f64) {
+    kick(&mut p.vx, &p.fx, &p.inv_mass, g[0], h);
+    kick(&mut p.vy, &p.fy, &p.inv_mass, g[1], h);
+    kick(&mut p.vz, &p.fz, &p.inv_mass, g[2], h);
+    spin_kick(&mut p.wx, &p.tx, &p.inv_inertia, h);
+    spin_kick(&mut p.wy, &p.ty, &p.inv_inertia, h);
+    spin_kick(&mut p.wz, &p.tz, &p.inv_inertia, h);
+}
