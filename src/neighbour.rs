@@ -93,7 +93,9 @@ impl CellSearch {
                 hi[d] = hi[d].max(c);
             }
         }
-        let mut h = 2.0 * r_max + margin;
+        // Cells a hair wider than the largest listing distance: two centres closer than that
+        // then land in neighbouring cells even after the rounding of `(x − lo)/h`.
+        let mut h = (2.0 * r_max + margin) * (1.0 + 1e-9);
         let dims = |h: f64| -> [usize; 3] {
             core::array::from_fn(|d| {
                 let c = ((hi[d] - lo[d]) / h).floor();
@@ -106,9 +108,10 @@ impl CellSearch {
             dim = dims(h);
         }
         let cells = dim[0] * dim[1] * dim[2];
+        let inv_h = 1.0 / h;
         let cell3 = |k: usize| -> [usize; 3] {
             let c = [s.x[k], s.y[k], s.z[k]];
-            core::array::from_fn(|d| (((c[d] - lo[d]) / h) as usize).min(dim[d] - 1))
+            core::array::from_fn(|d| (((c[d] - lo[d]) * inv_h) as usize).min(dim[d] - 1))
         };
         self.cell_of.clear();
         self.cell_start.clear();
@@ -240,16 +243,18 @@ impl CellSearch {
             self.partners[*slot as usize] = b;
             *slot += 1;
         }
-        first.reserve(self.partners.len());
-        second.reserve(self.partners.len());
-        keys.reserve(self.partners.len());
+        let total = self.partners.len();
+        first.resize(total, 0);
+        second.resize(total, 0);
+        keys.resize(total, 0);
         for a in 0..n {
-            let partners = &mut self.partners[self.first_start[a] as usize..self.first_start[a + 1] as usize];
+            let range = self.first_start[a] as usize..self.first_start[a + 1] as usize;
+            let partners = &mut self.partners[range.clone()];
             partners.sort_unstable();
-            for &b in partners.iter() {
-                first.push(a as u32);
-                second.push(b);
-                keys.push(contact_key(a as u32, b));
+            for ((&b, f), (s2, key)) in partners.iter().zip(&mut first[range.clone()]).zip(second[range.clone()].iter_mut().zip(&mut keys[range])) {
+                *f = a as u32;
+                *s2 = b;
+                *key = contact_key(a as u32, b);
             }
         }
     }
