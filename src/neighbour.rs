@@ -172,25 +172,10 @@ impl CellSearch {
             }
             (ranges, count)
         };
-        // The compaction below writes every candidate before testing it: size the buffers
-        // for all candidates once, so the scan needs no capacity checks.
-        let mut bound = 0usize;
-        for cz in 0..dz {
-            for cy in 0..dy {
-                for cx in 0..dx {
-                    let c = (cz * dy + cy) * dx + cx;
-                    let own = (start[c + 1] - start[c]) as usize;
-                    if own > 0 {
-                        let (ranges, count) = forward_ranges(cx, cy, cz);
-                        let forward: usize = ranges[..count].iter().map(|r| r.1 - r.0).sum();
-                        bound += own * (own - 1) / 2 + own * forward;
-                    }
-                }
-            }
-        }
-        self.found_lo.resize(bound, 0);
-        self.found_hi.resize(bound, 0);
-        let (found_lo, found_hi) = (&mut self.found_lo[..], &mut self.found_hi[..]);
+        // The compaction below writes every candidate before testing it, so the buffers need
+        // room for one sphere's candidates beyond what was found (at most n more: memory stays
+        // bounded even when a runaway sphere makes the cells huge).
+        let (mut found_lo, mut found_hi) = (std::mem::take(&mut self.found_lo), std::mem::take(&mut self.found_hi));
         let (bx, by, bz, br, bs) = (&self.binned_x, &self.binned_y, &self.binned_z, &self.binned_r, &self.binned_slot);
         let mut used = 0usize;
         for cz in 0..dz {
@@ -202,7 +187,15 @@ impl CellSearch {
                         continue;
                     }
                     let (ranges, count) = forward_ranges(cx, cy, cz);
+                    let forward: usize = ranges[..count].iter().map(|r| r.1 - r.0).sum();
                     for q in own_start..own_end {
+                        let room = used + (own_end - q - 1) + forward;
+                        if found_lo.len() < room {
+                            let grown = room.max(2 * found_lo.len()).max(1024);
+                            found_lo.resize(grown, 0);
+                            found_hi.resize(grown, 0);
+                        }
+                        let (lo_out, hi_out) = (&mut found_lo[..], &mut found_hi[..]);
                         let xa = [bx[q], by[q], bz[q]];
                         let ra = br[q] + margin;
                         let a = bs[q];
@@ -214,8 +207,8 @@ impl CellSearch {
                                 let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                                 let reach = ra + r;
                                 // Branch-free compaction: the test is unpredictable, the store is not.
-                                found_lo[used] = a.min(b);
-                                found_hi[used] = a.max(b);
+                                lo_out[used] = a.min(b);
+                                hi_out[used] = a.max(b);
                                 used += (d2 < reach * reach) as usize;
                             }
                         }
@@ -223,8 +216,9 @@ impl CellSearch {
                 }
             }
         }
-        self.found_lo.truncate(used);
-        self.found_hi.truncate(used);
+        found_lo.truncate(used);
+        found_hi.truncate(used);
+        (self.found_lo, self.found_hi) = (found_lo, found_hi);
         // Counting sort by the lower slot, then each slot's partners by slot: the list comes
         // out sorted by (first, second) without a global sort.
         self.first_start.clear();

@@ -303,3 +303,13 @@ proptest! {
         prop_assert_eq!(c(&kij, fij.tangential), c(&kji, fji.tangential));
     }
 }
+
+/// A sphere far from all others makes the grid coarse (the cell count is capped), so most
+/// spheres share a cell: the search must stay exact (and bounded in memory).
+#[test]
+fn runaway_sphere_keeps_the_search_exact() {
+    let r = vec![1e-3; 400];
+    let mut x: Vec<[f64; 3]> = fcc_block(399, 1e-3, 0.01, 0.0, 5);
+    x.push([1e6, -1e6, 3e5]);
+    assert_eq!(search(&x, &r, 1e-4), brute_force(&x, &r, 1e-4));
+}
