@@ -83,7 +83,7 @@ pub fn run(scene: &Scene, out: &Path, options: WorldOptions) -> Result<RunSummar
         &json!({
             "granula_version": env!("CARGO_PKG_VERSION"),
             "instruction_set": crate::cpu::compiled_level(),
-            "kernel": "scalar reference",
+            "kernel": format!("{:?}", options.kernel).to_lowercase(),
             "particles": n,
             "steps": summary.steps,
             "dt": scene.dt,

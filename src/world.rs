@@ -6,7 +6,8 @@ use granula_kernels::hertz_mindlin::PairLaw;
 use granula_kernels::integrate::{drift, half_kick};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
-use granula_kernels::reference::{self, StageTally, LawTable, PairForces, WallBody};
+use granula_kernels::reference::{self, LawTable, PairForces, StageTally, WallBody};
+use granula_kernels::simd::{self, SimdScratch};
 use granula_kernels::vec3::Vec3;
 use granula_kernels::walls::WallShape;
 
@@ -75,6 +76,16 @@ pub const REBUILD_FRACTION: f64 = 0.5;
 /// Default re-sort rule: once particles may have moved one cell width since the last sort.
 pub const RESORT_CELLS: f64 = 1.0;
 
+/// Which implementation computes the pair forces (they give the same forces; see
+/// `tests/simd.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    /// `granula_kernels::simd`: lanes of `wide` vectors (the default).
+    Simd,
+    /// `granula_kernels::reference`: the scalar oracle.
+    Reference,
+}
+
 /// Options of a world beyond its scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldOptions {
@@ -82,6 +93,8 @@ pub struct WorldOptions {
     pub neighbours: NeighbourMode,
     /// Morton re-sorting rule.
     pub resort: Resort,
+    /// Pair-force implementation.
+    pub kernel: Kernel,
     /// Test switch: never rebuild the list after the first build (violates the skin
     /// criterion on purpose, to show that the criterion is what keeps contacts found).
     pub skip_skin_check: bool,
@@ -89,7 +102,12 @@ pub struct WorldOptions {
 
 impl Default for WorldOptions {
     fn default() -> Self {
-        WorldOptions { neighbours: NeighbourMode::Verlet, resort: Resort::AfterCells(RESORT_CELLS), skip_skin_check: false }
+        WorldOptions {
+            neighbours: NeighbourMode::Verlet,
+            resort: Resort::AfterCells(RESORT_CELLS),
+            kernel: Kernel::Simd,
+            skip_skin_check: false,
+        }
     }
 }
 
@@ -127,6 +145,7 @@ pub struct World {
     pairs: ContactList,
     csr: Csr,
     pair_forces: PairForces,
+    simd_scratch: SimdScratch,
     wall_contacts: ContactList,
     wall_candidates: Vec<(u64, u32, u32)>,
     morton_codes: Vec<u64>,
@@ -248,6 +267,7 @@ impl World {
             pairs: ContactList::default(),
             csr: Csr::default(),
             pair_forces: PairForces::default(),
+            simd_scratch: SimdScratch::default(),
             wall_contacts: ContactList::default(),
             wall_candidates: Vec::new(),
             morton_codes: Vec::new(),
@@ -482,15 +502,27 @@ impl World {
     /// which the tangential springs advance (0 at set-up).
     fn compute_forces(&mut self, spring_dt: f64) {
         let pairs = &mut self.pairs;
-        self.pair_tally = reference::pair_forces(
-            &self.particles,
-            &pairs.first,
-            &pairs.second,
-            &self.laws,
-            &mut pairs.springs,
-            spring_dt,
-            &mut self.pair_forces,
-        );
+        self.pair_tally = match self.options.kernel {
+            Kernel::Simd => simd::pair_forces(
+                &self.particles,
+                &pairs.first,
+                &pairs.second,
+                &self.laws,
+                &mut pairs.springs,
+                spring_dt,
+                &mut self.simd_scratch,
+                &mut self.pair_forces,
+            ),
+            Kernel::Reference => reference::pair_forces(
+                &self.particles,
+                &pairs.first,
+                &pairs.second,
+                &self.laws,
+                &mut pairs.springs,
+                spring_dt,
+                &mut self.pair_forces,
+            ),
+        };
         reference::accumulate_pairs(&mut self.particles, &self.csr.offsets, &self.csr.entries, &self.pair_forces);
         let wc = &mut self.wall_contacts;
         self.wall_force.iter_mut().for_each(|f| *f = [0.0; 3]);

@@ -402,6 +402,10 @@ fn torque_defect(world: &World) -> Vec3 {
     let (first, second, forces) = world.pair_contacts();
     let mut defect = [0.0; 3];
     for (k, (&i, &j)) in first.iter().zip(second).enumerate() {
+        // Listed candidates that do not touch carry no force (their columns are unspecified).
+        if !forces.in_contact[k] {
+            continue;
+        }
         let (i, j) = (i as usize, j as usize);
         let overlap = p.radius[i] + p.radius[j] - norm(sub(p.position(i), p.position(j)));
         defect = add(defect, scale([forces.cx[k], forces.cy[k], forces.cz[k]], overlap));

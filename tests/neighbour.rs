@@ -313,3 +313,17 @@ fn runaway_sphere_keeps_the_search_exact() {
     x.push([1e6, -1e6, 3e5]);
     assert_eq!(search(&x, &r, 1e-4), brute_force(&x, &r, 1e-4));
 }
+
+/// The SIMD pair kernel (the default) and the scalar reference give bitwise the same dense
+/// impact: same operation sequence per contact, same accumulation order.
+#[test]
+fn simd_kernel_trajectory_matches_reference_bitwise() {
+    use granula::world::Kernel;
+    let scene = dense_impact(2000, 1000);
+    let (state_s, forces_s, w) = trajectory(&scene, WorldOptions { kernel: Kernel::Simd, ..WorldOptions::default() });
+    assert!(w.contacts().0 > 100, "the impact must create many contacts");
+    let (state_r, forces_r, _) = trajectory(&scene, WorldOptions { kernel: Kernel::Reference, ..WorldOptions::default() });
+    assert_eq!(bits(&forces_s), bits(&forces_r), "wall-force histories differ");
+    let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
+    assert_eq!(flat(&state_s), flat(&state_r), "final states differ");
+}

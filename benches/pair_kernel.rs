@@ -1,0 +1,176 @@
+//! Pair-stage benchmarks (issue 4): the contact kernel plus the deterministic accumulation
+//! into particles (`reference::accumulate_pairs` over the CSR index, as `World` does), on the
+//! real pair list of a 12 250-ball FCC packing of 2 mm steel balls (skin 0.1 mm, about 5.6
+//! candidates per ball), for the scalar reference and each SIMD lane width:
+//! * `compressed`: lattice gap −0.01 %, jitter 0.001 % of R: every candidate touches (overlap
+//!   ≈ 2·10⁻⁴ R);
+//! * `mixed`: gap 0, jitter 0.01 %: about half of the candidates touch;
+//! * `separated`: gap 0.5 %, jitter 0.2 %: no candidate touches (the rejection cost).
+//!
+//! Velocities are uniform in ±1 m/s and spins in ±1000 rad/s per axis, and the springs are
+//! loaded by 30 reference evaluations before timing; the positions do not move, so the
+//! springs keep loading and the contacts slide (the costlier branch of the law).
+//!
+//! Throughput is in candidate pairs; the set-up prints the candidate and contact counts, so
+//! time per contact = time per candidate × candidates / contacts. `*_kernel` entries time the
+//! kernel alone, `accumulate` the accumulation alone.
+//!
+//! Times are CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`), not wall time:
+//! the machine is shared (two cores, often several busy processes), and time spent
+//! descheduled would otherwise be counted as kernel time. Contention for caches and memory
+//! bandwidth still shows: repeat runs and compare ranges.
+//!
+//! `cargo bench --bench pair_kernel -- --warm-up-time 1 --measurement-time 3`
+
+use std::time::Duration;
+
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use granula::kernels::particles::Particles;
+use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
+use granula::kernels::simd::{self, SimdScratch};
+use granula::kernels::vec3::Vec3;
+use granula::neighbour::Csr;
+use granula::packing::{fcc_block, rng, uniform};
+use granula::scene::Material;
+use granula::world::pair_law;
+use granula::{Scene, World};
+
+/// CPU time consumed by the calling thread so far.
+fn thread_cpu_time() -> Duration {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `clock_gettime` (POSIX, in the C library that std links on Linux) writes one
+    // `struct timespec` (two 64-bit fields on x86-64 Linux, as declared) to the valid,
+    // exclusively borrowed `t`, and nothing else.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    Duration::new(t.tv_sec as u64, t.tv_nsec as u32)
+}
+
+/// Criterion measurement: CPU time of the benchmarking thread, formatted like wall time.
+struct ThreadTime(WallTime);
+
+impl Measurement for ThreadTime {
+    type Intermediate = Duration;
+    type Value = Duration;
+    fn start(&self) -> Duration {
+        thread_cpu_time()
+    }
+    fn end(&self, start: Duration) -> Duration {
+        thread_cpu_time() - start
+    }
+    fn add(&self, a: &Duration, b: &Duration) -> Duration {
+        *a + *b
+    }
+    fn zero(&self) -> Duration {
+        Duration::ZERO
+    }
+    fn to_f64(&self, v: &Duration) -> f64 {
+        v.as_nanos() as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        self.0.formatter()
+    }
+}
+
+/// Particles, pair list and accumulation index of one packing, with springs loaded.
+struct Stage {
+    particles: Particles,
+    first: Vec<u32>,
+    second: Vec<u32>,
+    laws: LawTable,
+    csr: Csr,
+    springs: Vec<Vec3>,
+    dt: f64,
+}
+
+/// `count` balls on an FCC lattice with the given gap and jitter (fractions of R), with
+/// random velocities and spins; the pair list of the world built from it, and springs loaded
+/// by 30 reference evaluations.
+fn stage(count: usize, gap: f64, jitter: f64) -> Stage {
+    let r = 1e-3;
+    let mut scene = Scene::new(1e-8, 1e-6, vec![Material::steel()]);
+    scene.skin = 1e-4;
+    let mut g = rng(7);
+    for c in fcc_block(count, r, gap, jitter, 1) {
+        let v = [0.0; 3].map(|_| 2.0 * uniform(&mut g) - 1.0);
+        let id = scene.add_particle(0, r, c, v);
+        scene.particles[id].angular_velocity = [0.0; 3].map(|_| 2000.0 * uniform(&mut g) - 1000.0);
+    }
+    let world = World::new(&scene);
+    let (first, second, _) = world.pair_contacts();
+    let (first, second) = (first.to_vec(), second.to_vec());
+    let particles = world.particles.clone();
+    let mut csr = Csr::default();
+    csr.build(particles.len(), &first, &second);
+    let laws = LawTable { materials: 1, laws: vec![pair_law(&scene, 0, 0)] };
+    let mut springs = vec![[0.0; 3]; first.len()];
+    let mut out = PairForces::default();
+    let mut contacts = 0;
+    for _ in 0..30 {
+        contacts = reference::pair_forces(&particles, &first, &second, &laws, &mut springs, scene.dt, &mut out).contacts;
+    }
+    eprintln!(
+        "packing gap {gap}, jitter {jitter}: {} balls, {} candidates ({:.2}/ball), {contacts} contacts ({:.1} %)",
+        particles.len(),
+        first.len(),
+        first.len() as f64 / particles.len() as f64,
+        100.0 * contacts as f64 / first.len() as f64
+    );
+    Stage { particles, first, second, laws, csr, springs, dt: scene.dt }
+}
+
+type Kernel = fn(&Particles, &[u32], &[u32], &LawTable, &mut [Vec3], f64, &mut SimdScratch, &mut PairForces) -> StageTally;
+
+fn pair_stage(c: &mut Criterion<ThreadTime>) {
+    for (name, gap, jitter) in [("compressed", -1e-4, 1e-5), ("mixed", 0.0, 1e-4), ("separated", 0.005, 0.002)] {
+        let mut s = stage(12_250, gap, jitter);
+        let mut group = c.benchmark_group(format!("pair_stage_{name}"));
+        group.throughput(Throughput::Elements(s.first.len() as u64));
+        let mut out = PairForces::default();
+        group.bench_function("reference", |b| {
+            b.iter(|| {
+                reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out);
+                reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out);
+            })
+        });
+        let mut scratch = SimdScratch::default();
+        let kernels: [(&str, Kernel); 2] = [("simd_x4", simd::pair_forces_x4), ("simd_x8", simd::pair_forces_x8)];
+        for (kname, kernel) in kernels {
+            group.bench_function(kname, |b| {
+                b.iter(|| {
+                    kernel(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut scratch, &mut out);
+                    reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out);
+                })
+            });
+        }
+        group.bench_function("reference_kernel", |b| {
+            b.iter(|| reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out))
+        });
+        for (kname, kernel) in kernels {
+            group.bench_function(format!("{kname}_kernel"), |b| {
+                b.iter(|| kernel(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut scratch, &mut out))
+            });
+        }
+        group.bench_function("accumulate", |b| {
+            b.iter(|| reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out))
+        });
+        group.finish();
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().with_measurement(ThreadTime(WallTime));
+    targets = pair_stage
+}
+criterion_main!(benches);
