@@ -1,0 +1,838 @@
+//! Machine-checked lemmas (issue 7; `proofs/README.md` says what is proved and what is
+//! assumed): every SMT-LIB 2 file under `proofs/` is run through the `z3` solver, which must
+//! answer `unsat` for each `(check-sat)` (the negated claim has no model: proved) or, for
+//! the lemmas that document a false shortcut, `sat` (refuted, with a counterexample).
+//!
+//! * Lemmas that involve constants of the code are generated here from those constants:
+//!   [`REBUILD_FRACTION`], the Morton masks, [`BITS`], [`MAX_COORD`] and the shift sequence
+//!   of `spread`/`compact` (parsed from `kernels/src/morton.rs`), and the entry order of the
+//!   [`Csr`] index that `accumulate_pairs` sums in. The committed copy under
+//!   `proofs/generated/` must equal what the code generates now, so a changed constant
+//!   shows up as a diff to review; `GRANULA_BLESS_PROOFS=1` rewrites the copies.
+//! * Deliberately false lemmas (the skin step with fraction 0.6, a Morton mask with a bit
+//!   cleared) must not be proved: a failing proof is detected.
+//! * z3 is required (Debian package `z3`; `.ci/run` installs it): without it the tests fail.
+//!   Each file gets `-T:60` seconds; the whole set takes well under a minute.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use granula::kernels::morton::{BITS, MAX_COORD, SPREAD_MASKS};
+use granula::neighbour::Csr;
+use granula::world::REBUILD_FRACTION;
+
+/// Wall-clock limit of z3 per file, s.
+const Z3_TIMEOUT_S: u32 = 60;
+
+/// The source of `spread`, `compact`, `encode` and `decode`, whose statements the Morton
+/// lemmas are generated from.
+const MORTON_RS: &str = include_str!("../kernels/src/morton.rs");
+
+/// What z3 must answer for a lemma.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Status {
+    /// `unsat` for every `(check-sat)`: the claim holds.
+    Proved,
+    /// `sat` for its single `(check-sat)`: the claim is false, as the lemma documents.
+    Refuted,
+}
+
+impl Status {
+    /// The `; Expect:` header line of a lemma file.
+    fn header(self) -> &'static str {
+        match self {
+            Status::Proved => "; Expect: unsat (proved)",
+            Status::Refuted => "; Expect: sat (refuted as intended)",
+        }
+    }
+
+    /// The status column of the README table.
+    fn readme(self) -> &'static str {
+        match self {
+            Status::Proved => "proved",
+            Status::Refuted => "refuted as intended",
+        }
+    }
+}
+
+/// One lemma: a hand-written file `proofs/<name>.smt2`, or text generated from the code and
+/// committed as `proofs/generated/<name>.smt2`.
+struct Lemma {
+    name: &'static str,
+    status: Status,
+    generate: Option<fn() -> String>,
+}
+
+const fn written(name: &'static str, status: Status) -> Lemma {
+    Lemma { name, status, generate: None }
+}
+
+const fn generated(name: &'static str, status: Status, generate: fn() -> String) -> Lemma {
+    Lemma { name, status, generate: Some(generate) }
+}
+
+/// Every lemma, in the order of `proofs/README.md`.
+const LEMMAS: &[Lemma] = &[
+    written("skin_cauchy_schwarz", Status::Proved),
+    written("skin_expansion", Status::Proved),
+    written("skin_norm_product", Status::Proved),
+    written("skin_displacement_step", Status::Proved),
+    generated("skin_relative_displacement", Status::Proved, skin_relative_displacement),
+    written("skin_core", Status::Proved),
+    generated("skin_safety", Status::Proved, skin_safety),
+    written("skin_listed_pair", Status::Proved),
+    generated("skin_per_axis_refuted", Status::Refuted, skin_per_axis_refuted),
+    written("coulomb_cap_magnitude", Status::Proved),
+    written("coulomb_cap_direction", Status::Proved),
+    written("coulomb_spring_reset", Status::Proved),
+    written("coulomb_cap_rounding_len2", Status::Proved),
+    written("coulomb_cap_rounding_scale", Status::Proved),
+    written("coulomb_cap_rounding_component", Status::Proved),
+    written("coulomb_cap_rounding_constant", Status::Proved),
+    written("coulomb_cap_rounding", Status::Proved),
+    written("coulomb_cap_float16_scale", Status::Proved),
+    written("coulomb_cap_float16_component", Status::Proved),
+    written("coulomb_cap_float16_overshoot", Status::Refuted),
+    written("damping_beta_range", Status::Proved),
+    written("damping_coefficients", Status::Proved),
+    written("damping_exact_bisection", Status::Proved),
+    written("damping_normal_power", Status::Proved),
+    written("damping_tangential_power", Status::Proved),
+    generated("morton_spread", Status::Proved, morton_spread),
+    generated("morton_compact", Status::Proved, morton_compact),
+    generated("morton_bijection", Status::Proved, morton_bijection),
+    generated("morton_z_order", Status::Proved, morton_z_order),
+    written("newton_sum_step", Status::Proved),
+    written("newton_sum_m4", Status::Proved),
+    generated("newton_total_csr", Status::Proved, newton_total_csr),
+];
+
+fn proofs_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("proofs")
+}
+
+impl Lemma {
+    /// Path relative to `proofs/`.
+    fn file(&self) -> String {
+        match self.generate {
+            Some(_) => format!("generated/{}.smt2", self.name),
+            None => format!("{}.smt2", self.name),
+        }
+    }
+
+    /// The SMT-LIB text: generated now from the code, or the hand-written file.
+    fn text(&self) -> String {
+        match self.generate {
+            Some(generate) => generate(),
+            None => read(&proofs_dir().join(self.file())),
+        }
+    }
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
+}
+
+/// z3's verdicts on one file and how long it took.
+struct Answer {
+    verdicts: Vec<String>,
+    output: String,
+    seconds: f64,
+}
+
+/// Runs z3 on `text` (written to a temporary file first).
+fn z3(name: &str, text: &str) -> Answer {
+    let path = std::env::temp_dir().join(format!("granula-proof-{}-{name}.smt2", std::process::id()));
+    std::fs::write(&path, text).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+    let start = Instant::now();
+    let run = Command::new("z3").arg(format!("-T:{Z3_TIMEOUT_S}")).arg(&path).output();
+    let seconds = start.elapsed().as_secs_f64();
+    // Best effort: a leftover file in the temp directory is harmless.
+    let _ = std::fs::remove_file(&path);
+    let out = run.unwrap_or_else(|e| {
+        panic!(
+            "cannot run z3 ({e}): the proofs need the z3 solver; install it with \
+             `apt-get update && apt-get install -y z3` (Debian package z3; .ci/run installs it)"
+        )
+    });
+    let output = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let verdicts = output
+        .lines()
+        .map(str::trim)
+        .filter(|l| matches!(*l, "sat" | "unsat" | "unknown" | "timeout"))
+        .map(String::from)
+        .collect();
+    Answer { verdicts, output, seconds }
+}
+
+/// Whether z3's answer is the expected one for a lemma with `checks` `(check-sat)`s.
+fn answered(status: Status, checks: usize, a: &Answer) -> bool {
+    let all = |v: &str| a.verdicts.len() == checks && a.verdicts.iter().all(|x| x == v);
+    checks >= 1
+        && !a.output.contains("(error")
+        && match status {
+            Status::Proved => all("unsat"),
+            Status::Refuted => checks == 1 && all("sat"),
+        }
+}
+
+/// Checks every lemma whose name starts with `prefix`; prints each verdict and time.
+fn check_group(prefix: &str) {
+    let mut failures = Vec::new();
+    let mut total = 0.0;
+    for lemma in LEMMAS.iter().filter(|l| l.name.starts_with(prefix)) {
+        let text = lemma.text();
+        assert!(text.contains(lemma.status.header()), "{}: header must say `{}`", lemma.file(), lemma.status.header());
+        let a = z3(lemma.name, &text);
+        total += a.seconds;
+        let ok = answered(lemma.status, text.matches("(check-sat)").count(), &a);
+        println!("{:<34} {:<20} {:6.2} s  {}", lemma.name, lemma.status.readme(), a.seconds, if ok { "ok" } else { "FAILED" });
+        if !ok {
+            failures.push(format!("{} (expected {}): z3 said\n{}", lemma.file(), lemma.status.readme(), a.output));
+        }
+    }
+    println!("{prefix}*: {total:.2} s of z3");
+    assert!(failures.is_empty(), "lemmas not checked:\n{}", failures.join("\n"));
+}
+
+#[test]
+fn skin_safety_lemmas() {
+    check_group("skin_");
+}
+
+#[test]
+fn coulomb_cap_lemmas() {
+    check_group("coulomb_");
+}
+
+#[test]
+fn damping_lemmas() {
+    check_group("damping_");
+}
+
+#[test]
+fn morton_lemmas() {
+    check_group("morton_");
+}
+
+#[test]
+fn newton_third_law_lemmas() {
+    check_group("newton_");
+}
+
+/// The same generators with a wrong constant: z3 must find the counterexample.
+#[test]
+fn false_lemmas_are_not_proved() {
+    let mut corrupted = SPREAD_MASKS;
+    corrupted[2] &= corrupted[2] - 1; // clear the lowest set bit: bit 0 of v is lost
+    let cases = [
+        ("skin_relative_displacement_fraction_0_6", relative_displacement_lemma(0.6)),
+        ("morton_spread_wrong_mask", spread_lemma(&corrupted)),
+    ];
+    for (name, text) in cases {
+        let a = z3(name, &text);
+        println!("{name:<40} {:?} {:6.2} s", a.verdicts, a.seconds);
+        assert_eq!(a.verdicts, ["sat"], "{name}: a false lemma must be refuted, z3 said\n{}", a.output);
+    }
+}
+
+/// The committed copies of the generated lemmas are what the code generates now.
+#[test]
+fn generated_lemmas_match_committed_copies() {
+    let bless = std::env::var_os("GRANULA_BLESS_PROOFS").is_some();
+    let mut stale = Vec::new();
+    for lemma in LEMMAS.iter().filter(|l| l.generate.is_some()) {
+        let path = proofs_dir().join(lemma.file());
+        let now = lemma.text();
+        if bless {
+            std::fs::write(&path, &now).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+        } else if std::fs::read_to_string(&path).ok().as_deref() != Some(now.as_str()) {
+            stale.push(format!("proofs/{}", lemma.file()));
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "the code now generates different lemmas than the committed {}: a constant of the code changed; \
+         review, then run `GRANULA_BLESS_PROOFS=1 cargo test --release --test proofs` to update them",
+        stale.join(", ")
+    );
+}
+
+/// Every file under `proofs/` is a registered lemma with the header fields, and the README
+/// table lists exactly the registered lemmas with their file and status.
+#[test]
+fn every_lemma_is_registered_and_documented() {
+    let mut on_disk = Vec::new();
+    for dir in ["", "generated"] {
+        for entry in std::fs::read_dir(proofs_dir().join(dir)).expect("proofs/ exists") {
+            let name = entry.expect("readable directory").file_name().into_string().expect("UTF-8 file name");
+            if name.ends_with(".smt2") {
+                on_disk.push(if dir.is_empty() { name } else { format!("{dir}/{name}") });
+            }
+        }
+    }
+    let mut registered: Vec<String> = LEMMAS.iter().map(Lemma::file).collect();
+    on_disk.sort();
+    registered.sort();
+    assert_eq!(on_disk, registered, "files under proofs/ and the lemmas of tests/proofs.rs differ");
+    for lemma in LEMMAS {
+        let text = read(&proofs_dir().join(lemma.file()));
+        for field in ["; Lemma: ", "; Justifies: ", "; Assumes: ", "; Kind: ", lemma.status.header()] {
+            assert!(text.contains(field), "{}: header lacks `{field}`", lemma.file());
+        }
+    }
+    let readme = read(&proofs_dir().join("README.md"));
+    let rows: Vec<Vec<&str>> = readme
+        .lines()
+        .filter(|l| l.starts_with('|') && l.contains(".smt2`"))
+        .map(|l| l.trim_matches('|').split('|').map(str::trim).collect())
+        .collect();
+    let table: Vec<(String, String, String)> = rows
+        .iter()
+        .map(|r| (r[0].trim_matches('`').to_string(), r[1].trim_matches('`').to_string(), r[r.len() - 1].to_string()))
+        .collect();
+    let expected: Vec<(String, String, String)> =
+        LEMMAS.iter().map(|l| (l.name.to_string(), l.file(), l.status.readme().to_string())).collect();
+    assert_eq!(table, expected, "proofs/README.md table (lemma | file | justifies | status) is out of date");
+}
+
+// ---------------------------------------------------------------------------------------
+// Generated lemmas: skin safety (REBUILD_FRACTION).
+
+/// `x` as an exact SMT-LIB real (every finite f64 is an integer over a power of two).
+fn smt_real(x: f64) -> String {
+    assert!(x.is_finite() && x >= 0.0, "{x} is not a finite non-negative constant");
+    let (mut num, mut den) = (x, 1u128);
+    while num.fract() != 0.0 {
+        num *= 2.0;
+        den *= 2;
+    }
+    assert!(num < 2f64.powi(100), "{x} is too large for this printer");
+    if den == 1 {
+        format!("{num:.1}")
+    } else {
+        format!("(/ {num:.1} {den}.0)")
+    }
+}
+
+/// `|dx_i|, |dx_j| <= f s` and `dx_i . dx_j >= -|dx_i| |dx_j|` imply `|dx_i - dx_j|^2 <= s^2`.
+fn relative_displacement_lemma(fraction: f64) -> String {
+    let f = smt_real(fraction);
+    format!(
+        "; Lemma: skin_relative_displacement -- two particles that have each moved at most
+;   f s since the build (f = REBUILD_FRACTION = {fraction}) have approached each other by at
+;   most s: with ni = |dx_i|, nj = |dx_j| <= f s and q = dx_i . dx_j >= -ni nj
+;   (skin_cauchy_schwarz + skin_norm_product), |dx_i - dx_j|^2 = Ui - 2q + Uj <= s^2
+;   (skin_expansion). Holds for f <= 1/2 only: with f = 0.6 z3 finds a counterexample.
+; Justifies: granula::world::REBUILD_FRACTION and the rebuild test of
+;   World::update_contacts (`stats.displacement > REBUILD_FRACTION * skin`).
+; Assumes: real arithmetic; ni, nj are the norms of the displacements (Ui = ni^2,
+;   Uj = nj^2); s >= 0.
+; Kind: real arithmetic (QF_NRA), scalar. Generated by tests/proofs.rs from
+;   REBUILD_FRACTION; do not edit (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_NRA)
+(declare-const Ui Real)
+(declare-const Uj Real)
+(declare-const q Real)
+(declare-const ni Real)
+(declare-const nj Real)
+(declare-const s Real)
+(define-fun f () Real {f})
+(assert (>= s 0.0))
+(assert (and (>= ni 0.0) (= (* ni ni) Ui)))
+(assert (and (>= nj 0.0) (= (* nj nj) Uj)))
+(assert (<= ni (* f s)))
+(assert (<= nj (* f s)))
+(assert (>= q (- (* ni nj))))
+(assert (not (<= (+ Ui (* -2.0 q) Uj) (* s s))))
+(check-sat)
+",
+        expect = Status::Proved.header()
+    )
+}
+
+fn skin_relative_displacement() -> String {
+    relative_displacement_lemma(REBUILD_FRACTION)
+}
+
+fn skin_safety() -> String {
+    format!(
+        "; Lemma: skin_safety -- a pair that was not listed cannot be in contact before the next
+;   rebuild: if |x_i - x_j| >= R_i + R_j + s at build time and each particle has since moved
+;   at most REBUILD_FRACTION s = {fraction} s, then |x_i' - x_j'| >= R_i + R_j (overlap
+;   delta <= 0: no contact). Assembled from instances of the step lemmas, over the scalar
+;   atoms they relate: with d = x_i - x_j, e = dx_i - dx_j:
+;     N = |d + e|^2 = D + 2p + E, E = Ui - 2q + Uj        (skin_expansion)
+;     p^2 <= D E, q^2 <= Ui Uj                             (skin_cauchy_schwarz)
+;     p >= -a b, q >= -ni nj                               (skin_norm_product)
+;     E <= s^2                                             (skin_relative_displacement)
+;     a >= R + s, b^2 <= s^2, p >= -a b => N >= R^2        (skin_core)
+;   where a = |d|, b = |e|, ni = |dx_i|, nj = |dx_j|. The hypothesis ni, nj <= f s is the
+;   rebuild rule: no rebuild while Sum v_max dt <= f s, and each particle has moved at most
+;   Sum v_max dt (skin_displacement_step, by induction over the steps since the build).
+; Justifies: granula::world::REBUILD_FRACTION, World::update_contacts (Verlet mode skips the
+;   pairs that CellSearch::find did not list with margin = skin).
+; Assumes: real arithmetic for positions, displacements, the accumulated sum and the
+;   listing test d2 < reach^2 (its rounding could hide an overlap of order u (R + s),
+;   physically nil; not proved); CellSearch::find lists every pair closer than
+;   R_i + R_j + s (tested against brute force in tests/neighbour.rs, not proved);
+;   R_i, R_j >= 0, s >= 0.
+; Kind: real arithmetic (QF_NRA), 3-D statement via scalar atoms. Generated by
+;   tests/proofs.rs from REBUILD_FRACTION; do not edit (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_NRA)
+(declare-const D Real)
+(declare-const E Real)
+(declare-const p Real)
+(declare-const N Real)
+(declare-const Ui Real)
+(declare-const Uj Real)
+(declare-const q Real)
+(declare-const Ri Real)
+(declare-const Rj Real)
+(declare-const s Real)
+(declare-const a Real)
+(declare-const b Real)
+(declare-const ni Real)
+(declare-const nj Real)
+(define-fun f () Real {f})
+(define-fun R () Real (+ Ri Rj))
+(assert (and (>= Ri 0.0) (>= Rj 0.0) (>= s 0.0)))
+(assert (and (>= a 0.0) (= (* a a) D)))
+(assert (and (>= b 0.0) (= (* b b) E)))
+(assert (and (>= ni 0.0) (= (* ni ni) Ui)))
+(assert (and (>= nj 0.0) (= (* nj nj) Uj)))
+; not listed at build time
+(assert (>= a (+ R s)))
+; no rebuild yet: each particle has moved at most f s
+(assert (<= ni (* f s)))
+(assert (<= nj (* f s)))
+; skin_expansion
+(assert (= N (+ D (* 2.0 p) E)))
+(assert (= E (+ Ui (* -2.0 q) Uj)))
+; skin_cauchy_schwarz
+(assert (<= (* p p) (* D E)))
+(assert (<= (* q q) (* Ui Uj)))
+; skin_norm_product
+(assert (=> (<= (* p p) (* D E)) (>= p (- (* a b)))))
+(assert (=> (<= (* q q) (* Ui Uj)) (>= q (- (* ni nj)))))
+; skin_relative_displacement
+(assert (=> (and (<= ni (* f s)) (<= nj (* f s)) (>= q (- (* ni nj)))) (<= (+ Ui (* -2.0 q) Uj) (* s s))))
+; skin_core
+(assert (=> (and (>= a (+ R s)) (<= (* b b) (* s s)) (>= p (- (* a b)))) (>= (+ (* a a) (* 2.0 p) (* b b)) (* R R))))
+(assert (not (>= N (* R R))))
+(check-sat)
+",
+        fraction = REBUILD_FRACTION,
+        f = smt_real(REBUILD_FRACTION),
+        expect = Status::Proved.header()
+    )
+}
+
+fn skin_per_axis_refuted() -> String {
+    format!(
+        "; Lemma: skin_per_axis_refuted -- REFUTED AS INTENDED: a per-axis displacement bound
+;   |dx_k| <= f s (k = x, y, z; f = REBUILD_FRACTION = {fraction}) does NOT keep an unlisted
+;   pair out of contact in 3-D: the displacement can be sqrt(3) f s long. z3 finds a
+;   counterexample (the search is restricted to the body diagonal, where the per-axis box
+;   reaches farthest; unrestricted, z3 needs about 16 s). This is why the rebuild test
+;   accumulates the Euclidean speed sqrt(|v|^2) (max_speed in src/world.rs), not a per-axis
+;   maximum.
+; Justifies: the use of the Euclidean speed in World::step / max_speed (src/world.rs).
+; Assumes: real arithmetic; R = R_i + R_j >= 0, s > 0.
+; Kind: real arithmetic (QF_NRA), 3-D. Generated by tests/proofs.rs from REBUILD_FRACTION;
+;   do not edit (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_NRA)
+(declare-const d1 Real)
+(declare-const d2 Real)
+(declare-const d3 Real)
+(declare-const ui1 Real)
+(declare-const ui2 Real)
+(declare-const ui3 Real)
+(declare-const uj1 Real)
+(declare-const uj2 Real)
+(declare-const uj3 Real)
+(declare-const R Real)
+(declare-const s Real)
+(define-fun f () Real {f})
+(define-fun within ((x Real)) Bool (<= (- (* f s)) x (* f s)))
+(assert (>= R 0.0))
+(assert (> s 0.0))
+; not listed at build time: |d| >= R + s
+(assert (>= (+ (* d1 d1) (* d2 d2) (* d3 d3)) (* (+ R s) (+ R s))))
+; per-axis bound on both displacements
+(assert (and (within ui1) (within ui2) (within ui3) (within uj1) (within uj2) (within uj3)))
+; search along the body diagonal
+(assert (and (= d1 d2 d3) (= ui1 ui2 ui3) (= uj1 uj2 uj3)))
+; in contact afterwards: |d + dx_i - dx_j| < R
+(define-fun n1 () Real (- (+ d1 ui1) uj1))
+(define-fun n2 () Real (- (+ d2 ui2) uj2))
+(define-fun n3 () Real (- (+ d3 ui3) uj3))
+(assert (< (+ (* n1 n1) (* n2 n2) (* n3 n3)) (* R R)))
+(check-sat)
+(get-model)
+",
+        fraction = REBUILD_FRACTION,
+        f = smt_real(REBUILD_FRACTION),
+        expect = Status::Refuted.header()
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// Generated lemmas: Morton codes (masks, BITS, MAX_COORD and the statements of morton.rs).
+
+/// The statements of `pub fn <name>(` in morton.rs, trimmed, without blank or comment lines.
+fn morton_body(name: &str) -> Vec<&'static str> {
+    let start = MORTON_RS
+        .find(&format!("pub fn {name}("))
+        .unwrap_or_else(|| panic!("kernels/src/morton.rs has no `pub fn {name}(`: update tests/proofs.rs"));
+    MORTON_RS[start..]
+        .lines()
+        .skip(1)
+        .take_while(|l| *l != "}")
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("//"))
+        .collect()
+}
+
+fn bv64(x: u64) -> String {
+    format!("#x{x:016x}")
+}
+
+/// The value of a mask expression of morton.rs.
+fn morton_mask(expr: &str, masks: &[u64; 5]) -> u64 {
+    if expr == "MAX_COORD as u64" {
+        return MAX_COORD as u64;
+    }
+    let index = expr
+        .strip_prefix("SPREAD_MASKS[")
+        .and_then(|r| r.strip_suffix(']'))
+        .and_then(|i| i.parse::<usize>().ok())
+        .unwrap_or_else(|| panic!("morton.rs: unknown mask `{expr}`: update tests/proofs.rs"));
+    masks[index]
+}
+
+/// `spread` or `compact` of morton.rs as an SMT-LIB term, statement by statement: the
+/// argument, then `x = (x | (x << n)) & mask;` steps, then the result.
+fn shift_chain(name: &str, masks: &[u64; 5]) -> String {
+    let mut term = String::new();
+    let mut close = 0;
+    for line in morton_body(name) {
+        let unknown = || -> ! { panic!("morton.rs `{name}`: statement `{line}` is not understood: update tests/proofs.rs") };
+        if line == "let mut x = (v & MAX_COORD) as u64;" {
+            term += &format!("(let ((x (bvand ((_ zero_extend 32) v) {}))) ", bv64(MAX_COORD as u64));
+            close += 1;
+        } else if let Some(mask) = line.strip_prefix("let mut x = x & ").and_then(|r| r.strip_suffix(';')) {
+            term += &format!("(let ((x (bvand x {}))) ", bv64(morton_mask(mask, masks)));
+            close += 1;
+        } else if let Some(rest) = line.strip_prefix("x = (x | (x ").and_then(|r| r.strip_suffix(';')) {
+            let (op, rest) = rest.split_at(2);
+            let shift = match op {
+                "<<" => "bvshl",
+                ">>" => "bvlshr",
+                _ => unknown(),
+            };
+            let (by, mask) = rest.trim().split_once(")) & ").unwrap_or_else(|| unknown());
+            let by: u32 = by.parse().unwrap_or_else(|_| unknown());
+            term += &format!("(let ((x (bvand (bvor x ({shift} x (_ bv{by} 64))) {}))) ", bv64(morton_mask(mask, masks)));
+            close += 1;
+        } else if line == "x" {
+            term += "x";
+        } else if line == "x as u32" {
+            term += "((_ extract 31 0) x)";
+        } else {
+            unknown();
+        }
+    }
+    term + &")".repeat(close)
+}
+
+/// The code's Morton functions, plus bit-by-bit specifications that do not use the masks.
+fn morton_prelude(masks: &[u64; 5]) -> String {
+    assert_eq!(morton_body("encode"), ["spread(x) | (spread(y) << 1) | (spread(z) << 2)"], "morton.rs encode changed");
+    assert_eq!(morton_body("decode"), ["(compact(code), compact(code >> 1), compact(code >> 2))"], "morton.rs decode changed");
+    assert!(3 * BITS <= 64 && BITS <= 32, "BITS = {BITS} does not fit the 64-bit code");
+    let spread_spec: Vec<String> = (0..64u32)
+        .rev()
+        .map(|i| if i % 3 == 0 && i / 3 < BITS { format!("((_ extract {0} {0}) v)", i / 3) } else { "#b0".into() })
+        .collect();
+    let compact_spec: Vec<String> = (0..32u32)
+        .rev()
+        .map(|k| if k < BITS { format!("((_ extract {0} {0}) x)", 3 * k) } else { "#b0".into() })
+        .collect();
+    format!(
+        "(set-logic QF_BV)
+; spread and compact exactly as written in kernels/src/morton.rs, masks from SPREAD_MASKS
+(define-fun spread ((v (_ BitVec 32))) (_ BitVec 64)
+  {spread})
+(define-fun compact ((x (_ BitVec 64))) (_ BitVec 32)
+  {compact})
+(define-fun encode ((x (_ BitVec 32)) (y (_ BitVec 32)) (z (_ BitVec 32))) (_ BitVec 64)
+  (bvor (bvor (spread x) (bvshl (spread y) (_ bv1 64))) (bvshl (spread z) (_ bv2 64))))
+(define-fun decode_x ((code (_ BitVec 64))) (_ BitVec 32) (compact code))
+(define-fun decode_y ((code (_ BitVec 64))) (_ BitVec 32) (compact (bvlshr code (_ bv1 64))))
+(define-fun decode_z ((code (_ BitVec 64))) (_ BitVec 32) (compact (bvlshr code (_ bv2 64))))
+; specifications, bit by bit from BITS = {BITS} (no masks): bit 3k of spread(v) is bit k of v
+(define-fun spread_spec ((v (_ BitVec 32))) (_ BitVec 64)
+  (concat {spread_spec}))
+(define-fun compact_spec ((x (_ BitVec 64))) (_ BitVec 32)
+  (concat {compact_spec}))
+(define-fun max_coord () (_ BitVec 32) (_ bv{MAX_COORD} 32))
+(define-fun coordinate ((x (_ BitVec 32))) Bool (bvule x max_coord))
+",
+        spread = shift_chain("spread", masks),
+        compact = shift_chain("compact", masks),
+        spread_spec = nest_concat(&spread_spec),
+        compact_spec = nest_concat(&compact_spec),
+    )
+}
+
+/// `(concat a (concat b ...))` of single-bit terms, most significant first.
+fn nest_concat(bits: &[String]) -> String {
+    match bits {
+        [last] => last.clone(),
+        [first, rest @ ..] => format!("{first} {}", if rest.len() == 1 { rest[0].clone() } else { format!("(concat {})", nest_concat(rest)) }),
+        [] => unreachable!("a bit vector has at least one bit"),
+    }
+}
+
+fn morton_header(name: &str, claim: &str, justifies: &str) -> String {
+    format!(
+        "; Lemma: {name} -- {claim}
+; Justifies: {justifies}
+; Assumes: nothing: the bit-vector semantics of u32/u64 operations are exact.
+; Kind: bit vectors (QF_BV), bit-blasted. Generated by tests/proofs.rs from
+;   granula_kernels::morton::{{SPREAD_MASKS, BITS, MAX_COORD}} and the statements of
+;   spread/compact/encode/decode in kernels/src/morton.rs; do not edit
+;   (GRANULA_BLESS_PROOFS=1 regenerates it).
+{}
+",
+        Status::Proved.header()
+    )
+}
+
+fn spread_lemma(masks: &[u64; 5]) -> String {
+    let only_3k: u64 = (0..BITS).map(|k| 1u64 << (3 * k)).sum();
+    format!(
+        "{}{}(declare-const v (_ BitVec 32))
+(assert (not (and (= (spread v) (spread_spec v))
+                  (= (bvand (spread v) (bvnot {})) (_ bv0 64)))))
+(check-sat)
+",
+        morton_header(
+            "morton_spread",
+            "spread(v) moves bit k of v to bit 3k for k < BITS, ignores the bits of v\n;   at and above BITS, and sets no bit other than the bits 3k, for every u32 v.",
+            "granula_kernels::morton::spread and SPREAD_MASKS.",
+        ),
+        morton_prelude(masks),
+        bv64(only_3k)
+    )
+}
+
+fn morton_spread() -> String {
+    spread_lemma(&SPREAD_MASKS)
+}
+
+fn morton_compact() -> String {
+    format!(
+        "{}{}(declare-const c (_ BitVec 64))
+(declare-const x (_ BitVec 32))
+(assert (not (and (= (compact c) (compact_spec c))
+                  (=> (coordinate x) (= (compact (spread x)) x)))))
+(check-sat)
+",
+        morton_header(
+            "morton_compact",
+            "compact(c) gathers bit 3k of c into bit k (k < BITS) for every u64 c, and\n;   compact(spread(x)) = x for every x <= MAX_COORD.",
+            "granula_kernels::morton::compact (inverse of spread).",
+        ),
+        morton_prelude(&SPREAD_MASKS)
+    )
+}
+
+fn morton_bijection() -> String {
+    format!(
+        "{}{}(declare-const x (_ BitVec 32))
+(declare-const y (_ BitVec 32))
+(declare-const z (_ BitVec 32))
+(declare-const c (_ BitVec 64))
+(define-fun code () (_ BitVec 64) (encode x y z))
+(define-fun codes () (_ BitVec 64) (_ bv{} 64))
+(assert (not (and
+  (=> (and (coordinate x) (coordinate y) (coordinate z))
+      (and (= (decode_x code) x) (= (decode_y code) y) (= (decode_z code) z) (bvult code codes)))
+  (=> (bvult c codes)
+      (and (coordinate (decode_x c)) (coordinate (decode_y c)) (coordinate (decode_z c))
+           (= (encode (decode_x c) (decode_y c) (decode_z c)) c))))))
+(check-sat)
+",
+        morton_header(
+            "morton_bijection",
+            "encode and decode are inverse bijections between the cells\n;   [0, 2^BITS)^3 and the codes [0, 2^(3 BITS)): decode(encode(x, y, z)) = (x, y, z) and\n;   encode(x, y, z) < 2^(3 BITS) for coordinates <= MAX_COORD, and every code below\n;   2^(3 BITS) decodes to coordinates that encode back to it.",
+            "granula_kernels::morton::{encode, decode}.",
+        ),
+        morton_prelude(&SPREAD_MASKS),
+        1u128 << (3 * BITS)
+    )
+}
+
+fn morton_z_order() -> String {
+    let mut less = String::from("false");
+    for k in 0..BITS {
+        let digit = |p: &str| format!("(concat ((_ extract {k} {k}) {p}z) (concat ((_ extract {k} {k}) {p}y) ((_ extract {k} {k}) {p}x)))");
+        less = format!("(ite (distinct {a} {b}) (bvult {a} {b})\n  {less})", a = digit("a"), b = digit("b"));
+    }
+    format!(
+        "{}{}(declare-const ax (_ BitVec 32))
+(declare-const ay (_ BitVec 32))
+(declare-const az (_ BitVec 32))
+(declare-const bx (_ BitVec 32))
+(declare-const by (_ BitVec 32))
+(declare-const bz (_ BitVec 32))
+(assert (and (coordinate ax) (coordinate ay) (coordinate az) (coordinate bx) (coordinate by) (coordinate bz)))
+; octree order: at the coarsest level k where the octant digits (z_k y_k x_k) differ,
+; the smaller digit comes first
+(define-fun octree_less () Bool
+  {less})
+(assert (not (= (bvult (encode ax ay az) (encode bx by bz)) octree_less)))
+(check-sat)
+",
+        morton_header(
+            "morton_z_order",
+            "the order of the codes is the Z-order: encode(a) < encode(b) exactly when, at\n;   the coarsest level k where the octant digits 4 z_k + 2 y_k + x_k of the cells differ,\n;   a's digit is smaller (the most significant differing bit of the codes is the bit of the\n;   most significant differing level and, within it, of the highest differing axis z > y > x).",
+            "granula_kernels::morton::encode as the key of sort_order (Morton re-sorting).",
+        ),
+        morton_prelude(&SPREAD_MASKS)
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// Generated lemma: Newton's third law of the accumulation (the Csr entry order).
+
+/// A small pair list, sorted by `(first, second)` as the cell search emits it: slot 0 has
+/// M = 4 partners, slot 5 none.
+const NEWTON_PAIRS: [(u32, u32); 6] = [(0, 1), (0, 2), (0, 3), (0, 4), (1, 2), (3, 4)];
+const NEWTON_SLOTS: usize = 6;
+
+/// The error constant after `j` terms, `c_1 = 0`, `c_(j+1) = next(c_j)` (newton_sum_step).
+fn error_constant(j: usize) -> String {
+    if j == 1 {
+        "0.0".into()
+    } else {
+        format!("(next {})", error_constant(j - 1))
+    }
+}
+
+fn newton_total_csr() -> String {
+    let first: Vec<u32> = NEWTON_PAIRS.iter().map(|p| p.0).collect();
+    let second: Vec<u32> = NEWTON_PAIRS.iter().map(|p| p.1).collect();
+    let mut csr = Csr::default();
+    csr.build(NEWTON_SLOTS, &first, &second);
+    let slot = |k: usize| &csr.entries[csr.offsets[k] as usize..csr.offsets[k + 1] as usize];
+    // Each pair has exactly two entries: `+` at its first slot, `-` at its second.
+    let mut seen = vec![Vec::new(); NEWTON_PAIRS.len()];
+    for k in 0..NEWTON_SLOTS {
+        for &e in slot(k) {
+            seen[(e >> 1) as usize].push((k as u32, e & 1));
+        }
+    }
+    for (q, s) in seen.iter().enumerate() {
+        assert_eq!(s, &[(NEWTON_PAIRS[q].0, 0), (NEWTON_PAIRS[q].1, 1)], "Csr entries of pair {q}");
+    }
+    let m = (0..NEWTON_SLOTS).map(|k| slot(k).len()).max().expect("slots");
+    // The signed term of an entry: + P_q at the pair's first slot, - P_q at its second.
+    let term = |e: u32| if e & 1 == 0 { format!("P{}", e >> 1) } else { format!("(- P{})", e >> 1) };
+    let mut sums = String::new();
+    let mut slots = String::new();
+    let mut total = String::new();
+    for k in 0..NEWTON_SLOTS {
+        let entries = slot(k);
+        total += &format!("(declare-const H{k} Real)\n");
+        if entries.is_empty() {
+            sums += &format!("; slot {k}: no entries\n");
+            total += &format!("(assert (= H{k} 0.0))\n");
+            continue;
+        }
+        let terms: Vec<String> = entries.iter().map(|&e| term(e)).collect();
+        let magnitudes: Vec<String> = terms.iter().map(|t| format!("(ab {t})")).collect();
+        sums += &format!(
+            "; slot {k}: entries {entries:?}\n(define-fun s{k} () Real (+ 0.0 {}))\n(define-fun t{k} () Real (+ 0.0 {}))\n",
+            terms.join(" "),
+            magnitudes.join(" ")
+        );
+        total += &format!("(assert (within (- H{k} s{k}) (* {} t{k})))\n", error_constant(entries.len()));
+        if entries.len() == 1 {
+            continue;
+        }
+        // The computed sum of slot k in entry order, one rounding per addition after the
+        // first (exact: +0.0 + x = x), bounded by chained newton_sum_step instances.
+        slots += &format!("; slot {k}: the sum of {} entries in order\n(push 1)\n", entries.len());
+        slots += &format!("(define-fun s{k}_1 () Real {t})\n(define-fun h{k}_1 () Real {t})\n(define-fun t{k}_1 () Real (ab {t}))\n", t = terms[0]);
+        for (i, t) in terms.iter().enumerate().skip(1) {
+            let n = i + 1;
+            slots += &format!(
+                "(declare-const d{k}_{n} Real)
+(assert (within d{k}_{n} u))
+(define-fun s{k}_{n} () Real (+ s{k}_{i} {t}))
+(define-fun h{k}_{n} () Real (* (+ h{k}_{i} {t}) (+ 1.0 d{k}_{n})))
+(define-fun t{k}_{n} () Real (+ t{k}_{i} (ab {t})))
+(assert (step s{k}_{i} (- h{k}_{i} s{k}_{i}) t{k}_{i} {t} {c} d{k}_{n}))
+",
+                c = error_constant(i)
+            );
+        }
+        slots += &format!(
+            "(assert (not (within (- h{k}_{n} s{k}) (* {c} t{k}))))\n(check-sat)\n(pop 1)\n",
+            n = entries.len(),
+            c = error_constant(entries.len())
+        );
+    }
+    let pairs: Vec<String> = (0..NEWTON_PAIRS.len()).map(|q| format!("(ab P{q})")).collect();
+    let c_m = format!("(- {} 1.0)", (1..m).fold("1.0".to_string(), |acc, _| format!("(* {acc} (+ 1.0 u))")));
+    format!(
+        "; Lemma: newton_total_csr -- Newton's third law of the accumulation, with its rounding
+;   bound: for the pair list {pairs_list:?} over {n_slots} slots, indexed by
+;   granula::neighbour::Csr::build exactly as the world does (entry e: pair e >> 1, + at
+;   its first slot, - at its second; the entries of each slot are listed below), the
+;   per-particle sums computed in entry order satisfy
+;     |Sum_k fl(F_k)| <= 2 ((1 + u)^(M-1) - 1) Sum_pairs |P_p|,   M = {m} (largest slot),
+;   per force component. With u = 0 (exact arithmetic) the total internal force is exactly
+;   zero: each pair force enters once with + and once with -. First, for each slot with
+;   m >= 2 entries, the computed sum h is within c_m = (1 + u)^(m-1) - 1 times the sum of
+;   magnitudes of the exact sum (chained newton_sum_step instances; one check each); then
+;   the total, with those bounds as hypotheses on the computed sums H_k (each pair is
+;   counted in two slots, hence the factor 2). A pair not in contact is skipped by both of
+;   its slots (PairForces::in_contact): the same list without that pair.
+; Justifies: granula_kernels::reference::accumulate_pairs with the index of
+;   granula::neighbour::Csr::build (the test also checks the two entries of every pair).
+; Assumes: the standard model (|delta| <= u, no underflow, no overflow); u >= 0; the exact
+;   pair forces P_p are the same numbers for both slots (one stored value per pair).
+; Kind: real arithmetic (QF_NRA) about floating point, scalar. Generated by tests/proofs.rs
+;   from Csr::build; do not edit (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_NRA)
+(declare-const u Real)
+{decl}(define-fun ab ((x Real)) Real (ite (>= x 0.0) x (- x)))
+(define-fun within ((x Real) (b Real)) Bool (<= (- b) x b))
+(define-fun next ((c Real)) Real (+ (* c (+ 1.0 u)) u))
+; newton_sum_step, instantiated below
+(define-fun step ((S Real) (E Real) (T Real) (F Real) (c Real) (d Real)) Bool
+  (=> (and (>= c 0.0) (within d u) (within E (* c T)) (within S T))
+      (within (- (* (+ S E F) (+ 1.0 d)) (+ S F)) (* (next c) (+ T (ab F))))))
+(assert (>= u 0.0))
+; exact sums s_k and sums of magnitudes t_k of each slot
+{sums}{slots}; the total of the computed sums H_k
+{total}(assert (not (within (+ 0.0 {totals}) (* 2.0 {c_m} (+ {pairs_abs})))))
+(check-sat)
+",
+        pairs_list = NEWTON_PAIRS,
+        n_slots = NEWTON_SLOTS,
+        expect = Status::Proved.header(),
+        decl = (0..NEWTON_PAIRS.len()).map(|q| format!("(declare-const P{q} Real)\n")).collect::<String>(),
+        totals = (0..NEWTON_SLOTS).map(|k| format!("H{k}")).collect::<Vec<_>>().join(" "),
+        pairs_abs = pairs.join(" "),
+    )
+}
