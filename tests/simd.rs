@@ -14,11 +14,17 @@
 //!   *Accuracy and Stability of Numerical Algorithms*, §4.2). So
 //!   `|ŝ_ref − ŝ_simd| ≤ 2 γ_n s ≤ 2 γ_n / (1 − γ_n) · max(ŝ_ref, ŝ_simd)`.
 //!
-//! Cases: `random_candidates` runs 3000 random lists (lengths 0..40, so every tail length of
-//! both lane widths occurs, about 60 000 candidates in all); `dense_packing` compares every
-//! step of 100 steps of a 3000-ball packing in motion (about 8 000 candidates a step, most
-//! of them in contact, springs loading and sliding), integrated with each kernel in lockstep
-//! with the reference; `underflowing_contact` covers the `k_t = 0` guard.
+//! Cases (each compared for the x4, x8 and dispatching kernels):
+//! * `random_candidates`: 3000 random lists of lengths 0..40 (every tail length of both lane
+//!   widths; about 58 000 candidates in all: 55 % in contact with overlaps from 1e-12 R to
+//!   0.3 R, 20 % within a few ulps of touching, 22 % apart, 3 % with coincident centres),
+//!   2–3 materials, springs zero, below, at and beyond the Coulomb limit;
+//! * `dense_packing`: 100 velocity-Verlet steps of a 3000-ball packing in a converging flow,
+//!   on the world's pair list of 16 026 candidates (up to 15 824 contacts, nearly all springs
+//!   loaded, about 5 000 contacts sliding), each kernel integrated in lockstep with the
+//!   reference: every step compared as above, and the particles after it bitwise;
+//! * `underflowing_contact`: the `k_t = 0` guard; `scratch_is_reusable`: one scratch for
+//!   lists of changing length.
 
 use granula::kernels::damping::DampingMode;
 use granula::kernels::hertz_mindlin::PairLaw;
@@ -175,7 +181,7 @@ fn candidates(g: &mut Rng, len: usize, mats: &[Material], laws: &LawTable) -> (P
     };
     let (mut pair_i, mut pair_j, mut springs) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..len {
-        let i = if p.len() > 0 && uniform(g) < 0.25 {
+        let i = if !p.is_empty() && uniform(g) < 0.25 {
             (uniform(g) * p.len() as f64) as u32 % p.len() as u32
         } else {
             let x = [0.0; 3].map(|_| between(g, -0.05, 0.05));

@@ -1,5 +1,52 @@
-//! The contact stage over lanes of `wide` vectors: the same signatures and results as
-//! [`crate::reference`], for speed.
+//! The contact stage over lanes of `wide` vectors: the results of
+//! [`crate::reference::pair_forces`], bit for bit, for speed.
+//!
+//! # Contract
+//! [`pair_forces`], [`pair_forces_x4`] and [`pair_forces_x8`] take the reference's arguments
+//! plus a reusable [`SimdScratch`] and give, for every candidate `k`, the reference's
+//! `in_contact[k]`; for a contact its force, lever `c = −n × F_t` and updated spring
+//! bitwise equal to the reference's (up to the sign of zeros); for a non-contact a zero
+//! spring (its force columns are not written: [`crate::reference::accumulate_pairs`] skips
+//! them). The tally has the reference's contact count and its energy sums up to summation
+//! order (lane-wise partial sums).
+//!
+//! # Design
+//! 1. **Records.** Each call copies `[x, y, z, R]`, `[v, m]` and `[ω, 0]` of every particle
+//!    into 32-byte aligned records: four particles' columns are then four aligned loads and
+//!    a 4×4 transpose. The pair list's slots are checked once (`Pairs::new`) so that the
+//!    records are read without a bounds check per lane (the only `unsafe`, with its proof
+//!    beside it).
+//! 2. **Rejection pass** over all candidates in lanes: the conservative but exact test
+//!    `fl(r·r) ≤ fl((R_i + R_j)²)` (positions and radii only; `may_touch` proves it exact) writes
+//!    `in_contact = false`, zeroes the springs of the candidates that cannot touch (a chunk's
+//!    springs are only written if one is not zero already) and appends the others to a
+//!    compacted list (one vector store for a chunk that passes whole).
+//! 3. **Contact pass** over the compacted list in lanes, in blocks of 16 chunks
+//!    and three phases per block (kinematics and normal force, spring rotation and trial
+//!    force, Coulomb cap and stores). Per contact the law needs ten correctly rounded square
+//!    roots and divisions when sliding (seven when sticking), and they are the bound: the
+//!    divider takes about 3 cycles per `f64` lane for either, in 256- and 512-bit registers
+//!    alike. The phases keep each chain of dependent ones short, so that the out-of-order
+//!    core overlaps many chunks (a whole law per chunk is one chain of six, longer than the
+//!    reorder buffer covers; the phases made the pass about 1.5× faster). Chunks of
+//!    consecutive candidates, the usual case in a dense packing, load and store contiguously.
+//! 4. **Exactness.** Every lane runs the reference's operation sequence: no fused
+//!    multiply-add, `d = √(r·r)`, `n = r (1/d)`, `R_i R_j/(R_i + R_j)`, the rotation with its
+//!    `|p|² > 0` select, the cap `|F_t|² > (μ F_n)²` with `F_t (μ F_n/√|F_t|²)`, the spring
+//!    reset `(F_t + v_t c_t)(−1/k_t)`, the `k_t > 0` guard. Where the code differs from the
+//!    letter of the reference it gives the same bits: `R*`, `m*` are computed once when every
+//!    sphere of a chunk has slot 0's radius and mass (same inputs, same operations);
+//!    `max(x, 0)` is `vmaxpd`, which like `f64::max` returns 0 for a NaN `x`; the lever's
+//!    differences are reversed instead of negated (`b − a = −(a − b)` exactly, rounding being
+//!    symmetric; only the sign of a zero can differ). Optional work is skipped per chunk only
+//!    where its lanes would be discarded (no spring to rotate, no lane sliding).
+//!
+//! # Lane width
+//! [`pair_forces`] uses 4 lanes. On the x86-64-v3 build (AVX2) an `f64x8` is two registers:
+//! more spills (≈ 215 instead of ≈ 183 instructions per contact) and 5–15 % slower. On an
+//! x86-64-v4 build (AVX-512, one register) 8 lanes measured no faster than 4 either: the
+//! divider, not the instruction count, bounds the contact pass. Both widths are tested
+//! against the reference at every tail length.
 
 use core::ops::{Add, BitAnd, Div, Mul, Neg, Not, Sub};
 
@@ -25,7 +72,7 @@ pub struct SimdScratch {
     vel: Vec<Quad>,
     /// `[ω_x, ω_y, ω_z, 0]` of each particle.
     spin: Vec<Quad>,
-    /// Candidates that pass the cheap distance test of the first pass, in list order.
+    /// Candidates that pass the rejection test, in list order.
     maybe: Vec<u32>,
 }
 
@@ -134,7 +181,7 @@ impl Lanes<8> for f64x8 {
 
 /// A pair list whose slots are all below `slots`, checked once when it is built, so that
 /// the records of listed particles are read without a bounds check per lane (the checks
-/// are a fifth of the instructions of the first pass otherwise).
+/// are a fifth of the instructions of the rejection pass otherwise).
 #[derive(Clone, Copy)]
 struct Pairs<'a> {
     i: &'a [u32],
@@ -188,7 +235,7 @@ fn per_lane<const N: usize, T: Copy + Default>(mut f: impl FnMut(usize) -> T) ->
     a
 }
 
-/// Fills `out` with one record per particle, `f(k)` for slot `k`.
+/// Fills `out` with the records `it` (one per particle slot).
 #[inline]
 fn fill(out: &mut Vec<Quad>, it: impl ExactSizeIterator<Item = [f64; 4]>) {
     out.clear();
@@ -218,7 +265,7 @@ fn all_zero(x: &[f64]) -> bool {
     any.simd_ne(f64x4::splat(0.0)).to_bitmask() == 0
 }
 
-/// First pass over the candidates `k`: `in_contact[k] = false` for all, `springs[k] = 0` for
+/// Rejection pass over the candidates `k`: `in_contact[k] = false` for all, `springs[k] = 0` for
 /// every candidate that cannot touch ([`may_touch`]; the springs of a chunk are written only
 /// if one is not zero already, which spares the memory traffic of rewriting the zero
 /// springs of a sparse packing), and the indices of the others appended to `maybe` in list
@@ -249,13 +296,13 @@ fn reject<const N: usize, V: Lanes<N>>(
                 sp.fill([0.0; 3]);
             }
         } else {
+            // Branch-free: a random mix of lanes would mispredict per lane.
             for (l, s) in sp.iter_mut().enumerate() {
+                let bit = mask >> l & 1;
                 maybe[count] = k[l];
-                if mask >> l & 1 == 0 {
-                    *s = [0.0; 3];
-                } else {
-                    count += 1;
-                }
+                count += bit as usize;
+                let keep = 0u64.wrapping_sub(u64::from(bit));
+                *s = s.map(|x| f64::from_bits(x.to_bits() & keep));
             }
         }
     }
@@ -304,15 +351,14 @@ impl<V> LawLanes<V> {
     }
 }
 
-/// Chunks of `N` candidates per block of the second pass. The second pass runs in phases
-/// over a block (kinematics and normal force, then the spring rotation and trial force,
-/// then the Coulomb cap and the stores), keeping the intermediates of a block in L1
-/// (≈ 600 B per chunk of 4): each phase has a short chain of dependent square roots and
-/// divisions and many independent chunks, so the out-of-order core keeps the divider busy
-/// (one chunk of the whole law has a chain of six, longer than the reorder buffer covers).
+/// Chunks of `N` candidates per block of the contact pass. It runs in three phases over a
+/// block (kinematics and normal force; spring rotation and trial force; Coulomb cap and
+/// stores), keeping the intermediates of a block in L1 (≈ 600 B per chunk of 4), so that
+/// each phase has a short chain of dependent square roots and divisions and many
+/// independent chunks for the out-of-order core to overlap.
 const BLOCK_CHUNKS: usize = 16;
 
-/// One chunk of the second pass: its candidates and where its lanes go.
+/// One chunk of the contact pass: its candidates and where its lanes go.
 #[derive(Clone, Copy)]
 struct Chunk<const N: usize> {
     /// Candidate of each lane; lanes from `valid` on repeat the last candidate (in bounds,
@@ -324,7 +370,7 @@ struct Chunk<const N: usize> {
     run: bool,
 }
 
-/// Normal force of a chunk (phase 2 of the second pass).
+/// Kinematics and normal force of a chunk (phase 1 of the contact pass).
 #[derive(Clone, Copy)]
 struct Normal<V> {
     /// Unit normal `n`.
@@ -342,7 +388,7 @@ struct Normal<V> {
     live: V,
 }
 
-/// Rotated and advanced spring and trial tangential force of a chunk (phase 3).
+/// Rotated and advanced spring and trial tangential force of a chunk (phase 2).
 #[derive(Clone, Copy)]
 struct Trial<V> {
     /// Trial `F_t = trial (−k_t) − v_t c_t`.
@@ -373,7 +419,7 @@ struct TallyLanes<V> {
     tangential_damping_loss: V,
 }
 
-/// Read-only inputs of the second pass.
+/// Read-only inputs of the contact pass.
 struct Shared<'a, V> {
     pos: &'a [Quad],
     vel: &'a [Quad],
@@ -387,39 +433,32 @@ struct Shared<'a, V> {
     dt: V,
 }
 
-/// Geometry and kinematics of a chunk (phase 1 of the second pass).
-#[derive(Clone, Copy)]
-struct Kinematics<V> {
-    /// Unit normal `n`.
-    n: [V; 3],
-    /// Relative velocity of the contact points `v_rel`.
-    v_rel: [V; 3],
-    /// Overlap `δ`.
-    overlap: V,
-    /// `R* δ`.
-    radius_overlap: V,
-    /// `m*`.
-    mass: V,
-    /// Lanes in contact (mask).
-    touching: V,
-}
-
-/// Phase 1 of [`contacts`]: the kinematics of [`crate::reference::pair_kinematics`] in
-/// lanes, with the reference's operation sequence. Per lane, with `r = x_i − x_j`,
-/// `d = √(r·r)`, `δ = (R_i + R_j) − d`, contact iff `δ > 0 ∧ d > 0`: `n = r (1/d)`,
-/// `v_rel = (v_i − v_j) − (R_i ω_i + R_j ω_j) × n`, `R* = R_i R_j/(R_i + R_j)`,
-/// `m* = m_i m_j/(m_i + m_j)` (the two divisions skipped when every sphere of the chunk has
-/// slot 0's radius and mass: the same bits). Adds the contacts in `lanes` to `tally`;
-/// returns the touching lanes as bits.
+/// Phase 1 of [`contacts`]: the kinematics of [`crate::reference::pair_kinematics`] and the
+/// normal part of [`crate::hertz_mindlin::hertz_mindlin`] in lanes, with the reference's
+/// operation sequence. Per lane, with `r = x_i − x_j`, `d = √(r·r)`, `δ = (R_i + R_j) − d`,
+/// contact iff `δ > 0 ∧ d > 0`:
+/// `n = r (1/d)`, `v_rel = (v_i − v_j) − (R_i ω_i + R_j ω_j) × n`, `R* = R_i R_j/(R_i + R_j)`,
+/// `m* = m_i m_j/(m_i + m_j)`; `s = √(R* δ)`, `k_n = (4/3 Y*) s`, `k_t = (8 G*) s`,
+/// `c_n = γ_n √(k_n m*)`, `c_t = γ_t √(k_t m*)`, `v_n = v_rel·n`,
+/// `F_n = max(k_n δ − c_n v_n, 0)`, `v_t = v_rel − n v_n`. Adds the contacts and the normal
+/// energy `((0.4 k_n) δ) δ` of the lanes in `lanes` to `tally`; returns the touching lanes
+/// as bits.
 #[inline(always)]
-fn kinematics_phase<const N: usize, V: Lanes<N>>(
+fn normal_phase<const N: usize, V: Lanes<N>>(
     sh: &Shared<V>,
     c: &Chunk<N>,
     lanes: V,
     tally: &mut TallyLanes<V>,
-) -> (Kinematics<V>, u32) {
+) -> (Normal<V>, u32) {
     let zero = V::splat(0.0);
     let pairs = &sh.pairs;
+    let law = match sh.single {
+        Some(law) => law,
+        None => LawLanes::of(|l| {
+            let k = c.k[l] as usize;
+            sh.laws.get(sh.material[pairs.i[k] as usize], sh.material[pairs.j[k] as usize])
+        }),
+    };
     let [xi, yi, zi, ri] = pairs.gather::<N, V>(sh.pos, false, &c.k);
     let [xj, yj, zj, rj] = pairs.gather::<N, V>(sh.pos, true, &c.k);
     let [vxi, vyi, vzi, mi] = pairs.gather::<N, V>(sh.vel, false, &c.k);
@@ -444,63 +483,31 @@ fn kinematics_phase<const N: usize, V: Lanes<N>>(
     } else {
         (ri * rj / (ri + rj), mi * mj / (mi + mj))
     };
-    let bits = touching.bitmask();
-    tally.contacts += (bits & lanes.bitmask()).count_ones() as usize;
-    let k = Kinematics {
-        n: [nx, ny, nz],
-        v_rel: [vrx, vry, vrz],
-        overlap,
-        radius_overlap: radius * overlap,
-        mass,
-        touching,
-    };
-    (k, bits)
-}
 
-/// Phase 2 of [`contacts`]: the normal part of [`crate::hertz_mindlin::hertz_mindlin`] in
-/// lanes, with the reference's operation sequence: `s = √(R* δ)`, `k_n = (4/3 Y*) s`,
-/// `k_t = (8 G*) s`, `c_n = γ_n √(k_n m*)`, `c_t = γ_t √(k_t m*)`, `v_n = v_rel·n`,
-/// `F_n = max(k_n δ − c_n v_n, 0)`, `v_t = v_rel − n v_n`. Adds the normal energy
-/// `((0.4 k_n) δ) δ` of the lanes in `lanes` to `tally`.
-#[inline(always)]
-fn normal_phase<const N: usize, V: Lanes<N>>(
-    sh: &Shared<V>,
-    c: &Chunk<N>,
-    g: &Kinematics<V>,
-    lanes: V,
-    tally: &mut TallyLanes<V>,
-) -> Normal<V> {
-    let zero = V::splat(0.0);
-    let law = match sh.single {
-        Some(law) => law,
-        None => LawLanes::of(|l| {
-            let (k, pairs) = (c.k[l] as usize, &sh.pairs);
-            sh.laws.get(sh.material[pairs.i[k] as usize], sh.material[pairs.j[k] as usize])
-        }),
-    };
-    let [nx, ny, nz] = g.n;
-    let [vrx, vry, vrz] = g.v_rel;
-    let s = g.radius_overlap.sqrt();
+    let s = (radius * overlap).sqrt();
     let k_n = V::splat(4.0 / 3.0) * law.youngs_modulus * s;
     let k_t = V::splat(8.0) * law.shear_modulus * s;
-    let live = g.touching & k_t.gt(zero);
-    let c_n = law.gamma_n * (k_n * g.mass).sqrt();
-    let c_t = law.gamma_t * (k_t * g.mass).sqrt();
+    let live = touching & k_t.gt(zero);
+    let c_n = law.gamma_n * (k_n * mass).sqrt();
+    let c_t = law.gamma_t * (k_t * mass).sqrt();
     let v_n = vrx * nx + vry * ny + vrz * nz;
-    let f_n = (k_n * g.overlap - c_n * v_n).max(zero);
-    tally.normal_energy = tally.normal_energy + (live & lanes).select(V::splat(0.4) * k_n * g.overlap * g.overlap, zero);
-    Normal {
-        n: g.n,
+    let f_n = (k_n * overlap - c_n * v_n).max(zero);
+    let touching_bits = (touching & lanes).bitmask();
+    tally.contacts += touching_bits.count_ones() as usize;
+    tally.normal_energy = tally.normal_energy + (live & lanes).select(V::splat(0.4) * k_n * overlap * overlap, zero);
+    let normal = Normal {
+        n: [nx, ny, nz],
         v_t: [vrx - nx * v_n, vry - ny * v_n, vrz - nz * v_n],
         f_n,
         k_t,
         c_t,
         limit: law.friction * f_n,
         live,
-    }
+    };
+    (normal, touching.bitmask())
 }
 
-/// Phase 3 of [`contacts`]: the spring `ξ` rotated into the tangent plane keeping its
+/// Phase 2 of [`contacts`]: the spring `ξ` rotated into the tangent plane keeping its
 /// length, `p = ξ − n (ξ·n)`, `ξ' = p √(|ξ|²/|p|²)` if `|p|² > 0` else `0` (the square root
 /// and division skipped when no lane needs them), advanced, `trial = ξ' + v_t Δt`, and the
 /// trial force `F_t = trial (−k_t) − v_t c_t`, sliding where `|F_t|² > (μ F_n)²`.
@@ -536,7 +543,7 @@ struct ChunkOut<V> {
     spring: [V; 3],
 }
 
-/// Phase 4 of [`contacts`]: the Coulomb cap where sliding, `F_t ← F_t (μ F_n/√|F_t|²)`,
+/// Phase 3 of [`contacts`]: the Coulomb cap where sliding, `F_t ← F_t (μ F_n/√|F_t|²)`,
 /// `ξ ← (F_t + v_t c_t)(−1/k_t)` (skipped when no lane slides); force `n F_n + F_t`, lever
 /// `c = −(n × F_t)`, computed as `n × F_t` with each difference reversed (`b − a = −(a − b)`
 /// exactly, up to the sign of zero); adds the spring energy `(0.5 k_t) |ξ|²` and, where sticking, the dashpot
@@ -578,9 +585,8 @@ fn cap_phase<const N: usize, V: Lanes<N>>(a: &Normal<V>, t: &Trial<V>, dt: V, la
     }
 }
 
-/// Second pass: the full law for the candidates `maybe` (strictly increasing) in lanes of
-/// `N`, block by block in four phases ([`kinematics_phase`], [`normal_phase`],
-/// [`trial_phase`], [`cap_phase`]);
+/// Contact pass: the full law for the candidates `maybe` (strictly increasing) in lanes of
+/// `N`, block by block in three phases ([`normal_phase`], [`trial_phase`], [`cap_phase`]);
 /// writes `in_contact`, force, lever and spring of each and adds to `tally`. With the
 /// reference's operation sequence (no fused multiply-add; correctly rounded `√` and `/`)
 /// every contact's force, lever and spring have the reference's bits (up to the sign of
@@ -602,8 +608,6 @@ fn contacts<const N: usize, V: Lanes<N>>(
     let lane_index = V::from_array(per_lane(|l| l as f64));
     let blank_normal = Normal { n: [zero; 3], v_t: [zero; 3], f_n: zero, k_t: zero, c_t: zero, limit: zero, live: zero };
     let mut normals = [blank_normal; BLOCK_CHUNKS];
-    let blank = Kinematics { n: [zero; 3], v_rel: [zero; 3], overlap: zero, radius_overlap: zero, mass: zero, touching: zero };
-    let mut kinematics = [blank; BLOCK_CHUNKS];
     let mut trials = [Trial { f_t: [zero; 3], xi: [zero; 3], f_t_len2: zero, sliding: zero }; BLOCK_CHUNKS];
     let mut touching = [0u32; BLOCK_CHUNKS];
     let mut chunks = [Chunk { k: [0u32; N], valid: 0, run: false }; BLOCK_CHUNKS];
@@ -616,11 +620,8 @@ fn contacts<const N: usize, V: Lanes<N>>(
             c.run = valid == N && (c.k[N - 1] - c.k[0]) as usize == N - 1;
         }
         let lanes = |c: &Chunk<N>| if c.valid == N { all } else { V::splat(c.valid as f64).gt(lane_index) };
-        for ((c, g), t) in chunks[..nc].iter().zip(&mut kinematics[..nc]).zip(&mut touching[..nc]) {
-            (*g, *t) = kinematics_phase(sh, c, lanes(c), tally);
-        }
-        for ((c, g), a) in chunks[..nc].iter().zip(&kinematics[..nc]).zip(&mut normals[..nc]) {
-            *a = normal_phase(sh, c, g, lanes(c), tally);
+        for ((c, a), t) in chunks[..nc].iter().zip(&mut normals[..nc]).zip(&mut touching[..nc]) {
+            (*a, *t) = normal_phase(sh, c, lanes(c), tally);
         }
         for ((c, a), t) in chunks[..nc].iter().zip(&normals[..nc]).zip(&mut trials[..nc]) {
             let spring = if c.run {
@@ -681,6 +682,7 @@ fn pair_forces_lanes<const N: usize, V: Lanes<N>>(
     let pairs = Pairs::new(pair_i, pair_j, n);
     let len = pair_i.len();
     assert_eq!(springs.len(), len, "pair list and springs differ in length");
+    assert!(len <= u32::MAX as usize - N, "pair list too long for u32 candidate indices");
     out.resize(len);
     if scratch.maybe.len() < len + N {
         scratch.maybe.resize(len + N, 0);
@@ -723,7 +725,9 @@ fn pair_forces_lanes<const N: usize, V: Lanes<N>>(
     }
 }
 
-/// [`pair_forces_lanes`] in lanes of 4 (`f64x4`: one AVX2 register on x86-64-v3).
+/// The contact stage of [`crate::reference::pair_forces`] (same arguments plus reusable
+/// `scratch`, same results: see the module documentation) in lanes of 4 (`f64x4`: one AVX2
+/// register on x86-64-v3).
 #[allow(clippy::too_many_arguments)]
 pub fn pair_forces_x4(
     p: &Particles,
@@ -738,8 +742,8 @@ pub fn pair_forces_x4(
     pair_forces_lanes::<4, f64x4>(p, pair_i, pair_j, laws, springs, dt, scratch, out)
 }
 
-/// [`pair_forces_lanes`] in lanes of 8 (`f64x8`: one AVX-512 register on x86-64-v4, two
-/// AVX2 registers on x86-64-v3).
+/// [`pair_forces_x4`] in lanes of 8 (`f64x8`: one AVX-512 register on x86-64-v4, two AVX2
+/// registers on x86-64-v3).
 #[allow(clippy::too_many_arguments)]
 pub fn pair_forces_x8(
     p: &Particles,
@@ -754,7 +758,8 @@ pub fn pair_forces_x8(
     pair_forces_lanes::<8, f64x8>(p, pair_i, pair_j, laws, springs, dt, scratch, out)
 }
 
-/// The SIMD contact stage at the lane width that pays on this build (provisional: x4).
+/// The SIMD contact stage at the lane width that pays: [`pair_forces_x4`] on both the
+/// x86-64-v3 (AVX2) and x86-64-v4 (AVX-512) builds (see the module documentation).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn pair_forces(
