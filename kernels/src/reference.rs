@@ -329,6 +329,10 @@ fn contact_power(law: &PairLaw, kin: &ContactKinematics, force: Vec3) -> Contact
 pub fn pair_power(p: &Particles, pair_i: &[u32], pair_j: &[u32], laws: &LawTable, f: &PairForces) -> ContactPower {
     let mut total = ContactPower::default();
     for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
+        // Candidates not in contact carry no force: skip them before any geometry.
+        if !f.in_contact[k] {
+            continue;
+        }
         let (i, j) = (i as usize, j as usize);
         if let Some(kin) = pair_kinematics(p, i, j) {
             let law = laws.get(p.material[i], p.material[j]);
@@ -350,6 +354,9 @@ pub fn wall_power(
 ) -> ContactPower {
     let mut total = ContactPower::default();
     for (k, (&pk, &w)) in contact_particle.iter().zip(contact_wall).enumerate() {
+        if !f.in_contact[k] {
+            continue;
+        }
         let (pk, wall) = (pk as usize, &walls[w as usize]);
         if let Some((kin, _)) = wall_kinematics(p, pk, wall) {
             let law = laws.get(p.material[pk], wall.material);
