@@ -107,7 +107,7 @@ fn stage(count: usize, gap: f64, jitter: f64) -> Stage {
         scene.particles[id].angular_velocity = [0.0; 3].map(|_| 2000.0 * uniform(&mut g) - 1000.0);
     }
     let world = World::new(&scene);
-    let (first, second, _) = world.pair_contacts();
+    let (first, second) = world.candidate_pairs();
     let (first, second) = (first.to_vec(), second.to_vec());
     let particles = world.particles.clone();
     let mut csr = Csr::default();

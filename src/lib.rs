@@ -6,6 +6,7 @@
 //! this crate holds the scene format, the world and its time loop, outputs and the CLI.
 
 pub mod cpu;
+pub mod impact;
 pub mod neighbour;
 pub mod output;
 pub mod packing;

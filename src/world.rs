@@ -11,10 +11,13 @@ use granula_kernels::simd::{self, SimdScratch};
 use granula_kernels::vec3::Vec3;
 use granula_kernels::walls::WallShape;
 
+use granula_kernels::horizon;
 use granula_kernels::morton;
 use granula_kernels::particles::PermuteScratch;
 
-use crate::neighbour::{contact_key, CellSearch, ContactList, Csr, Spheres};
+use std::time::Instant;
+
+use crate::neighbour::{contact_key, CellSearch, ContactList, Spheres};
 use crate::scene::Scene;
 
 /// Cumulative energy bookkeeping, J (MODEL.md conventions; `energy.csv` columns).
@@ -43,6 +46,39 @@ impl Energy {
             + self.dissipated_friction
             - self.gravity_work
     }
+}
+
+/// Wall-clock seconds spent in each phase of the step since the world was built (read-only
+/// timers: they never change the trajectory).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseSeconds {
+    /// Half kicks, drift and the skin bookkeeping.
+    pub integrate: f64,
+    /// List rebuilds and Morton re-sorts.
+    pub neighbour: f64,
+    /// The pair contact law over the candidate list.
+    pub pair_forces: f64,
+    /// Summing pair forces and torques into the particles.
+    pub accumulate: f64,
+    /// Particle–wall contacts.
+    pub wall_forces: f64,
+    /// The energy ledger's work sums.
+    pub energy: f64,
+}
+
+impl PhaseSeconds {
+    /// The sum of all phases, s.
+    pub fn total(&self) -> f64 {
+        self.integrate + self.neighbour + self.pair_forces + self.accumulate + self.wall_forces + self.energy
+    }
+}
+
+/// Seconds since `t`, and resets `t` to now.
+fn lap(t: &mut Instant) -> f64 {
+    let now = Instant::now();
+    let s = now.duration_since(*t).as_secs_f64();
+    *t = now;
+    s
 }
 
 /// How contacts are found.
@@ -98,6 +134,13 @@ pub struct WorldOptions {
     /// Test switch: never rebuild the list after the first build (violates the skin
     /// criterion on purpose, to show that the criterion is what keeps contacts found).
     pub skip_skin_check: bool,
+    /// Skip the candidates whose contact horizon has not been reached
+    /// (`granula_kernels::horizon`; changes no bit, only the work done). Off: every
+    /// candidate is evaluated at every step.
+    pub horizons: bool,
+    /// Keep the energy ledger (the dissipation columns of [`Energy`]): a pass over the
+    /// contacts after every step. Off: [`World::energy`] reports the dissipation as NaN.
+    pub energy_ledger: bool,
 }
 
 impl Default for WorldOptions {
@@ -107,6 +150,8 @@ impl Default for WorldOptions {
             resort: Resort::AfterCells(RESORT_CELLS),
             kernel: Kernel::Simd,
             skip_skin_check: false,
+            horizons: true,
+            energy_ledger: true,
         }
     }
 }
@@ -122,6 +167,11 @@ pub struct ListStats {
     pub displacement: f64,
     /// Accumulated `Σ v_max Δt` since the last Morton sort, m.
     pub displacement_since_sort: f64,
+    /// Candidate pairs listed, summed over the force evaluations.
+    pub listed: u64,
+    /// Candidate pairs whose horizon was reached (evaluated by the contact law), summed over
+    /// the force evaluations.
+    pub evaluated: u64,
 }
 
 /// A world ready to step.
@@ -143,8 +193,6 @@ pub struct World {
     stats: ListStats,
     search: CellSearch,
     pairs: ContactList,
-    csr: Csr,
-    pair_forces: PairForces,
     simd_scratch: SimdScratch,
     wall_contacts: ContactList,
     wall_candidates: Vec<(u64, u32, u32)>,
@@ -159,6 +207,19 @@ pub struct World {
     wall_contact_forces: PairForces,
     ledger: EnergyLedger,
     gravity_work: f64,
+    seconds: PhaseSeconds,
+    /// Velocity of the frame the travels are measured in (the initial mean velocity), m/s.
+    frame: Vec3,
+    /// Travel `u_k` of each slot since the last build (`granula_kernels::horizon`), m.
+    travel: Vec<f64>,
+    /// Horizon of each listed candidate, m.
+    horizons: Vec<f64>,
+    /// Candidates the horizons woke this step: indices into the list, then their columns.
+    awake: Vec<u32>,
+    awake_first: Vec<u32>,
+    awake_second: Vec<u32>,
+    awake_springs: Vec<Vec3>,
+    awake_forces: PairForces,
 }
 
 /// `Σ w_n d_n` with trapezoid weights: 1 inside, ½ for the first and the latest term.
@@ -265,8 +326,6 @@ impl World {
             stats: ListStats::default(),
             search: CellSearch::default(),
             pairs: ContactList::default(),
-            csr: Csr::default(),
-            pair_forces: PairForces::default(),
             simd_scratch: SimdScratch::default(),
             wall_contacts: ContactList::default(),
             wall_candidates: Vec::new(),
@@ -281,13 +340,24 @@ impl World {
             wall_contact_forces: PairForces::default(),
             ledger: EnergyLedger::default(),
             gravity_work: 0.0,
+            seconds: PhaseSeconds::default(),
+            frame: mean_velocity(scene),
+            travel: Vec::new(),
+            horizons: Vec::new(),
+            awake: Vec::new(),
+            awake_first: Vec::new(),
+            awake_second: Vec::new(),
+            awake_springs: Vec::new(),
+            awake_forces: PairForces::default(),
         };
         world.update_contacts(true);
         // Initial forces without advancing the springs (as LAMMPS's setup with
         // shearupdate = 0): the first half kick needs F(0).
-        world.compute_forces(0.0);
+        world.compute_forces(0.0, &mut Instant::now());
         world.ledger.initial_spring_energy = world.pair_tally.spring_energy + world.wall_tally.spring_energy;
-        world.record_work();
+        if options.energy_ledger {
+            world.record_work();
+        }
         world
     }
 
@@ -324,6 +394,11 @@ impl World {
         (self.pair_tally.contacts, self.wall_tally.contacts)
     }
 
+    /// Wall-clock seconds per phase of the step, accumulated since the world was built.
+    pub fn phase_seconds(&self) -> PhaseSeconds {
+        self.seconds
+    }
+
     /// Neighbour-list counters.
     pub fn list_stats(&self) -> ListStats {
         self.stats
@@ -334,13 +409,20 @@ impl World {
         self.particles.id.iter().position(|&k| k == id)
     }
 
-    /// The particle–particle candidates of the last force evaluation, read-only: storage
-    /// slots `(first[k], second[k])` with `first < second`, sorted, and their forces (zero
-    /// for candidates not in contact). Slots change at Morton re-sorts; see [`World::slot_of`].
-    /// Empty after [`World::rebuild_contacts`] until the next step.
+    /// The particle–particle candidates evaluated in the last force evaluation, read-only:
+    /// storage slots `(first[k], second[k])` with `first < second`, in list order, and their
+    /// forces (`in_contact[k]`; the force columns of a candidate not in contact are
+    /// unspecified). Every contact is among them: the other listed candidates had not reached
+    /// their contact horizon. Slots change at Morton re-sorts; see [`World::slot_of`]. Empty
+    /// after [`World::rebuild_contacts`] until the next step.
     pub fn pair_contacts(&self) -> (&[u32], &[u32], &PairForces) {
-        let n = self.pair_forces.fx.len();
-        (&self.pairs.first[..n], &self.pairs.second[..n], &self.pair_forces)
+        (&self.awake_first, &self.awake_second, &self.awake_forces)
+    }
+
+    /// The whole candidate list (storage slots, `first < second`, sorted): every pair
+    /// closer than `R_i + R_j + s` at the last build.
+    pub fn candidate_pairs(&self) -> (&[u32], &[u32]) {
+        (&self.pairs.first, &self.pairs.second)
     }
 
     /// Current energies.
@@ -358,6 +440,16 @@ impl World {
         // slip, springs dropped when their contact ended, and the work-free change of k_t
         // with δ at fixed ξ (Mindlin's law with a varying normal load).
         let tangential_loss = l.tangential.value() - (t.spring_energy - l.initial_spring_energy);
+        if !self.options.energy_ledger {
+            return Energy {
+                kinetic_translational: kt,
+                kinetic_rotational: kr,
+                elastic: t.normal_energy + t.spring_energy,
+                gravity_work: self.gravity_work,
+                dissipated_damping: f64::NAN,
+                dissipated_friction: f64::NAN,
+            };
+        }
         Energy {
             kinetic_translational: kt,
             kinetic_rotational: kr,
@@ -371,6 +463,7 @@ impl World {
     /// One velocity-Verlet step: half kick, drift, forces at the new positions (with the
     /// half-step velocities), half kick.
     pub fn step(&mut self) {
+        let mut clock = Instant::now();
         let h = 0.5 * self.dt;
         let g = self.gravity;
         half_kick(&mut self.particles, g, h);
@@ -386,13 +479,20 @@ impl World {
         drift(&mut p.x, &p.vx, self.dt);
         drift(&mut p.y, &p.vy, self.dt);
         drift(&mut p.z, &p.vz, self.dt);
+        horizon::advance_travel(&mut self.travel, &p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, self.frame, self.dt);
         let moved = max_speed(p) * self.dt;
         self.stats.displacement += moved;
         self.stats.displacement_since_sort += moved;
+        self.seconds.integrate += lap(&mut clock);
         self.update_contacts(false);
-        self.compute_forces(self.dt);
+        self.seconds.neighbour += lap(&mut clock);
+        self.compute_forces(self.dt, &mut clock);
         half_kick(&mut self.particles, g, h);
-        self.record_work();
+        self.seconds.integrate += lap(&mut clock);
+        if self.options.energy_ledger {
+            self.record_work();
+        }
+        self.seconds.energy += lap(&mut clock);
         self.step += 1;
         self.time = self.step as f64 * self.dt;
     }
@@ -418,7 +518,9 @@ impl World {
     /// after particles were moved by hand.
     pub fn rebuild_contacts(&mut self) {
         self.rebuild(false);
-        self.pair_forces.resize(0);
+        self.awake_first.clear();
+        self.awake_second.clear();
+        self.awake_forces.resize(0);
     }
 
     fn rebuild(&mut self, initial: bool) {
@@ -433,7 +535,15 @@ impl World {
         self.search.find(Spheres::of(&self.particles), margin, &mut pairs.next_first, &mut pairs.next_second, &mut pairs.next_keys);
         pairs.commit();
         let p = &self.particles;
-        self.csr.build(p.len(), &pairs.first, &pairs.second);
+        // Travels restart from the build; every candidate's horizon from its gap now.
+        self.travel.clear();
+        self.travel.resize(p.len(), 0.0);
+        self.horizons.clear();
+        self.horizons.extend(pairs.first.iter().zip(&pairs.second).map(|(&i, &j)| {
+            let (i, j) = (i as usize, j as usize);
+            let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
+            horizon::horizon(rx * rx + ry * ry + rz * rz, p.radius[i] + p.radius[j], 0.0)
+        }));
 
         // Wall candidates, ordered by (particle id, wall).
         let wc = &mut self.wall_contacts;
@@ -500,30 +610,62 @@ impl World {
 
     /// Contact forces and torques at the current positions; `spring_dt` is the time over
     /// which the tangential springs advance (0 at set-up).
-    fn compute_forces(&mut self, spring_dt: f64) {
+    /// `clock` times the phases (see [`PhaseSeconds`]).
+    fn compute_forces(&mut self, spring_dt: f64, clock: &mut Instant) {
         let pairs = &mut self.pairs;
+        // Only the candidates whose horizon has been reached can touch (module
+        // `granula_kernels::horizon`); the others keep zero force and a zero spring.
+        let n_awake = if self.options.horizons {
+            horizon::wake(&self.travel, &pairs.first, &pairs.second, &self.horizons, &mut self.awake)
+        } else {
+            self.awake.clear();
+            self.awake.extend(0..pairs.len() as u32);
+            pairs.len()
+        };
+        let awake = &self.awake[..n_awake];
+        self.stats.listed += pairs.len() as u64;
+        self.stats.evaluated += n_awake as u64;
+        self.awake_first.clear();
+        self.awake_second.clear();
+        self.awake_springs.clear();
+        for &k in awake {
+            let k = k as usize;
+            self.awake_first.push(pairs.first[k]);
+            self.awake_second.push(pairs.second[k]);
+            self.awake_springs.push(pairs.springs[k]);
+        }
+        let (first, second, springs) = (&self.awake_first, &self.awake_second, &mut self.awake_springs);
         self.pair_tally = match self.options.kernel {
             Kernel::Simd => simd::pair_forces(
                 &self.particles,
-                &pairs.first,
-                &pairs.second,
+                first,
+                second,
                 &self.laws,
-                &mut pairs.springs,
+                springs,
                 spring_dt,
                 &mut self.simd_scratch,
-                &mut self.pair_forces,
+                &mut self.awake_forces,
             ),
-            Kernel::Reference => reference::pair_forces(
-                &self.particles,
-                &pairs.first,
-                &pairs.second,
-                &self.laws,
-                &mut pairs.springs,
-                spring_dt,
-                &mut self.pair_forces,
-            ),
+            Kernel::Reference => {
+                reference::pair_forces(&self.particles, first, second, &self.laws, springs, spring_dt, &mut self.awake_forces)
+            }
         };
-        reference::accumulate_pairs(&mut self.particles, &self.csr.offsets, &self.csr.entries, &self.pair_forces);
+        // Back into the list: springs, forces, and new horizons of the pairs found apart.
+        let (p, f) = (&self.particles, &self.awake_forces);
+        for (a, &k) in awake.iter().enumerate() {
+            let k = k as usize;
+            pairs.springs[k] = springs[a];
+            self.horizons[k] = if f.in_contact[a] {
+                horizon::ALWAYS
+            } else {
+                let (i, j) = (first[a] as usize, second[a] as usize);
+                let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
+                horizon::horizon(rx * rx + ry * ry + rz * rz, p.radius[i] + p.radius[j], self.travel[i] + self.travel[j])
+            };
+        }
+        self.seconds.pair_forces += lap(clock);
+        reference::scatter_pairs(&mut self.particles, &self.awake_first, &self.awake_second, &self.awake_forces);
+        self.seconds.accumulate += lap(clock);
         let wc = &mut self.wall_contacts;
         self.wall_force.iter_mut().for_each(|f| *f = [0.0; 3]);
         let out = &mut self.wall_contact_forces;
@@ -540,6 +682,7 @@ impl World {
             out,
         );
         self.ledger.tangential_damping += self.pair_tally.tangential_damping_loss + self.wall_tally.tangential_damping_loss;
+        self.seconds.wall_forces += lap(clock);
     }
 }
 
@@ -547,7 +690,7 @@ impl World {
     /// Adds the work of the latest contact forces on the current (full-step) velocities to
     /// the energy ledger. Reads the state only.
     fn record_work(&mut self) {
-        let pairs = reference::pair_power(&self.particles, &self.pairs.first, &self.pairs.second, &self.laws, &self.pair_forces);
+        let pairs = reference::pair_power(&self.particles, &self.awake_first, &self.awake_second, &self.laws, &self.awake_forces);
         let walls = reference::wall_power(
             &self.particles,
             &self.wall_contacts.first,
@@ -559,6 +702,23 @@ impl World {
         let power = pairs.plus(&walls);
         self.ledger.normal_damping.push(-power.normal_damping * self.dt);
         self.ledger.tangential.push(-power.tangential * self.dt);
+    }
+}
+
+/// Mass-weighted mean initial velocity of the scene's particles (zero without particles), m/s.
+fn mean_velocity(scene: &Scene) -> Vec3 {
+    let (mut m, mut p) = (0.0, [0.0; 3]);
+    for s in &scene.particles {
+        let mass = sphere_mass(s.radius, scene.materials[s.material].density);
+        m += mass;
+        for d in 0..3 {
+            p[d] += mass * s.velocity[d];
+        }
+    }
+    if m > 0.0 {
+        p.map(|x| x / m)
+    } else {
+        [0.0; 3]
     }
 }
 

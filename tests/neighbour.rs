@@ -164,12 +164,18 @@ fn skin_list_matches_every_step_search_bitwise() {
 fn normal_and_tangential(w: &World, id_a: u32, id_b: u32) -> Option<(f64, [f64; 3])> {
     let (a, b) = (w.slot_of(id_a)?, w.slot_of(id_b)?);
     let (first, second, f) = w.pair_contacts();
-    let k = (0..first.len()).find(|&k| {
+    let found = (0..first.len()).find(|&k| {
         (first[k] as usize, second[k] as usize) == (a, b) || (first[k] as usize, second[k] as usize) == (b, a)
-    })?;
+    });
+    let p = &w.particles;
+    let Some(k) = found.filter(|&k| f.in_contact[k]) else {
+        // Not evaluated or not touching: the pair must be apart, and carries no force.
+        let gap = norm(sub(p.position(a), p.position(b))) - p.radius[a] - p.radius[b];
+        assert!(gap >= 0.0, "pair ({id_a}, {id_b}) overlaps by {} m but has no force", -gap);
+        return Some((0.0, [0.0; 3]));
+    };
     let i = first[k] as usize;
     let j = second[k] as usize;
-    let p = &w.particles;
     let d = sub(p.position(i), p.position(j));
     let n = scale(d, 1.0 / norm(d));
     let force = [f.fx[k], f.fy[k], f.fz[k]];
@@ -227,7 +233,7 @@ fn springs_survive_rebuilds_and_resorts() {
         for _ in 0..steps {
             w.step();
             for (a, b) in [(0, 1), (2, 3)] {
-                h.push(normal_and_tangential(&w, a, b).expect("the squeezed contacts persist"));
+                h.push(normal_and_tangential(&w, a, b).unwrap_or_else(|| panic!("DEBUG step {} pair {a},{b} slots {:?} {:?} awake {:?} {:?}", w.steps(), w.slot_of(a), w.slot_of(b), w.pair_contacts().0, w.pair_contacts().1)));
             }
         }
         (h, w.list_stats())

@@ -302,7 +302,7 @@ fn dense_packing() {
     for _ in 0..600 {
         world.step();
     }
-    let (first, second, _) = world.pair_contacts();
+    let (first, second) = world.candidate_pairs();
     let (first, second) = (first.to_vec(), second.to_vec());
     let laws = LawTable { materials: 1, laws: vec![pair_law(&scene, 0, 0)] };
     let mut csr = Csr::default();

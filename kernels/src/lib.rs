@@ -10,6 +10,7 @@
 
 pub mod damping;
 pub mod hertz_mindlin;
+pub mod horizon;
 pub mod integrate;
 pub mod material;
 pub mod morton;

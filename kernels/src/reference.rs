@@ -210,6 +210,43 @@ pub fn accumulate_pairs(p: &mut Particles, offsets: &[u32], entries: &[u32], f: 
     }
 }
 
+/// Sets each particle's force and torque to the sum of the pair forces `f` of the candidates
+/// `(pair_i[k], pair_j[k])` in contact, adding them in list order (`+F` to the first, `−F` to
+/// the second, `R c` to both). For a list sorted by `(first, second)` this is, particle by
+/// particle, the partner order of [`accumulate_pairs`], so both give the same bits; this one
+/// reads only the candidates given (for example those the horizons woke).
+pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces) {
+    let n = p.len();
+    for c in [&mut p.fx, &mut p.fy, &mut p.fz, &mut p.tx, &mut p.ty, &mut p.tz] {
+        c[..n].fill(0.0);
+    }
+    for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
+        if !f.in_contact[k] {
+            continue;
+        }
+        let (i, j) = (i as usize, j as usize);
+        p.fx[i] += f.fx[k];
+        p.fy[i] += f.fy[k];
+        p.fz[i] += f.fz[k];
+        p.fx[j] -= f.fx[k];
+        p.fy[j] -= f.fy[k];
+        p.fz[j] -= f.fz[k];
+        // Both spheres turn with the same lever `c = −n × F_t` (n and F_t both flip).
+        p.tx[i] += f.cx[k];
+        p.ty[i] += f.cy[k];
+        p.tz[i] += f.cz[k];
+        p.tx[j] += f.cx[k];
+        p.ty[j] += f.cy[k];
+        p.tz[j] += f.cz[k];
+    }
+    for k in 0..n {
+        let r = p.radius[k];
+        p.tx[k] *= r;
+        p.ty[k] *= r;
+        p.tz[k] *= r;
+    }
+}
+
 /// Per-wall material and state used by the wall stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WallBody {

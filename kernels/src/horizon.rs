@@ -1,0 +1,79 @@
+//! Contact horizons: which listed candidate pairs cannot be touching yet, so that the contact
+//! law is evaluated only where it can give a force (work proportional to live contacts).
+//!
+//! Each particle carries its *travel* `u_k`, an upper bound on how far it has moved relative
+//! to a frame moving at a fixed velocity `V` since the last list build:
+//! `|Δx_k − V Δt_total| ≤ u_k` (triangle inequality over the steps, plus a rounding allowance:
+//! [`advance_travel`]). When a candidate `(i, j)` is found apart with a gap
+//! `g = |r| − (R_i + R_j) > 0`, it gets the horizon `h = u_i + u_j + g − margin`. While
+//! `u_i + u_j < h` the two centres are still more than `R_i + R_j` apart — the skin lemma
+//! with the list's skin replaced by the pair's own gap and the common frame displacement
+//! cancelling in `r = x_i − x_j` (`proofs/`, "horizon") — so the pair is not in contact and
+//! the reference law would give it zero force and a zero spring: skipping it changes no bit.
+//!
+//! The frame velocity is free; the world uses the particles' initial mean velocity, so that a
+//! packing thrown as a whole (the impact benchmark) has `u ≈ 0` where it is undisturbed.
+
+/// Relative rounding allowance of the horizon: `margin = HORIZON_MARGIN (R_i + R_j)` plus
+/// [`TRAVEL_ROUNDING`] of the travels. It dominates the rounding of the gap (a few ulp of
+/// `|r|`) and of the sums of travels by many orders of magnitude.
+pub const HORIZON_MARGIN: f64 = 1e-9;
+
+/// Relative allowance added to each travel increment and to the travel sum, `2⁻⁴⁸`: bounds the
+/// rounding of `x + v Δt` (half an ulp of each coordinate) and of the additions to `u`.
+pub const TRAVEL_ROUNDING: f64 = 1.0 / (1u64 << 48) as f64;
+
+/// Horizon of a candidate that must be evaluated at the next step (in contact, or unknown).
+pub const ALWAYS: f64 = f64::NEG_INFINITY;
+
+/// Adds this step's displacement bound to each particle's travel, after the drift
+/// `x += v Δt` with the same velocities `v`:
+/// `u_k += |v_k − V| Δt (1 + ε) + ε (|x_k| + |y_k| + |z_k| + u_k)` with `ε = TRAVEL_ROUNDING`.
+/// The second term covers the rounding of the drift's additions (≤ ½ ulp per coordinate)
+/// and of this addition.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn advance_travel(travel: &mut [f64], x: &[f64], y: &[f64], z: &[f64], vx: &[f64], vy: &[f64], vz: &[f64], frame: [f64; 3], dt: f64) {
+    let n = travel.len();
+    let (x, y, z, vx, vy, vz) = (&x[..n], &y[..n], &z[..n], &vx[..n], &vy[..n], &vz[..n]);
+    let step = dt * (1.0 + TRAVEL_ROUNDING);
+    for k in 0..n {
+        let (dx, dy, dz) = (vx[k] - frame[0], vy[k] - frame[1], vz[k] - frame[2]);
+        let speed = (dx * dx + dy * dy + dz * dz).sqrt();
+        let extent = x[k].abs() + y[k].abs() + z[k].abs() + travel[k];
+        travel[k] += speed * step + TRAVEL_ROUNDING * extent;
+    }
+}
+
+/// Horizon of candidate `(i, j)` found apart now: `u_i + u_j + g − margin`, with
+/// `g = √(r·r) − (R_i + R_j)`; [`ALWAYS`] unless the gap exceeds the margin.
+#[inline]
+pub fn horizon(distance2: f64, radius_sum: f64, travel_sum: f64) -> f64 {
+    let gap = distance2.sqrt() - radius_sum;
+    let margin = HORIZON_MARGIN * radius_sum + TRAVEL_ROUNDING * travel_sum;
+    if gap > margin {
+        travel_sum + (gap - margin)
+    } else {
+        ALWAYS
+    }
+}
+
+/// Writes to `active` every candidate `k` whose horizon has been reached,
+/// `u[i[k]] + u[j[k]] ≥ horizons[k]`, in list order, and returns their number (`active` is
+/// grown to the list length; entries past the count are unspecified).
+#[inline]
+pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], active: &mut Vec<u32>) -> usize {
+    let n = horizons.len();
+    if active.len() < n {
+        active.resize(n, 0);
+    }
+    let (pair_i, pair_j, out) = (&pair_i[..n], &pair_j[..n], &mut active[..n]);
+    let mut count = 0;
+    for k in 0..n {
+        let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize];
+        // Branch-free compaction: which candidates wake is not predictable.
+        out[count] = k as u32;
+        count += usize::from(sum >= horizons[k]);
+    }
+    count
+}
