@@ -2,25 +2,33 @@
 //! into particles (`reference::accumulate_pairs` over the CSR index, as `World` does), on the
 //! real pair list of a 12 250-ball FCC packing of 2 mm steel balls (skin 0.1 mm, about 5.6
 //! candidates per ball), for the scalar reference and each SIMD lane width:
-//! * `compressed`: lattice gap −0.01 %, jitter 0.001 % of R: every candidate touches (overlap
-//!   ≈ 2·10⁻⁴ R);
-//! * `mixed`: gap 0, jitter 0.01 %: about half of the candidates touch;
-//! * `separated`: gap 0.5 %, jitter 0.2 %: no candidate touches (the rejection cost).
+//! * `pair_stage_compressed`: lattice gap −0.01 %, jitter 0.001 % of R: every candidate
+//!   touches (overlap ≈ 2·10⁻⁴ R);
+//! * `pair_stage_mixed`: gap 0, jitter 0.01 %: about half of the candidates touch;
+//! * `pair_stage_separated`: gap 0.5 %, jitter 0.2 %: no candidate touches (the rejection
+//!   cost).
+//!
+//! `variants_*`: the kernel alone on the compressed packing of steel (`steel`), of steel with
+//! μ = 0 (`frictionless`), with e = 1 (`elastic`) and with both (`frictionless_elastic`): the
+//! reference, and at 4 and 8 lanes the general kernel, the narrowest variant without the
+//! single-material hoisting and the narrowest variant (`simd::Variant::for_laws`).
 //!
 //! Velocities are uniform in ±1 m/s and spins in ±1000 rad/s per axis, and the springs are
 //! loaded by 30 reference evaluations before timing; the positions do not move, so the
 //! springs keep loading and the contacts slide (the costlier branch of the law).
 //!
 //! Throughput is in candidate pairs; the set-up prints the candidate and contact counts, so
-//! time per contact = time per candidate × candidates / contacts. `*_kernel` entries time the
-//! kernel alone, `accumulate` the accumulation alone.
+//! time per contact = time per candidate × candidates / contacts. The SIMD timings include
+//! loading the particle records (`records_load` alone: once per step in the world, shared by
+//! its threads); `*_kernel` entries time the kernel alone, `accumulate` the accumulation
+//! alone.
 //!
 //! Times are CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`), not wall time:
 //! the machine is shared (two cores, often several busy processes), and time spent
 //! descheduled would otherwise be counted as kernel time. Contention for caches and memory
 //! bandwidth still shows: repeat runs and compare ranges.
 //!
-//! `cargo bench --bench pair_kernel -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench --bench pair_kernel -- --warm-up-time 1 --measurement-time 2`
 
 use std::time::Duration;
 
@@ -28,7 +36,7 @@ use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use granula::kernels::particles::Particles;
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
-use granula::kernels::simd::{self, SimdScratch};
+use granula::kernels::simd::{self, LaneScratch, PairForcesMut, Records, Variant, Width};
 use granula::kernels::vec3::Vec3;
 use granula::neighbour::Csr;
 use granula::packing::{fcc_block, rng, uniform};
@@ -93,12 +101,12 @@ struct Stage {
     dt: f64,
 }
 
-/// `count` balls on an FCC lattice with the given gap and jitter (fractions of R), with
-/// random velocities and spins; the pair list of the world built from it, and springs loaded
-/// by 30 reference evaluations.
-fn stage(count: usize, gap: f64, jitter: f64) -> Stage {
+/// `count` balls of `material` on an FCC lattice with the given gap and jitter (fractions of
+/// R), with random velocities and spins; the pair list of the world built from it, and
+/// springs loaded by 30 reference evaluations.
+fn stage(count: usize, gap: f64, jitter: f64, material: Material) -> Stage {
     let r = 1e-3;
-    let mut scene = Scene::new(1e-8, 1e-6, vec![Material::steel()]);
+    let mut scene = Scene::new(1e-8, 1e-6, vec![material]);
     scene.skin = 1e-4;
     let mut g = rng(7);
     for c in fcc_block(count, r, gap, jitter, 1) {
@@ -120,7 +128,8 @@ fn stage(count: usize, gap: f64, jitter: f64) -> Stage {
         contacts = reference::pair_forces(&particles, &first, &second, &laws, &mut springs, scene.dt, &mut out).contacts;
     }
     eprintln!(
-        "packing gap {gap}, jitter {jitter}: {} balls, {} candidates ({:.2}/ball), {contacts} contacts ({:.1} %)",
+        "packing gap {gap}, jitter {jitter}, {}: {} balls, {} candidates ({:.2}/ball), {contacts} contacts ({:.1} %)",
+        Variant::for_laws(&laws),
         particles.len(),
         first.len(),
         first.len() as f64 / particles.len() as f64,
@@ -129,11 +138,26 @@ fn stage(count: usize, gap: f64, jitter: f64) -> Stage {
     Stage { particles, first, second, laws, csr, springs, dt: scene.dt }
 }
 
-type Kernel = fn(&Particles, &[u32], &[u32], &LawTable, &mut [Vec3], f64, &mut SimdScratch, &mut PairForces) -> StageTally;
+/// The SIMD stage as the world runs it: the records loaded, then the kernel over the list.
+struct Simd {
+    records: Records,
+    lanes: LaneScratch,
+}
+
+impl Simd {
+    fn run(&mut self, s: &mut Stage, variant: Variant, width: Width, out: &mut PairForces) -> StageTally {
+        out.resize(s.first.len());
+        self.records.load(&s.particles);
+        let out = PairForcesMut::new(out);
+        simd::pair_forces_variant(variant, width, &self.records, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
+    }
+}
 
 fn pair_stage(c: &mut Criterion<ThreadTime>) {
+    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default() };
     for (name, gap, jitter) in [("compressed", -1e-4, 1e-5), ("mixed", 0.0, 1e-4), ("separated", 0.005, 0.002)] {
-        let mut s = stage(12_250, gap, jitter);
+        let mut s = stage(12_250, gap, jitter, Material::steel());
+        let narrowest = Variant::for_laws(&s.laws);
         let mut group = c.benchmark_group(format!("pair_stage_{name}"));
         group.throughput(Throughput::Elements(s.first.len() as u64));
         let mut out = PairForces::default();
@@ -143,12 +167,11 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
                 reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out);
             })
         });
-        let mut scratch = SimdScratch::default();
-        let kernels: [(&str, Kernel); 2] = [("simd_x4", simd::pair_forces_x4), ("simd_x8", simd::pair_forces_x8)];
-        for (kname, kernel) in kernels {
+        let widths = [("simd_x4", Width::X4), ("simd_x8", Width::X8)];
+        for (kname, width) in widths {
             group.bench_function(kname, |b| {
                 b.iter(|| {
-                    kernel(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut scratch, &mut out);
+                    simd.run(&mut s, narrowest, width, &mut out);
                     reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out);
                 })
             });
@@ -156,21 +179,52 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
         group.bench_function("reference_kernel", |b| {
             b.iter(|| reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out))
         });
-        for (kname, kernel) in kernels {
-            group.bench_function(format!("{kname}_kernel"), |b| {
-                b.iter(|| kernel(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut scratch, &mut out))
-            });
+        for (kname, width) in widths {
+            group.bench_function(format!("{kname}_kernel"), |b| b.iter(|| simd.run(&mut s, narrowest, width, &mut out)));
         }
         group.bench_function("accumulate", |b| {
             b.iter(|| reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out))
         });
+        if name == "compressed" {
+            group.bench_function("records_load", |b| b.iter(|| simd.records.load(&s.particles)));
+        }
+        group.finish();
+    }
+}
+
+fn variants(c: &mut Criterion<ThreadTime>) {
+    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default() };
+    let steel = Material::steel();
+    let scenes = [
+        ("steel", steel.clone()),
+        ("frictionless", Material { friction: 0.0, ..steel.clone() }),
+        ("elastic", Material { restitution: 1.0, ..steel.clone() }),
+        ("frictionless_elastic", Material { friction: 0.0, restitution: 1.0, ..steel }),
+    ];
+    for (name, material) in scenes {
+        let mut s = stage(12_250, -1e-4, 1e-5, material);
+        let narrowest = Variant::for_laws(&s.laws);
+        let mut chosen = vec![Variant::GENERAL, Variant { single_material: false, ..narrowest }, narrowest];
+        chosen.dedup();
+        let mut group = c.benchmark_group(format!("variants_{name}"));
+        group.throughput(Throughput::Elements(s.first.len() as u64));
+        let mut out = PairForces::default();
+        group.bench_function("reference_kernel", |b| {
+            b.iter(|| reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out))
+        });
+        for (wname, width) in [("x4", Width::X4), ("x8", Width::X8)] {
+            for &v in &chosen {
+                group.bench_function(format!("{v}_{wname}"), |b| b.iter(|| simd.run(&mut s, v, width, &mut out)));
+            }
+        }
         group.finish();
     }
 }
 
 criterion_group! {
     name = benches;
-    config = Criterion::default().with_measurement(ThreadTime(WallTime));
-    targets = pair_stage
+    // No plots: criterion's plotting backend needs a system font, which a fresh machine may lack.
+    config = Criterion::default().with_measurement(ThreadTime(WallTime)).without_plots();
+    targets = variants, pair_stage
 }
 criterion_main!(benches);

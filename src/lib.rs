@@ -6,13 +6,20 @@
 //! this crate holds the scene format, the world and its time loop, outputs and the CLI.
 
 pub mod cpu;
+pub mod force_curve;
 pub mod impact;
 pub mod neighbour;
 pub mod output;
+pub mod pack;
 pub mod packing;
+pub mod peers;
+pub mod plot;
+pub mod render;
 pub mod run;
 pub mod scales;
 pub mod scene;
+pub mod stl;
+pub mod vtk;
 pub mod walls;
 pub mod world;
 

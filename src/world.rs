@@ -3,11 +3,11 @@
 
 use granula_kernels::damping::damping_coefficients;
 use granula_kernels::hertz_mindlin::PairLaw;
-use granula_kernels::integrate::{drift, half_kick};
+use granula_kernels::integrate::{drift, half_kick, kick, spin_kick};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
-use granula_kernels::reference::{self, LawTable, PairForces, StageTally, WallBody};
-use granula_kernels::simd::{self, SimdScratch};
+use granula_kernels::reference::{self, ForceSums, LawTable, PairForces, StageTally, WallBody};
+use granula_kernels::simd::{self, LaneScratch, PairForcesMut, Records, Variant, Width};
 use granula_kernels::vec3::Vec3;
 use granula_kernels::walls::WallShape;
 
@@ -15,6 +15,7 @@ use granula_kernels::horizon;
 use granula_kernels::morton;
 use granula_kernels::particles::PermuteScratch;
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::neighbour::{contact_key, CellSearch, ContactList, Spheres};
@@ -141,6 +142,11 @@ pub struct WorldOptions {
     /// Keep the energy ledger (the dissipation columns of [`Energy`]): a pass over the
     /// contacts after every step. Off: [`World::energy`] reports the dissipation as NaN.
     pub energy_ledger: bool,
+    /// Worker threads; 0: as many as the machine has cores. Results do not depend on it
+    /// (every parallel sum has a fixed order: see [`World::step`]).
+    pub threads: usize,
+    /// Lanes of the SIMD kernel (results do not depend on it).
+    pub lanes: Width,
 }
 
 impl Default for WorldOptions {
@@ -152,6 +158,8 @@ impl Default for WorldOptions {
             skip_skin_check: false,
             horizons: true,
             energy_ledger: true,
+            threads: 1,
+            lanes: Width::X4,
         }
     }
 }
@@ -193,7 +201,16 @@ pub struct World {
     stats: ListStats,
     search: CellSearch,
     pairs: ContactList,
-    simd_scratch: SimdScratch,
+    /// The particles as the SIMD kernel reads them, loaded once per force evaluation.
+    records: Records,
+    /// One scratch per block of the SIMD contact stage.
+    lane_scratch: Vec<LaneScratch>,
+    /// The narrowest exact kernel variant for the law table.
+    variant: Variant,
+    /// Worker pool (`None`: one thread).
+    pool: Option<Arc<rayon::ThreadPool>>,
+    /// Slot where each accumulation range starts (one range per thread).
+    range_starts: Vec<usize>,
     wall_contacts: ContactList,
     wall_candidates: Vec<(u64, u32, u32)>,
     morton_codes: Vec<u64>,
@@ -326,7 +343,11 @@ impl World {
             stats: ListStats::default(),
             search: CellSearch::default(),
             pairs: ContactList::default(),
-            simd_scratch: SimdScratch::default(),
+            records: Records::default(),
+            lane_scratch: Vec::new(),
+            variant: Variant::GENERAL,
+            pool: thread_pool(options.threads),
+            range_starts: Vec::new(),
             wall_contacts: ContactList::default(),
             wall_candidates: Vec::new(),
             morton_codes: Vec::new(),
@@ -350,6 +371,7 @@ impl World {
             awake_springs: Vec::new(),
             awake_forces: PairForces::default(),
         };
+        world.variant = Variant::for_laws(&world.laws);
         world.update_contacts(true);
         // Initial forces without advancing the springs (as LAMMPS's setup with
         // shearupdate = 0): the first half kick needs F(0).
@@ -466,28 +488,41 @@ impl World {
         let mut clock = Instant::now();
         let h = 0.5 * self.dt;
         let g = self.gravity;
-        half_kick(&mut self.particles, g, h);
+        let pool = self.pool.clone();
+        let pool = pool.as_deref();
+        half_kick_par(pool, &mut self.particles, g, h);
         let p = &mut self.particles;
         if g != [0.0; 3] {
-            // Σ m g·Δx with Δx = v Δt, the drift below.
-            let mut w = 0.0;
-            for k in 0..p.len() {
-                w += p.mass[k] * (g[0] * p.vx[k] + g[1] * p.vy[k] + g[2] * p.vz[k]);
-            }
+            // Σ m g·Δx with Δx = v Δt, the drift below, summed in fixed chunks.
+            let (m, vx, vy, vz) = (&p.mass, &p.vx, &p.vy, &p.vz);
+            let w = chunked_sum(pool, p.len(), &|r: std::ops::Range<usize>| {
+                r.map(|k| m[k] * (g[0] * vx[k] + g[1] * vy[k] + g[2] * vz[k])).fold(0.0, |a, b| a + b)
+            });
             self.gravity_work += w * self.dt;
         }
-        drift(&mut p.x, &p.vx, self.dt);
-        drift(&mut p.y, &p.vy, self.dt);
-        drift(&mut p.z, &p.vz, self.dt);
-        horizon::advance_travel(&mut self.travel, &p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, self.frame, self.dt);
-        let moved = max_speed(p) * self.dt;
+        for (x, v) in [(&mut p.x, &p.vx), (&mut p.y, &p.vy), (&mut p.z, &p.vz)] {
+            par_columns(pool, x, v, &|x, v| drift(x, v, self.dt));
+        }
+        let (frame, dt) = (self.frame, self.dt);
+        let travel = &mut self.travel;
+        match pool {
+            Some(pool) => pool.install(|| {
+                use rayon::prelude::*;
+                travel.par_chunks_mut(CHUNK).enumerate().for_each(|(c, u)| {
+                    let r = c * CHUNK..c * CHUNK + u.len();
+                    horizon::advance_travel(u, &p.x[r.clone()], &p.y[r.clone()], &p.z[r.clone()], &p.vx[r.clone()], &p.vy[r.clone()], &p.vz[r], frame, dt);
+                })
+            }),
+            None => horizon::advance_travel(travel, &p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, frame, dt),
+        }
+        let moved = max_speed(pool, p) * self.dt;
         self.stats.displacement += moved;
         self.stats.displacement_since_sort += moved;
         self.seconds.integrate += lap(&mut clock);
         self.update_contacts(false);
         self.seconds.neighbour += lap(&mut clock);
         self.compute_forces(self.dt, &mut clock);
-        half_kick(&mut self.particles, g, h);
+        half_kick_par(pool, &mut self.particles, g, h);
         self.seconds.integrate += lap(&mut clock);
         if self.options.energy_ledger {
             self.record_work();
@@ -612,11 +647,13 @@ impl World {
     /// which the tangential springs advance (0 at set-up).
     /// `clock` times the phases (see [`PhaseSeconds`]).
     fn compute_forces(&mut self, spring_dt: f64, clock: &mut Instant) {
+        let pool = self.pool.clone();
+        let pool = pool.as_deref();
         let pairs = &mut self.pairs;
         // Only the candidates whose horizon has been reached can touch (module
         // `granula_kernels::horizon`); the others keep zero force and a zero spring.
         let n_awake = if self.options.horizons {
-            horizon::wake(&self.travel, &pairs.first, &pairs.second, &self.horizons, &mut self.awake)
+            wake_par(pool, &self.travel, &pairs.first, &pairs.second, &self.horizons, &mut self.awake)
         } else {
             self.awake.clear();
             self.awake.extend(0..pairs.len() as u32);
@@ -635,22 +672,29 @@ impl World {
             self.awake_springs.push(pairs.springs[k]);
         }
         let (first, second, springs) = (&self.awake_first, &self.awake_second, &mut self.awake_springs);
+        self.awake_forces.resize(n_awake);
         self.pair_tally = match self.options.kernel {
-            Kernel::Simd => simd::pair_forces(
-                &self.particles,
-                first,
-                second,
-                &self.laws,
-                springs,
-                spring_dt,
-                &mut self.simd_scratch,
-                &mut self.awake_forces,
-            ),
+            Kernel::Simd => {
+                self.records.load(&self.particles);
+                let blocks = n_awake.div_ceil(KERNEL_BLOCK).max(1);
+                if self.lane_scratch.len() < blocks {
+                    self.lane_scratch.resize(blocks, LaneScratch::default());
+                }
+                let stage = SimdStage {
+                    pool,
+                    variant: self.variant,
+                    width: self.options.lanes,
+                    records: &self.records,
+                    laws: &self.laws,
+                    dt: spring_dt,
+                };
+                stage.run(first, second, springs, &mut self.lane_scratch[..blocks], PairForcesMut::new(&mut self.awake_forces))
+            }
             Kernel::Reference => {
                 reference::pair_forces(&self.particles, first, second, &self.laws, springs, spring_dt, &mut self.awake_forces)
             }
         };
-        // Back into the list: springs, forces, and new horizons of the pairs found apart.
+        // Back into the list: springs, and new horizons of the pairs found apart.
         let (p, f) = (&self.particles, &self.awake_forces);
         for (a, &k) in awake.iter().enumerate() {
             let k = k as usize;
@@ -664,7 +708,7 @@ impl World {
             };
         }
         self.seconds.pair_forces += lap(clock);
-        reference::scatter_pairs(&mut self.particles, &self.awake_first, &self.awake_second, &self.awake_forces);
+        accumulate_par(pool, &mut self.particles, &self.awake_first, &self.awake_second, &self.awake_forces, &mut self.range_starts);
         self.seconds.accumulate += lap(clock);
         let wc = &mut self.wall_contacts;
         self.wall_force.iter_mut().for_each(|f| *f = [0.0; 3]);
@@ -722,11 +766,203 @@ fn mean_velocity(scene: &Scene) -> Vec3 {
     }
 }
 
-/// Largest particle speed, m/s.
-fn max_speed(p: &Particles) -> f64 {
-    let mut v2 = 0.0f64;
-    for k in 0..p.len() {
-        v2 = v2.max(p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
-    }
+/// Largest particle speed, m/s (a maximum: the same in any order).
+fn max_speed(pool: Option<&rayon::ThreadPool>, p: &Particles) -> f64 {
+    let v2 = |r: std::ops::Range<usize>| r.map(|k| p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]).fold(0.0f64, f64::max);
+    let n = p.len();
+    let v2 = match pool {
+        Some(pool) => pool.install(|| {
+            use rayon::prelude::*;
+            (0..n.div_ceil(CHUNK)).into_par_iter().map(|c| v2(c * CHUNK..((c + 1) * CHUNK).min(n))).reduce(|| 0.0, f64::max)
+        }),
+        None => v2(0..n),
+    };
     v2.sqrt()
+}
+
+/// Particles (or candidates) per task of the parallel column passes. Sums over particles are
+/// taken chunk by chunk of this fixed size and the chunk sums added in order, so their bits
+/// do not depend on the thread count.
+const CHUNK: usize = 2048;
+
+/// Awake candidates per block of the SIMD contact stage: the blocks are the tasks of the
+/// threads, and their tallies are added in a fixed tree over the blocks.
+const KERNEL_BLOCK: usize = 2048;
+
+/// A pool of `threads` workers (0: one per core), or `None` for one thread or if the
+/// operating system refuses threads (the world then runs serially, with the same results).
+fn thread_pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
+    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+    (threads > 1).then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok().map(Arc::new)).flatten()
+}
+
+/// `Σ_c part(chunk c)` over the chunks of [`CHUNK`] of `0..n`, added in chunk order.
+fn chunked_sum(pool: Option<&rayon::ThreadPool>, n: usize, part: &(dyn Fn(std::ops::Range<usize>) -> f64 + Sync)) -> f64 {
+    let chunk = |c: usize| part(c * CHUNK..((c + 1) * CHUNK).min(n));
+    match pool {
+        Some(pool) => pool.install(|| {
+            use rayon::prelude::*;
+            let parts: Vec<f64> = (0..n.div_ceil(CHUNK)).into_par_iter().map(chunk).collect();
+            parts.iter().fold(0.0, |a, b| a + b)
+        }),
+        None => (0..n.div_ceil(CHUNK)).map(chunk).fold(0.0, |a, b| a + b),
+    }
+}
+
+/// `op(a, b)` over matching chunks of two columns (element-wise operations only: the result
+/// does not depend on the split).
+fn par_columns(pool: Option<&rayon::ThreadPool>, a: &mut [f64], b: &[f64], op: &(dyn Fn(&mut [f64], &[f64]) + Sync)) {
+    match pool {
+        Some(pool) => pool.install(|| {
+            use rayon::prelude::*;
+            a.par_chunks_mut(CHUNK).zip(b.par_chunks(CHUNK)).for_each(|(a, b)| op(a, b));
+        }),
+        None => op(a, b),
+    }
+}
+
+/// [`half_kick`] with the columns split over the pool.
+fn half_kick_par(pool: Option<&rayon::ThreadPool>, p: &mut Particles, g: Vec3, h: f64) {
+    let Some(pool) = pool else {
+        half_kick(p, g, h);
+        return;
+    };
+    pool.install(|| {
+        use rayon::prelude::*;
+        let Particles { vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, .. } = p;
+        for (v, f, gd) in [(vx, &*fx, g[0]), (vy, &*fy, g[1]), (vz, &*fz, g[2])] {
+            v.par_chunks_mut(CHUNK)
+                .zip(f.par_chunks(CHUNK))
+                .zip(inv_mass.par_chunks(CHUNK))
+                .for_each(|((v, f), im)| kick(v, f, im, gd, h));
+        }
+        for (w, t) in [(wx, &*tx), (wy, &*ty), (wz, &*tz)] {
+            w.par_chunks_mut(CHUNK).zip(t.par_chunks(CHUNK)).zip(inv_inertia.par_chunks(CHUNK)).for_each(|((w, t), ii)| spin_kick(w, t, ii, h));
+        }
+    });
+}
+
+/// [`horizon::wake`] over chunks of [`CHUNK`] candidates in parallel: each chunk compacts
+/// its woken candidates at its own offset, then the pieces are moved together in order (the
+/// same list as the serial pass).
+fn wake_par(pool: Option<&rayon::ThreadPool>, travel: &[f64], first: &[u32], second: &[u32], horizons: &[f64], awake: &mut Vec<u32>) -> usize {
+    let Some(pool) = pool else {
+        return horizon::wake(travel, first, second, horizons, awake);
+    };
+    let n = horizons.len();
+    if awake.len() < n {
+        awake.resize(n, 0);
+    }
+    let counts: Vec<usize> = pool.install(|| {
+        use rayon::prelude::*;
+        awake[..n]
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(c, out)| {
+                let r = c * CHUNK..c * CHUNK + out.len();
+                let count = horizon::wake_into(travel, &first[r.clone()], &second[r.clone()], &horizons[r], out);
+                for k in &mut out[..count] {
+                    *k += (c * CHUNK) as u32;
+                }
+                count
+            })
+            .collect()
+    });
+    let mut total = 0;
+    for (c, &count) in counts.iter().enumerate() {
+        awake.copy_within(c * CHUNK..c * CHUNK + count, total);
+        total += count;
+    }
+    total
+}
+
+/// The SIMD contact stage over blocks of [`KERNEL_BLOCK`] awake candidates, run by the pool's
+/// threads; the tallies are added in a fixed binary tree over the blocks, so that neither
+/// the forces nor the sums depend on the thread count.
+struct SimdStage<'a> {
+    pool: Option<&'a rayon::ThreadPool>,
+    variant: Variant,
+    width: Width,
+    records: &'a Records,
+    laws: &'a LawTable,
+    dt: f64,
+}
+
+impl SimdStage<'_> {
+    fn run(&self, first: &[u32], second: &[u32], springs: &mut [Vec3], scratch: &mut [LaneScratch], out: PairForcesMut<'_>) -> StageTally {
+        match self.pool {
+            Some(pool) => pool.install(|| self.split(true, first, second, springs, scratch, out)),
+            None => self.split(false, first, second, springs, scratch, out),
+        }
+    }
+
+    fn split(&self, parallel: bool, first: &[u32], second: &[u32], springs: &mut [Vec3], scratch: &mut [LaneScratch], out: PairForcesMut<'_>) -> StageTally {
+        let blocks = first.len().div_ceil(KERNEL_BLOCK);
+        if blocks <= 1 {
+            return simd::pair_forces_variant(
+                self.variant,
+                self.width,
+                self.records,
+                first,
+                second,
+                self.laws,
+                springs,
+                self.dt,
+                &mut scratch[0],
+                out,
+            );
+        }
+        let mid = blocks / 2 * KERNEL_BLOCK;
+        let (f0, f1) = first.split_at(mid);
+        let (s0, s1) = second.split_at(mid);
+        let (sp0, sp1) = springs.split_at_mut(mid);
+        let (sc0, sc1) = scratch.split_at_mut(blocks / 2);
+        let (o0, o1) = out.split_at(mid);
+        let (a, b) = if parallel {
+            rayon::join(|| self.split(true, f0, s0, sp0, sc0, o0), || self.split(true, f1, s1, sp1, sc1, o1))
+        } else {
+            (self.split(false, f0, s0, sp0, sc0, o0), self.split(false, f1, s1, sp1, sc1, o1))
+        };
+        a.plus(&b)
+    }
+}
+
+/// [`reference::scatter_pairs`] with the particle slots split into one range per thread,
+/// each summed by [`reference::scatter_pairs_range`]: the same bits as the serial pass for
+/// any split. The ranges start where the thread's share of the awake pairs starts.
+fn accumulate_par(pool: Option<&rayon::ThreadPool>, p: &mut Particles, first: &[u32], second: &[u32], f: &PairForces, starts: &mut Vec<usize>) {
+    let Some(pool) = pool else {
+        reference::scatter_pairs(p, first, second, f);
+        return;
+    };
+    let threads = pool.current_num_threads();
+    let n = p.len();
+    starts.clear();
+    starts.push(0);
+    for t in 1..threads {
+        if let Some(&slot) = first.get(first.len() * t / threads) {
+            let slot = slot as usize;
+            if slot > *starts.last().unwrap_or(&0) && slot < n {
+                starts.push(slot);
+            }
+        }
+    }
+    let Particles { fx, fy, fz, tx, ty, tz, radius, .. } = p;
+    let sums = ForceSums { fx: &mut fx[..n], fy: &mut fy[..n], fz: &mut fz[..n], tx: &mut tx[..n], ty: &mut ty[..n], tz: &mut tz[..n] };
+    pool.install(|| scatter_ranges(starts, n, sums, &radius[..n], first, second, f));
+}
+
+/// Sums the slots `starts[0]..end` split at `starts[1..]`, the halves in parallel.
+fn scatter_ranges(starts: &[usize], end: usize, sums: ForceSums<'_>, radius: &[f64], first: &[u32], second: &[u32], f: &PairForces) {
+    let lo = starts[0];
+    if starts.len() == 1 {
+        let own = first.partition_point(|&i| (i as usize) < lo);
+        reference::scatter_pairs_range(lo, sums, radius, first, second, f, own);
+        return;
+    }
+    let half = starts.len() / 2;
+    let mid = starts[half];
+    let (a, b) = sums.split_at(mid - lo);
+    let (ra, rb) = radius.split_at(mid - lo);
+    rayon::join(|| scatter_ranges(&starts[..half], mid, a, ra, first, second, f), || scatter_ranges(&starts[half..], end, b, rb, first, second, f));
 }

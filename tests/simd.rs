@@ -1,8 +1,8 @@
-//! The SIMD contact stage against the scalar reference (issue 4, "differential proptests").
+//! The SIMD contact stage against the scalar reference, and its variants against the general
+//! kernel (issue 4, "differential proptests" and item 4).
 //!
-//! `simd::pair_forces_x4`, `simd::pair_forces_x8` and the dispatching `simd::pair_forces`
-//! follow the reference's operation sequence exactly (no fused multiply-add; `+ − × ÷ √` are
-//! correctly rounded in both), so for every candidate:
+//! Every SIMD entry point follows the reference's operation sequence exactly (no fused
+//! multiply-add; `+ − × ÷ √` are correctly rounded in both), so for every candidate:
 //! * `in_contact` is equal;
 //! * for a contact, force, lever and updated spring are **bitwise** equal, up to the sign of
 //!   zeros (`==` on `f64`), and not NaN;
@@ -12,19 +12,33 @@
 //!   contact), and any order of recursive or pairwise summation of `n` terms has
 //!   `|ŝ − s| ≤ γ_{n−1} Σ t_k ≤ γ_n s` with `γ_n = n u / (1 − n u)`, `u = 2⁻⁵³` (Higham,
 //!   *Accuracy and Stability of Numerical Algorithms*, §4.2). So
-//!   `|ŝ_ref − ŝ_simd| ≤ 2 γ_n s ≤ 2 γ_n / (1 − γ_n) · max(ŝ_ref, ŝ_simd)`.
+//!   `|ŝ_ref − ŝ_simd| ≤ 2 γ_n s ≤ 2 γ_n / (1 − γ_n) · max(ŝ_ref, ŝ_simd)`;
+//! * a variant's tally is bitwise equal to the general kernel's of the same width (same lanes,
+//!   same order, its left-out terms `±0`).
 //!
-//! Cases (each compared for the x4, x8 and dispatching kernels):
+//! The kernels compared ([`Kernel`]): every variant exact for the law table (the general one
+//! always) at 4 and 8 lanes, the dispatching `simd::pair_forces`, and the list split into
+//! three uneven parts run on three threads over one shared `Records`.
+//!
+//! Cases:
 //! * `random_candidates`: 3000 random lists of lengths 0..40 (every tail length of both lane
-//!   widths; about 58 000 candidates in all: 55 % in contact with overlaps from 1e-12 R to
+//!   widths: about 58 000 candidates in all, 55 % in contact with overlaps from 1e-12 R to
 //!   0.3 R, 20 % within a few ulps of touching, 22 % apart, 3 % with coincident centres),
-//!   2–3 materials, springs zero, below, at and beyond the Coulomb limit;
-//! * `dense_packing`: 100 velocity-Verlet steps of a 3000-ball packing in a converging flow,
-//!   on the world's pair list of 16 026 candidates (up to 15 824 contacts, nearly all springs
-//!   loaded, about 5 000 contacts sliding), each kernel integrated in lockstep with the
-//!   reference: every step compared as above, and the particles after it bitwise;
-//! * `underflowing_contact`: the `k_t = 0` guard; `scratch_is_reusable`: one scratch for
-//!   lists of changing length.
+//!   2–3 materials with e in (0, 1] and μ in [0, 1], springs zero, below, at and beyond the
+//!   Coulomb limit;
+//! * `random_variant_scenes`: 2000 such lists on law tables made for the variants: every
+//!   μ = 0, every e = 1, both, and materials with identical constants, in any combination
+//!   (each with `γ = −0` or `+0` for e = 1), every exact variant compared;
+//! * `dense_packing` and `dense_packing_variant_scenes`: 100 velocity-Verlet steps of a
+//!   3000-ball packing in a converging flow, on the world's pair list of 16 026 candidates (up
+//!   to 15 824 contacts, nearly all springs loaded), each kernel integrated in lockstep with the
+//!   reference: every step compared as above, and the particles after it bitwise; for steel,
+//!   and for steel with μ = 0, with e = 1, and with both;
+//! * `underflowing_contact`: the `k_t = 0` guard; `frictionless_underflowing_tangential_force`:
+//!   with μ = 0 a contact whose `|F_t|²` underflows keeps its tangential force and torque;
+//!   `scratch_is_reusable`: one scratch for lists of changing length; `variant_choice` and
+//!   `inexact_variant_is_refused`: `Variant::for_laws`, `is_exact_for`, the names, and the
+//!   refusal of an inexact variant.
 
 use granula::kernels::damping::DampingMode;
 use granula::kernels::hertz_mindlin::PairLaw;
@@ -32,7 +46,7 @@ use granula::kernels::integrate::{drift, kick, spin_kick};
 use granula::kernels::material::sphere_mass;
 use granula::kernels::particles::{ParticleInit, Particles};
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
-use granula::kernels::simd::{self, SimdScratch};
+use granula::kernels::simd::{self, LaneScratch, PairForcesMut, Records, SimdScratch, Variant, Width};
 use granula::kernels::vec3::{add, dot, norm, scale, sub, Vec3};
 use granula::neighbour::Csr;
 use granula::packing::{fcc_block, rng, uniform, Rng};
@@ -41,11 +55,89 @@ use granula::world::pair_law;
 use granula::{Scene, World};
 use proptest::prelude::*;
 
-type Kernel = fn(&Particles, &[u32], &[u32], &LawTable, &mut [Vec3], f64, &mut SimdScratch, &mut PairForces) -> StageTally;
+/// One way of running the SIMD contact stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kernel {
+    /// `simd::pair_forces_variant` with this variant.
+    Lanes(Variant, Width),
+    /// `simd::pair_forces`, which loads its own records.
+    Dispatch,
+    /// `simd::pair_forces_with_records` on three uneven parts of the list, one thread each,
+    /// all reading one `Records` (so it must be `Sync`).
+    Threads,
+}
 
-/// Every SIMD entry point, by name.
-const KERNELS: [(&str, Kernel); 3] =
-    [("x4", simd::pair_forces_x4), ("x8", simd::pair_forces_x8), ("dispatch", simd::pair_forces)];
+/// Reusable state of every [`Kernel`].
+#[derive(Default)]
+struct Scratch {
+    simd: SimdScratch,
+    records: Records,
+    lanes: [LaneScratch; 3],
+}
+
+/// The eight variants.
+fn all_variants() -> impl Iterator<Item = Variant> {
+    (0..8u32).map(|b| Variant { friction: b & 1 != 0, damping: b & 2 != 0, single_material: b & 4 != 0 })
+}
+
+/// The kernels to compare for `laws`: those of the module documentation, the general
+/// variant first at each width.
+fn kernels_for(laws: &LawTable) -> Vec<Kernel> {
+    let mut k = Vec::new();
+    for w in [Width::X4, Width::X8] {
+        k.push(Kernel::Lanes(Variant::GENERAL, w));
+        k.extend(all_variants().filter(|v| *v != Variant::GENERAL && v.is_exact_for(laws)).map(|v| Kernel::Lanes(v, w)));
+    }
+    k.extend([Kernel::Dispatch, Kernel::Threads]);
+    k
+}
+
+/// Runs `kernel`; `out` is resized to the list.
+#[allow(clippy::too_many_arguments)]
+fn run(
+    kernel: Kernel,
+    p: &Particles,
+    pair_i: &[u32],
+    pair_j: &[u32],
+    laws: &LawTable,
+    springs: &mut [Vec3],
+    dt: f64,
+    s: &mut Scratch,
+    out: &mut PairForces,
+) -> StageTally {
+    let len = pair_i.len();
+    match kernel {
+        Kernel::Dispatch => simd::pair_forces(p, pair_i, pair_j, laws, springs, dt, &mut s.simd, out),
+        Kernel::Lanes(v, w) => {
+            out.resize(len);
+            s.records.load(p);
+            simd::pair_forces_variant(v, w, &s.records, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
+        }
+        Kernel::Threads => {
+            out.resize(len);
+            s.records.load(p);
+            let (a, b) = (len * 2 / 7, len * 3 / 4);
+            let (out_a, rest) = PairForcesMut::new(out).split_at(a);
+            let (out_b, out_c) = rest.split_at(b - a);
+            let (springs_a, rest) = springs.split_at_mut(a);
+            let (springs_b, springs_c) = rest.split_at_mut(b - a);
+            let records = &s.records;
+            let [la, lb, lc] = &mut s.lanes;
+            std::thread::scope(|sc| {
+                let parts = [(0..a, springs_a, la, out_a), (a..b, springs_b, lb, out_b), (b..len, springs_c, lc, out_c)];
+                let handles: Vec<_> = parts
+                    .into_iter()
+                    .map(|(r, sp, lanes, o)| {
+                        sc.spawn(move || {
+                            simd::pair_forces_with_records(records, &pair_i[r.clone()], &pair_j[r], laws, sp, dt, lanes, o)
+                        })
+                    })
+                    .collect();
+                handles.into_iter().fold(StageTally::default(), |t, h| t.plus(&h.join().unwrap()))
+            })
+        }
+    }
+}
 
 /// `γ_n = n u / (1 − n u)`, `u = 2⁻⁵³`.
 fn gamma(n: usize) -> f64 {
@@ -59,9 +151,87 @@ fn sums_agree(a: f64, b: f64, n: usize) -> bool {
     a >= 0.0 && b >= 0.0 && (a - b).abs() <= 2.0 * g / (1.0 - g) * a.max(b)
 }
 
-/// Runs the reference and each SIMD kernel on the same input (each on its own copy of the
-/// springs) and checks the contract of the module documentation. Returns the reference's
-/// tally and springs.
+/// The tally's fields as bits.
+fn tally_bits(t: &StageTally) -> (usize, [u64; 3]) {
+    (t.contacts, [t.normal_energy, t.spring_energy, t.tangential_damping_loss].map(f64::to_bits))
+}
+
+/// What the reference gives for one input: tally, updated springs and output.
+struct Expected {
+    tally: StageTally,
+    springs: Vec<Vec3>,
+    out: PairForces,
+}
+
+impl Expected {
+    /// The reference's results for this input.
+    fn of(p: &Particles, pair_i: &[u32], pair_j: &[u32], laws: &LawTable, springs: &[Vec3], dt: f64) -> Expected {
+        let (mut springs, mut out) = (springs.to_vec(), PairForces::default());
+        let tally = reference::pair_forces(p, pair_i, pair_j, laws, &mut springs, dt, &mut out);
+        Expected { tally, springs, out }
+    }
+}
+
+/// Checks what `kernel` gave (`tally`, updated springs `s`, `out`) against the reference's
+/// results by the contract of the module documentation; a variant's tally is checked
+/// against the general kernel's of its width, which `general` collects (the general kernel
+/// comes first in [`kernels_for`]).
+fn check(
+    kernel: Kernel,
+    e: &Expected,
+    tally: &StageTally,
+    s: &[Vec3],
+    out: &PairForces,
+    general: &mut Vec<(Width, StageTally)>,
+) -> Result<(), String> {
+    let len = e.springs.len();
+    if out.in_contact.len() != len || out.fx.len() != len {
+        return Err(format!("{kernel:?}: output columns not resized"));
+    }
+    for k in 0..len {
+        let c = e.out.in_contact[k];
+        if out.in_contact[k] != c {
+            return Err(format!("{kernel:?}: candidate {k}: in_contact {} vs reference {c}", out.in_contact[k]));
+        }
+        if !c {
+            if s[k] != [0.0; 3] {
+                return Err(format!("{kernel:?}: candidate {k} not in contact: spring {:?} not zero", s[k]));
+            }
+            continue;
+        }
+        let simd = [out.fx[k], out.fy[k], out.fz[k], out.cx[k], out.cy[k], out.cz[k], s[k][0], s[k][1], s[k][2]];
+        let (o, r) = (&e.out, &e.springs[k]);
+        let refv = [o.fx[k], o.fy[k], o.fz[k], o.cx[k], o.cy[k], o.cz[k], r[0], r[1], r[2]];
+        if simd.iter().any(|v| v.is_nan()) || simd != refv {
+            return Err(format!("{kernel:?}: candidate {k}: force, lever, spring\n  simd {simd:?}\n  ref  {refv:?}"));
+        }
+    }
+    let (n, t) = (e.tally.contacts, &e.tally);
+    if tally.contacts != n
+        || !sums_agree(tally.normal_energy, t.normal_energy, n)
+        || !sums_agree(tally.spring_energy, t.spring_energy, n)
+        || !sums_agree(tally.tangential_damping_loss, t.tangential_damping_loss, n)
+    {
+        return Err(format!("{kernel:?}: tally {tally:?}\n  reference {t:?}"));
+    }
+    if let Kernel::Lanes(v, w) = kernel {
+        if v == Variant::GENERAL {
+            general.retain(|(gw, _)| *gw != w);
+            general.push((w, *tally));
+        } else {
+            let g = general.iter().find(|(gw, _)| *gw == w).expect("the general kernel is checked first").1;
+            if tally_bits(tally) != tally_bits(&g) {
+                return Err(format!("{kernel:?}: tally {tally:?}\n  general {g:?}"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs the reference and each of `kernels` on the same input (each on its own copy of the
+/// springs, with stale values in its output) and [`check`]s them. Returns the reference's
+/// results.
+#[allow(clippy::too_many_arguments)]
 fn compare(
     p: &Particles,
     pair_i: &[u32],
@@ -69,52 +239,22 @@ fn compare(
     laws: &LawTable,
     springs: &[Vec3],
     dt: f64,
-    scratch: &mut SimdScratch,
-) -> Result<(StageTally, Vec<Vec3>, PairForces), String> {
-    let mut ref_springs = springs.to_vec();
-    let mut ref_out = PairForces::default();
-    let ref_tally = reference::pair_forces(p, pair_i, pair_j, laws, &mut ref_springs, dt, &mut ref_out);
-    for (name, kernel) in KERNELS {
+    kernels: &[Kernel],
+    scratch: &mut Scratch,
+) -> Result<Expected, String> {
+    let e = Expected::of(p, pair_i, pair_j, laws, springs, dt);
+    let mut general = Vec::new();
+    for &kernel in kernels {
         let mut s = springs.to_vec();
         // Stale values in the output must not matter.
         let mut out = PairForces::default();
         out.resize(pair_i.len());
         out.in_contact.fill(true);
         out.fx.fill(f64::NAN);
-        let tally = kernel(p, pair_i, pair_j, laws, &mut s, dt, scratch, &mut out);
-        if out.in_contact.len() != pair_i.len() || out.fx.len() != pair_i.len() {
-            return Err(format!("{name}: output columns not resized"));
-        }
-        for k in 0..pair_i.len() {
-            let c = ref_out.in_contact[k];
-            if out.in_contact[k] != c {
-                return Err(format!("{name}: candidate {k}: in_contact {} vs reference {c}", out.in_contact[k]));
-            }
-            if !c {
-                if s[k] != [0.0; 3] {
-                    return Err(format!("{name}: candidate {k} not in contact: spring {:?} not zero", s[k]));
-                }
-                continue;
-            }
-            let simd = [out.fx[k], out.fy[k], out.fz[k], out.cx[k], out.cy[k], out.cz[k], s[k][0], s[k][1], s[k][2]];
-            let refv = [
-                ref_out.fx[k], ref_out.fy[k], ref_out.fz[k], ref_out.cx[k], ref_out.cy[k], ref_out.cz[k],
-                ref_springs[k][0], ref_springs[k][1], ref_springs[k][2],
-            ];
-            if simd.iter().any(|v| v.is_nan()) || simd != refv {
-                return Err(format!("{name}: candidate {k}: force, lever, spring\n  simd {simd:?}\n  ref  {refv:?}"));
-            }
-        }
-        let n = ref_tally.contacts;
-        if tally.contacts != n
-            || !sums_agree(tally.normal_energy, ref_tally.normal_energy, n)
-            || !sums_agree(tally.spring_energy, ref_tally.spring_energy, n)
-            || !sums_agree(tally.tangential_damping_loss, ref_tally.tangential_damping_loss, n)
-        {
-            return Err(format!("{name}: tally {tally:?}\n  reference {ref_tally:?}"));
-        }
+        let tally = run(kernel, p, pair_i, pair_j, laws, &mut s, dt, scratch, &mut out);
+        check(kernel, &e, &tally, &s, &out, &mut general)?;
     }
-    Ok((ref_tally, ref_springs, ref_out))
+    Ok(e)
 }
 
 /// A uniformly random unit vector, or (one time in eight) a signed coordinate axis.
@@ -135,6 +275,14 @@ fn between(g: &mut Rng, lo: f64, hi: f64) -> f64 {
     lo + (hi - lo) * uniform(g)
 }
 
+/// The law table of `mats` (every pair from the smaller e and μ) under `damping`.
+fn law_table(mats: &[Material], damping: DampingMode) -> LawTable {
+    let m = mats.len();
+    let mut scene = Scene::new(1e-8, 1e-6, mats.to_vec());
+    scene.damping = damping;
+    LawTable { materials: m, laws: (0..m * m).map(|ab| pair_law(&scene, ab / m, ab % m)).collect() }
+}
+
 /// 2 or 3 random materials (Y 50–300 GPa, ν 0.1–0.45, ρ 2000–9000 kg/m³, e in (0, 1] with
 /// e = 1 one time in five, μ in [0, 1] with μ = 0 one time in five), and their law table
 /// (paper damping: the kernel sees only the resulting γ's).
@@ -147,10 +295,30 @@ fn materials(g: &mut Rng) -> (Vec<Material>, LawTable) {
             Material::new(&format!("m{k}"), between(g, 50e9, 300e9), between(g, 0.1, 0.45), between(g, 2000.0, 9000.0), e, mu)
         })
         .collect();
-    let mut scene = Scene::new(1e-8, 1e-6, mats.clone());
-    scene.damping = DampingMode::Paper;
-    let laws = (0..m * m).map(|ab| pair_law(&scene, ab / m, ab % m)).collect();
-    (mats, LawTable { materials: m, laws })
+    let laws = law_table(&mats, DampingMode::Paper);
+    (mats, laws)
+}
+
+/// 1–3 random materials as in [`materials`], but with every μ = 0 if `frictionless`, every
+/// e = 1 if `elastic` (then paper or exact damping at random: `γ = −0` or `+0`; otherwise
+/// paper damping), and all with the constants of the first if `identical`.
+fn variant_materials(g: &mut Rng, frictionless: bool, elastic: bool, identical: bool) -> (Vec<Material>, LawTable) {
+    let m = 1 + (uniform(g) * 3.0) as usize % 3;
+    let mut mats: Vec<Material> = (0..m)
+        .map(|k| {
+            let e = if elastic { 1.0 } else { between(g, 0.01, 1.0) };
+            let mu = if frictionless { 0.0 } else { uniform(g) };
+            Material::new(&format!("m{k}"), between(g, 50e9, 300e9), between(g, 0.1, 0.45), between(g, 2000.0, 9000.0), e, mu)
+        })
+        .collect();
+    if identical {
+        for k in 1..m {
+            mats[k] = Material { name: format!("m{k}"), ..mats[0].clone() };
+        }
+    }
+    let damping = if elastic && uniform(g) < 0.5 { DampingMode::Exact } else { DampingMode::Paper };
+    let laws = law_table(&mats, damping);
+    (mats, laws)
 }
 
 /// A random candidate list of `len` pairs over fresh particles (each candidate adds a
@@ -164,8 +332,9 @@ fn materials(g: &mut Rng) -> (Vec<Material>, LawTable) {
 /// * coincident centres (`d = 0`, not a contact).
 ///
 /// Springs: zero, random below, at (±0.1 %) or beyond (up to 10×) the Coulomb length
-/// `μ (4/3 Y*) δ / (8 G*)` (where `|F_t| = μ k_n δ` for a spring alone), in a random
-/// direction (not in the tangent plane, so the rotation acts), one time in eight along `n`.
+/// `μ (4/3 Y*) δ / (8 G*)` (where `|F_t| = μ k_n δ` for a spring alone; with `μ = 0` the
+/// length for `μ = 0.5`), in a random direction (not in the tangent plane, so the rotation
+/// acts), one time in eight along `n`.
 fn candidates(g: &mut Rng, len: usize, mats: &[Material], laws: &LawTable) -> (Particles, Vec<u32>, Vec<u32>, Vec<Vec3>) {
     let mut p = Particles::default();
     let add_particle = |g: &mut Rng, p: &mut Particles, x: Vec3, r: f64, material: usize| -> u32 {
@@ -205,7 +374,8 @@ fn candidates(g: &mut Rng, len: usize, mats: &[Material], laws: &LawTable) -> (P
         let xj = sub(p.position(i as usize), scale(n, d));
         let j = add_particle(g, &mut p, xj, rj, mj);
         let law = laws.get(mi as u16, mj as u16);
-        let coulomb = law.friction * (4.0 / 3.0 * law.youngs_modulus) * (sum - d).max(0.0) / (8.0 * law.shear_modulus);
+        let mu = if law.friction > 0.0 { law.friction } else { 0.5 };
+        let coulomb = mu * (4.0 / 3.0 * law.youngs_modulus) * (sum - d).max(0.0) / (8.0 * law.shear_modulus);
         let along_n = uniform(g) < 0.125;
         let dir = if along_n { n } else { direction(g) };
         let factor = match (uniform(g) * 5.0) as u32 {
@@ -229,6 +399,16 @@ fn candidates(g: &mut Rng, len: usize, mats: &[Material], laws: &LawTable) -> (P
     (p, pair_i, pair_j, springs)
 }
 
+/// The time step of a random case: 0, 1 ns, 10 ns or random in 1 ns–1 µs.
+fn time_step(g: &mut Rng, kind: u32) -> f64 {
+    match kind {
+        0 => 0.0,
+        1 => 1e-9,
+        2 => 1e-8,
+        _ => between(g, 1e-9, 1e-6),
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
 
@@ -239,9 +419,32 @@ proptest! {
         let mut g = rng(seed);
         let (mats, laws) = materials(&mut g);
         let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws);
-        let dt = match dt_kind { 0 => 0.0, 1 => 1e-9, 2 => 1e-8, _ => between(&mut g, 1e-9, 1e-6) };
-        let mut scratch = SimdScratch::default();
-        if let Err(e) = compare(&p, &pair_i, &pair_j, &laws, &springs, dt, &mut scratch) {
+        let dt = time_step(&mut g, dt_kind);
+        let mut scratch = Scratch::default();
+        if let Err(e) = compare(&p, &pair_i, &pair_j, &laws, &springs, dt, &kernels_for(&laws), &mut scratch) {
+            return Err(TestCaseError::fail(e));
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    /// Random candidate lists on law tables made for the variants (`kind`: bit 0 every μ = 0,
+    /// bit 1 every e = 1, bit 2 identical materials): every exact variant against the
+    /// reference and against the general kernel; the narrowest variant is as narrow as the
+    /// table allows.
+    #[test]
+    fn random_variant_scenes(len in 0usize..40, seed in any::<u64>(), dt_kind in 0u32..4, kind in 0u32..8) {
+        let mut g = rng(seed);
+        let (frictionless, elastic, identical) = (kind & 1 != 0, kind & 2 != 0, kind & 4 != 0);
+        let (mats, laws) = variant_materials(&mut g, frictionless, elastic, identical);
+        let v = Variant::for_laws(&laws);
+        prop_assert!(!(frictionless && v.friction) && !(elastic && v.damping) && !(identical && !v.single_material), "{v}");
+        let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws);
+        let dt = time_step(&mut g, dt_kind);
+        let mut scratch = Scratch::default();
+        if let Err(e) = compare(&p, &pair_i, &pair_j, &laws, &springs, dt, &kernels_for(&laws), &mut scratch) {
             return Err(TestCaseError::fail(e));
         }
     }
@@ -251,11 +454,11 @@ proptest! {
 #[test]
 fn scratch_is_reusable() {
     let mut g = rng(11);
-    let mut scratch = SimdScratch::default();
+    let mut scratch = Scratch::default();
     for len in [37, 0, 5, 80, 1, 16, 33] {
         let (mats, laws) = materials(&mut g);
         let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws);
-        compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &mut scratch).unwrap();
+        compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels_for(&laws), &mut scratch).unwrap();
     }
 }
 
@@ -273,21 +476,112 @@ fn underflowing_contact() {
     }
     let springs = vec![[1e-9, 2e-9, 0.0]; 9];
     let (pair_i, pair_j) = (vec![0u32; 9], vec![1u32; 9]);
-    let (tally, s, out) = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &mut SimdScratch::default()).unwrap();
-    assert_eq!(tally.contacts, 9);
-    assert!(s.iter().all(|s| *s == [0.0; 3]) && out.fx.iter().all(|f| *f == 0.0));
+    let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels_for(&laws), &mut Scratch::default()).unwrap();
+    assert_eq!(e.tally.contacts, 9);
+    assert!(e.springs.iter().all(|s| *s == [0.0; 3]) && e.out.fx.iter().all(|f| *f == 0.0));
 }
 
-/// A 3000-ball FCC packing (gap 0.5 %, jitter 0.2 %) in a converging flow (strain rate
-/// 1800/s, so neighbours approach at about 5 m/s) with ±2 m/s noise and spins of up to
-/// 2·10⁴ rad/s, stepped 600 steps by the world so that contacts exist and slide; then 100
-/// more velocity-Verlet steps on the world's pair list with each SIMD kernel and with the
-/// reference in lockstep (each with its own particles and springs, the springs starting
-/// from zero), comparing every step as in [`compare`] and the particles after it bitwise.
+/// With μ = 0 the reference's contact slides iff `|F_t|² > 0`. A tangential velocity of
+/// 1e-170 m/s gives a trial `F_t` of order 1e-171 N, whose square underflows: the contact
+/// sticks and keeps that force, its spring and a torque. The frictionless variants must
+/// reproduce it (with and without damping), so they cannot drop torques or springs.
 #[test]
-fn dense_packing() {
+fn frictionless_underflowing_tangential_force() {
+    for e in [0.5, 1.0] {
+        let steel = Material { friction: 0.0, restitution: e, ..Material::steel() };
+        let laws = law_table(&[steel.clone()], DampingMode::Paper);
+        let v = Variant::for_laws(&laws);
+        assert!(!v.friction && v.damping == (e < 1.0) && v.single_material, "{v}");
+        let r = 1e-3;
+        let mut p = Particles::default();
+        // d = 2⁻⁹ m exactly, so that n = (1, 0, 0) and v_t = (0, 1e-170, 0) exactly.
+        for (x, vel) in [([0.0, 0.0, 0.0], [-1.0, 1e-170, 0.0]), ([-(2f64.powi(-9)), 0.0, 0.0], [0.0; 3])] {
+            let mass = sphere_mass(r, steel.density);
+            p.push(ParticleInit { position: x, velocity: vel, angular_velocity: [0.0; 3], radius: r, mass, material: 0 });
+        }
+        let (pair_i, pair_j, springs) = (vec![0u32; 5], vec![1u32; 5], vec![[0.0; 3]; 5]);
+        let kernels = kernels_for(&laws);
+        assert_eq!(kernels.len(), if e == 1.0 { 2 * 8 + 2 } else { 2 * 4 + 2 });
+        let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels, &mut Scratch::default()).unwrap();
+        assert_eq!(e.tally.contacts, 5);
+        let (f, c, s) = (e.out.fy[0], e.out.cz[0], e.springs[0]);
+        assert!(f != 0.0 && f.abs() < 1e-162 && c != 0.0 && s[1] != 0.0, "force {f}, lever {c}, spring {s:?}");
+    }
+}
+
+/// `Variant::for_laws` picks the narrowest exact variant and names it, and
+/// `Variant::is_exact_for` accepts exactly the variants at least as wide.
+#[test]
+fn variant_choice() {
+    let steel = Material::steel();
+    let glass = Material::new("glass", 63e9, 0.22, 2500.0, 0.8, 0.2);
+    let cases = [
+        (vec![steel.clone()], DampingMode::Exact, "single-material"),
+        (vec![steel.clone(), glass.clone()], DampingMode::Exact, "general"),
+        (vec![Material { friction: 0.0, ..steel.clone() }], DampingMode::Exact, "frictionless+single-material"),
+        (vec![Material { restitution: 1.0, ..steel.clone() }, Material { restitution: 1.0, ..glass.clone() }], DampingMode::Paper, "elastic"),
+        (
+            vec![Material { restitution: 1.0, friction: 0.0, ..steel.clone() }, Material { restitution: 1.0, friction: 0.0, ..glass }],
+            DampingMode::Exact,
+            "frictionless+elastic",
+        ),
+        (vec![steel.clone(), Material { name: "steel 2".into(), ..steel.clone() }], DampingMode::Exact, "single-material"),
+    ];
+    for (mats, damping, name) in cases {
+        let laws = law_table(&mats, damping);
+        let v = Variant::for_laws(&laws);
+        assert_eq!(v.to_string(), name);
+        assert!(v.is_exact_for(&laws) && Variant::GENERAL.is_exact_for(&laws));
+        for w in all_variants() {
+            let narrower = (!w.friction && v.friction) || (!w.damping && v.damping) || (w.single_material && !v.single_material);
+            assert_eq!(w.is_exact_for(&laws), !narrower, "{w} for {name}");
+        }
+    }
+}
+
+/// A variant that leaves out a term the laws need (friction, for steel) is refused.
+#[test]
+#[should_panic(expected = "leaves out terms that these laws need")]
+fn inexact_variant_is_refused() {
+    let laws = law_table(&[Material::steel()], DampingMode::Exact);
+    let frictionless = Variant { friction: false, ..Variant::GENERAL };
+    let mut out = PairForces::default();
+    let (records, mut lanes) = (Records::default(), LaneScratch::default());
+    simd::pair_forces_variant(frictionless, Width::X4, &records, &[], &[], &laws, &mut [], 1e-8, &mut lanes, PairForcesMut::new(&mut out));
+}
+
+/// Whether `a` and `b` hold the same bits in every column.
+fn same_bits(a: &Particles, b: &Particles) -> bool {
+    let cols = |p: &Particles| {
+        [
+            &p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz, &p.radius,
+            &p.mass, &p.inv_mass, &p.inv_inertia,
+        ]
+        .map(|c| c.iter().map(|x| x.to_bits()).collect::<Vec<u64>>())
+    };
+    cols(a) == cols(b) && a.material == b.material && a.id == b.id
+}
+
+/// Counts of one lockstep run: candidates, and at most how many contacts, loaded springs and
+/// sliding contacts a step had.
+struct Lockstep {
+    candidates: usize,
+    contacts: usize,
+    loaded: usize,
+    sliding: usize,
+}
+
+/// A 3000-ball FCC packing of `material` (gap 0.5 %, jitter 0.2 %) in a converging flow
+/// (strain rate 1800/s, so neighbours approach at about 5 m/s) with ±2 m/s noise and spins
+/// of up to 2·10⁴ rad/s, stepped 600 steps by the world so that contacts exist and slide;
+/// then 100 more velocity-Verlet steps on the world's pair list with each kernel of
+/// [`kernels_for`] and with the reference in lockstep (each with its own particles and
+/// springs, the springs starting from zero), [`check`]ing every step's results against the
+/// reference's (on the same state: the states are compared bitwise after every step) and
+/// the particles after it bitwise.
+fn lockstep(material: Material) -> Lockstep {
     let r = 1e-3;
-    let mut scene = Scene::new(1e-8, 1e-6, vec![Material::steel()]);
+    let mut scene = Scene::new(1e-8, 1e-6, vec![material]);
     scene.skin = 1e-4;
     let mu = scene.materials[0].friction;
     let mut g = rng(5);
@@ -305,6 +599,7 @@ fn dense_packing() {
     let (first, second) = world.candidate_pairs();
     let (first, second) = (first.to_vec(), second.to_vec());
     let laws = LawTable { materials: 1, laws: vec![pair_law(&scene, 0, 0)] };
+    let kernels = kernels_for(&laws);
     let mut csr = Csr::default();
     csr.build(world.particles.len(), &first, &second);
     let dt = scene.dt;
@@ -335,45 +630,76 @@ fn dense_packing() {
         }
     };
     let mut reference_state = (world.particles.clone(), vec![[0.0; 3]; first.len()]);
-    let mut states: Vec<(Particles, Vec<Vec3>)> = KERNELS.iter().map(|_| reference_state.clone()).collect();
-    let mut scratch = SimdScratch::default();
-    let (mut max_contacts, mut max_sliding, mut max_loaded) = (0, 0, 0);
+    let mut states: Vec<(Particles, Vec<Vec3>)> = kernels.iter().map(|_| reference_state.clone()).collect();
+    let mut scratch = Scratch::default();
+    let mut counts = Lockstep { candidates: first.len(), contacts: 0, loaded: 0, sliding: 0 };
     let mut out = PairForces::default();
+    let mut general = Vec::new();
     for step in 0..steps {
         let (rp, rs) = &mut reference_state;
+        let mut expected = None;
         advance(rp, &mut |p| {
-            // Every kernel agrees with the reference on this state (before it advances).
-            let (tally, _, _) =
-                compare(p, &first, &second, &laws, rs, dt, &mut scratch).unwrap_or_else(|e| panic!("step {step}: {e}"));
-            max_contacts = max_contacts.max(tally.contacts);
-            reference::pair_forces(p, &first, &second, &laws, rs, dt, &mut out);
-            reference::accumulate_pairs(p, &csr.offsets, &csr.entries, &out);
+            let e = Expected::of(p, &first, &second, &laws, rs, dt);
+            reference::accumulate_pairs(p, &csr.offsets, &csr.entries, &e.out);
+            rs.copy_from_slice(&e.springs);
             // Sliding contacts: |F_t| = |n × F_t| = |c| at the Coulomb limit μ F_n.
+            let o = &e.out;
             let sliding = (0..first.len())
                 .filter(|&k| {
                     let (i, j) = (first[k] as usize, second[k] as usize);
                     let r = sub(p.position(i), p.position(j));
                     let n = scale(r, 1.0 / norm(r));
-                    let f_n = dot([out.fx[k], out.fy[k], out.fz[k]], n);
-                    out.in_contact[k] && f_n > 0.0 && norm([out.cx[k], out.cy[k], out.cz[k]]) >= mu * f_n * (1.0 - 1e-9)
+                    let f_n = dot([o.fx[k], o.fy[k], o.fz[k]], n);
+                    o.in_contact[k] && f_n > 0.0 && norm([o.cx[k], o.cy[k], o.cz[k]]) >= mu * f_n * (1.0 - 1e-9)
                 })
                 .count();
-            max_sliding = max_sliding.max(sliding);
+            counts.sliding = counts.sliding.max(sliding);
+            counts.contacts = counts.contacts.max(e.tally.contacts);
+            expected = Some(e);
         });
-        max_loaded = max_loaded.max(rs.iter().filter(|s| **s != [0.0; 3]).count());
-        for ((name, kernel), (p, s)) in KERNELS.iter().zip(states.iter_mut()) {
+        let expected = expected.expect("the stage ran");
+        counts.loaded = counts.loaded.max(rs.iter().filter(|s| **s != [0.0; 3]).count());
+        for (&kernel, (p, s)) in kernels.iter().zip(states.iter_mut()) {
             advance(p, &mut |p| {
-                kernel(p, &first, &second, &laws, s, dt, &mut scratch, &mut out);
+                // Stale values in the output must not matter.
+                out.in_contact.fill(true);
+                out.fx.fill(f64::NAN);
+                let tally = run(kernel, p, &first, &second, &laws, s, dt, &mut scratch, &mut out);
+                check(kernel, &expected, &tally, s, &out, &mut general).unwrap_or_else(|e| panic!("step {step}: {e}"));
                 reference::accumulate_pairs(p, &csr.offsets, &csr.entries, &out);
             });
-            assert!(*s == reference_state.1, "{name}: springs differ after step {step}");
-            assert!(*p == reference_state.0, "{name}: particles differ after step {step}");
+            assert!(same_bits(p, &reference_state.0), "{kernel:?}: particles differ after step {step}");
         }
     }
     eprintln!(
-        "dense packing: {} candidates; at most {max_contacts} contacts, {max_loaded} loaded springs, {max_sliding} sliding",
-        first.len()
+        "dense packing, {}: {} kernels, {} candidates; at most {} contacts, {} loaded springs, {} sliding",
+        Variant::for_laws(&laws),
+        kernels.len(),
+        counts.candidates,
+        counts.contacts,
+        counts.loaded,
+        counts.sliding
     );
-    assert!(2 * max_contacts > first.len(), "too few contacts");
-    assert!(2 * max_loaded > first.len() && 10 * max_sliding > max_contacts, "too few loaded or sliding springs");
+    counts
+}
+
+/// [`lockstep`] for steel (μ = 0.3, e = 0.9): most contacts loaded, many sliding.
+#[test]
+fn dense_packing() {
+    let c = lockstep(Material::steel());
+    assert!(2 * c.contacts > c.candidates, "too few contacts");
+    assert!(2 * c.loaded > c.candidates && 10 * c.sliding > c.contacts, "too few loaded or sliding springs");
+}
+
+/// [`lockstep`] for steel with μ = 0 (damped: the sliding springs hold `−c_t v_t/k_t`), with
+/// e = 1, and with both (the springs stay zero).
+#[test]
+fn dense_packing_variant_scenes() {
+    let steel = Material::steel();
+    let frictionless = lockstep(Material { friction: 0.0, ..steel.clone() });
+    assert!(2 * frictionless.contacts > frictionless.candidates && 2 * frictionless.loaded > frictionless.candidates);
+    let elastic = lockstep(Material { restitution: 1.0, ..steel.clone() });
+    assert!(2 * elastic.loaded > elastic.candidates && 10 * elastic.sliding > elastic.contacts);
+    let both = lockstep(Material { friction: 0.0, restitution: 1.0, ..steel });
+    assert!(2 * both.contacts > both.candidates && both.loaded == 0);
 }

@@ -67,6 +67,13 @@ pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], ac
     if active.len() < n {
         active.resize(n, 0);
     }
+    wake_into(travel, pair_i, pair_j, horizons, &mut active[..n])
+}
+
+/// [`wake`] into a slice of at least the list's length.
+#[inline]
+pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], active: &mut [u32]) -> usize {
+    let n = horizons.len();
     let (pair_i, pair_j, out) = (&pair_i[..n], &pair_j[..n], &mut active[..n]);
     let mut count = 0;
     for k in 0..n {

@@ -217,33 +217,104 @@ pub fn accumulate_pairs(p: &mut Particles, offsets: &[u32], entries: &[u32], f: 
 /// reads only the candidates given (for example those the horizons woke).
 pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces) {
     let n = p.len();
-    for c in [&mut p.fx, &mut p.fy, &mut p.fz, &mut p.tx, &mut p.ty, &mut p.tz] {
-        c[..n].fill(0.0);
+    let sums = ForceSums { fx: &mut p.fx[..n], fy: &mut p.fy[..n], fz: &mut p.fz[..n], tx: &mut p.tx[..n], ty: &mut p.ty[..n], tz: &mut p.tz[..n] };
+    scatter_pairs_range(0, sums, &p.radius[..n], pair_i, pair_j, f, 0);
+}
+
+/// The force and torque columns of the particle slots `lo .. lo + len`, borrowed for writing.
+#[derive(Debug)]
+pub struct ForceSums<'a> {
+    /// Force, N.
+    pub fx: &'a mut [f64],
+    /// Force, N.
+    pub fy: &'a mut [f64],
+    /// Force, N.
+    pub fz: &'a mut [f64],
+    /// Torque, N m.
+    pub tx: &'a mut [f64],
+    /// Torque, N m.
+    pub ty: &'a mut [f64],
+    /// Torque, N m.
+    pub tz: &'a mut [f64],
+}
+
+impl<'a> ForceSums<'a> {
+    /// Slots `..mid` and `mid..` of the range.
+    pub fn split_at(self, mid: usize) -> (ForceSums<'a>, ForceSums<'a>) {
+        let (fx, fx_b) = self.fx.split_at_mut(mid);
+        let (fy, fy_b) = self.fy.split_at_mut(mid);
+        let (fz, fz_b) = self.fz.split_at_mut(mid);
+        let (tx, tx_b) = self.tx.split_at_mut(mid);
+        let (ty, ty_b) = self.ty.split_at_mut(mid);
+        let (tz, tz_b) = self.tz.split_at_mut(mid);
+        (ForceSums { fx, fy, fz, tx, ty, tz }, ForceSums { fx: fx_b, fy: fy_b, fz: fz_b, tx: tx_b, ty: ty_b, tz: tz_b })
     }
-    for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
-        if !f.in_contact[k] {
+}
+
+/// [`scatter_pairs`] for the particle slots `lo .. lo + sums.fx.len()` only (radii
+/// `radius` of those slots), so that disjoint slot ranges can be summed by different
+/// threads with the bits of one serial pass. The list must be sorted by `first` with
+/// `first < second`, and `own` must be the first entry with `pair_i[own] ≥ lo`.
+///
+/// A slot `k` of the range receives, in list order, the pairs `(a, k)` with `a < lo` (all
+/// before `own`: the list is sorted by first), then those with `lo ≤ a < k`, then the pairs
+/// `(k, b)`, all at or after `own`: exactly the order in which the serial pass adds them.
+#[allow(clippy::too_many_arguments)]
+pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pair_j: &[u32], f: &PairForces, own: usize) {
+    let len = sums.fx.len();
+    let hi = lo + len;
+    let ForceSums { fx, fy, fz, tx, ty, tz } = sums;
+    for c in [&mut *fx, &mut *fy, &mut *fz, &mut *tx, &mut *ty, &mut *tz] {
+        c.fill(0.0);
+    }
+    let n = pair_i.len();
+    let (pair_j, in_contact) = (&pair_j[..n], &f.in_contact[..n]);
+    // Pairs whose first slot lies below the range: only their second sphere can be ours.
+    for k in 0..own.min(n) {
+        let j = pair_j[k] as usize;
+        if !in_contact[k] || j < lo || j >= hi {
             continue;
         }
-        let (i, j) = (i as usize, j as usize);
-        p.fx[i] += f.fx[k];
-        p.fy[i] += f.fy[k];
-        p.fz[i] += f.fz[k];
-        p.fx[j] -= f.fx[k];
-        p.fy[j] -= f.fy[k];
-        p.fz[j] -= f.fz[k];
-        // Both spheres turn with the same lever `c = −n × F_t` (n and F_t both flip).
-        p.tx[i] += f.cx[k];
-        p.ty[i] += f.cy[k];
-        p.tz[i] += f.cz[k];
-        p.tx[j] += f.cx[k];
-        p.ty[j] += f.cy[k];
-        p.tz[j] += f.cz[k];
+        let j = j - lo;
+        fx[j] -= f.fx[k];
+        fy[j] -= f.fy[k];
+        fz[j] -= f.fz[k];
+        tx[j] += f.cx[k];
+        ty[j] += f.cy[k];
+        tz[j] += f.cz[k];
     }
-    for k in 0..n {
-        let r = p.radius[k];
-        p.tx[k] *= r;
-        p.ty[k] *= r;
-        p.tz[k] *= r;
+    for k in own..n {
+        let i = pair_i[k] as usize;
+        if i >= hi {
+            break;
+        }
+        if !in_contact[k] {
+            continue;
+        }
+        let i = i - lo;
+        fx[i] += f.fx[k];
+        fy[i] += f.fy[k];
+        fz[i] += f.fz[k];
+        // Both spheres turn with the same lever `c = −n × F_t` (n and F_t both flip).
+        tx[i] += f.cx[k];
+        ty[i] += f.cy[k];
+        tz[i] += f.cz[k];
+        let j = pair_j[k] as usize;
+        if j < hi {
+            let j = j - lo;
+            fx[j] -= f.fx[k];
+            fy[j] -= f.fy[k];
+            fz[j] -= f.fz[k];
+            tx[j] += f.cx[k];
+            ty[j] += f.cy[k];
+            tz[j] += f.cz[k];
+        }
+    }
+    let radius = &radius[..len];
+    for k in 0..len {
+        tx[k] *= radius[k];
+        ty[k] *= radius[k];
+        tz[k] *= radius[k];
     }
 }
 

@@ -1,0 +1,75 @@
+//! Determinism of the fast paths on a dense frictional impact: the same run with 1, 2 and 3
+//! threads, with each SIMD lane width, and with the contact horizons off, gives the same
+//! bits (wall forces every step, final particle state). The sums that threads share out
+//! have a fixed order (`src/world.rs`: chunked sums, a fixed tree over the kernel's blocks,
+//! per-slot list order in the accumulation), and the horizons skip only pairs that the law
+//! would give zero force.
+
+use granula::kernels::simd::Width;
+use granula::packing::{fcc_block, rng, uniform};
+use granula::scene::{Material, Scene, WallKind};
+use granula::world::{World, WorldOptions};
+
+/// A dense jittered FCC block of 5000 steel balls (0.1 % gaps) thrown at 160 m/s onto the
+/// rod, each ball with a random extra velocity of up to 5 m/s per axis (so that collisions
+/// start everywhere after some 20 steps while other pairs stay apart) and a random spin (so
+/// that friction acts from the first contact).
+fn impact_scene() -> Scene {
+    let r = 1e-3;
+    let mut scene = Scene::new(1e-8, 400e-8, vec![Material::steel()]);
+    scene.skin = 1e-4;
+    let mut g = rng(3);
+    let centres = fcc_block(5000, r, 1e-3, 4e-4, 5);
+    let (mut top, mut cx, mut cy) = (f64::NEG_INFINITY, 0.0, 0.0);
+    for c in &centres {
+        top = top.max(c[2] + r);
+        cx += c[0] / centres.len() as f64;
+        cy += c[1] / centres.len() as f64;
+    }
+    for c in centres {
+        let v = [0.0, 0.0, 160.0].map(|x| x + 10.0 * uniform(&mut g) - 5.0);
+        let id = scene.add_particle(0, r, c, v);
+        scene.particles[id].angular_velocity = [0.0; 3].map(|_| 2000.0 * uniform(&mut g) - 1000.0);
+    }
+    scene.add_wall("rod", WallKind::Rod { tip: [cx, cy, top - 1e-3], axis: [0.0, 0.0, 1.0], radius: 0.01, length: 0.05 }, 0);
+    scene.validate().expect("valid scene");
+    scene
+}
+
+/// Bits of the wall forces after every step and of the final state by stable id.
+fn run(scene: &Scene, options: WorldOptions) -> (Vec<u64>, Vec<u64>, usize) {
+    let mut world = World::with_options(scene, options);
+    let mut forces = Vec::new();
+    let mut max_contacts = 0;
+    for _ in 0..scene.steps() {
+        world.step();
+        forces.extend(world.wall_forces().iter().flatten().map(|f| f.to_bits()));
+        max_contacts = max_contacts.max(world.contacts().0);
+    }
+    let p = &world.particles;
+    let mut state = vec![[0u64; 12]; p.len()];
+    for k in 0..p.len() {
+        let row = [p.x[k], p.y[k], p.z[k], p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k], p.fx[k], p.fy[k], p.fz[k]];
+        state[p.id[k] as usize] = row.map(f64::to_bits);
+    }
+    (forces, state.into_iter().flatten().collect(), max_contacts)
+}
+
+#[test]
+fn threads_lane_widths_and_horizons_change_no_bit() {
+    let scene = impact_scene();
+    let base = WorldOptions { threads: 1, lanes: Width::X4, ..WorldOptions::default() };
+    let (forces, state, contacts) = run(&scene, base);
+    assert!(contacts > 2000, "the run must be a dense impact, got {contacts} contacts");
+    assert!(forces.iter().any(|&f| f64::from_bits(f) != 0.0), "the balls must hit the rod");
+    for threads in [1, 2, 3] {
+        for lanes in [Width::X4, Width::X8] {
+            for horizons in [true, false] {
+                let options = WorldOptions { threads, lanes, horizons, ..base };
+                let (f, s, _) = run(&scene, options);
+                assert!(f == forces, "wall forces differ with {threads} threads, {lanes:?}, horizons {horizons}");
+                assert!(s == state, "final state differs with {threads} threads, {lanes:?}, horizons {horizons}");
+            }
+        }
+    }
+}
