@@ -75,6 +75,18 @@ pub enum ImpactError {
     /// The packing or a derived parameter is invalid.
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
+    /// A plot could not be made.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+    /// A ParaView file could not be written.
+    #[error(transparent)]
+    Vtk(#[from] crate::vtk::VtkError),
+    /// A slice picture could not be made.
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
     /// An option is out of range.
     #[error("impact option `{field}`: {message}")]
     Option {
@@ -145,7 +157,7 @@ pub struct ImpactSummary {
     pub dt: f64,
     /// Time of the first step with a force on the head, s (from the start).
     pub first_contact_time: Option<f64>,
-    /// Wall-clock seconds of the time loop.
+    /// Wall-clock seconds of the time loop, without the observers (snapshots, progress).
     pub wall_seconds: f64,
     /// Wall-clock seconds of building the world (list, initial forces).
     pub setup_seconds: f64,
@@ -179,6 +191,7 @@ pub fn run(
     let mut head_force = Vec::with_capacity(steps as usize);
     let mut shaft_force = Vec::with_capacity(steps as usize);
     let mut first_contact_time = None;
+    let mut observer_seconds = 0.0;
     let start = std::time::Instant::now();
     for s in 0..steps {
         world.step();
@@ -189,10 +202,12 @@ pub fn run(
         }
         head_force.push((world.time(), head));
         shaft_force.push(shaft);
+        let watch = std::time::Instant::now();
         observe(&world);
         progress(s + 1, steps);
+        observer_seconds += watch.elapsed().as_secs_f64();
     }
-    let wall_seconds = start.elapsed().as_secs_f64();
+    let wall_seconds = start.elapsed().as_secs_f64() - observer_seconds;
     ImpactSummary {
         particles: world.particles.len(),
         steps,
@@ -208,34 +223,167 @@ pub fn run(
     }
 }
 
-/// The per-step head force relative to the first contact: `(µs from first contact, N)`,
-/// starting at the step before the first contact (force 0).
+/// The per-step head force relative to the first contact: `(µs since the step before the
+/// first contact, N)`; every step without a first contact.
 pub fn head_curve(summary: &ImpactSummary) -> Vec<(f64, f64)> {
-    let t0 = summary.first_contact_time.unwrap_or(0.0) - summary.dt;
+    let t0 = summary.first_contact_time.unwrap_or(summary.dt) - summary.dt;
     summary.head_force.iter().filter(|(t, _)| *t >= t0 - 0.5 * summary.dt).map(|&(t, f)| ((t - t0) * 1e6, f)).collect()
 }
 
-/// Writes `head_force.csv` (`time_us,head_force_N,shaft_force_N` every step, time from
-/// the step before the first contact) and `head_force_avg100.csv` (means of blocks of 100
-/// steps, time at the block's middle) into `out`.
-pub fn write_force_csvs(out: &Path, summary: &ImpactSummary) -> Result<(), crate::output::OutputError> {
+/// Writes `head_force.csv` (`time_us,head_force_N,shaft_force_N` every step, time from the
+/// step before the first contact) and `head_force_avg100.csv` (means of blocks of 100 steps,
+/// [`crate::force_curve::block_average`]) into `out`; returns the curve.
+pub fn write_force_csvs(out: &Path, summary: &ImpactSummary) -> Result<Vec<(f64, f64)>, crate::output::OutputError> {
     use crate::output::Csv;
-    let t0 = summary.first_contact_time.unwrap_or(0.0) - summary.dt;
+    let curve = head_curve(summary);
+    let skipped = summary.head_force.len() - curve.len();
     let mut per_step = Csv::create(out.join("head_force.csv"), "time_us,head_force_N,shaft_force_N")?;
-    let mut rows = Vec::new();
-    for (k, &(t, f)) in summary.head_force.iter().enumerate() {
-        if t >= t0 - 0.5 * summary.dt {
-            let us = (t - t0) * 1e6;
-            per_step.row(&[us, f, summary.shaft_force[k]])?;
-            rows.push((us, f));
-        }
+    for (k, &(t, f)) in curve.iter().enumerate() {
+        per_step.row(&[t, f, summary.shaft_force[skipped + k]])?;
     }
     per_step.finish()?;
     let mut averaged = Csv::create(out.join("head_force_avg100.csv"), "time_us,head_force_N")?;
-    for block in rows.chunks(100) {
-        let mean = block.iter().map(|r| r.1).sum::<f64>() / block.len() as f64;
-        let mid = 0.5 * (block[0].0 + block[block.len() - 1].0);
-        averaged.row(&[mid, mean])?;
+    for (t, f) in crate::force_curve::block_average(&curve, crate::force_curve::AVERAGE_BLOCK) {
+        averaged.row(&[t, f])?;
     }
-    averaged.finish()
+    averaged.finish()?;
+    Ok(curve)
+}
+
+/// Snapshot times of the benchmark, s: the paper's Figures 4 and 5 (35, 45, 100, 200 µs).
+pub const SNAPSHOT_TIMES: [f64; 4] = [35e-6, 45e-6, 100e-6, 200e-6];
+
+/// Writes, when the run passes each time of `times` (s), `snapshot_NNNNNNN.vtp` (particles
+/// for ParaView) and `slice_NNNNNNN.png` (the mid-plane `y = 0` through the rod axis,
+/// coloured by speed, 0 to 1.25 × the impact speed) into `out`, and records them for
+/// `particles.pvd`.
+pub struct Snapshots<'a> {
+    out: &'a Path,
+    rod: Rod,
+    speed_max: f64,
+    times: Vec<f64>,
+    next: usize,
+    written: Vec<(f64, String)>,
+    error: Option<ImpactError>,
+}
+
+impl<'a> Snapshots<'a> {
+    /// Snapshots at `times` (sorted, s) of an impact at `speed` m/s on `rod`.
+    pub fn new(out: &'a Path, rod: Rod, speed: f64, mut times: Vec<f64>) -> Self {
+        times.sort_by(f64::total_cmp);
+        Snapshots { out, rod, speed_max: 1.25 * speed, times, next: 0, written: Vec::new(), error: None }
+    }
+
+    /// Writes the snapshots that are due at the world's time (the first step at or after
+    /// each time, within half a step).
+    pub fn observe(&mut self, world: &crate::world::World) {
+        while self.error.is_none() && self.next < self.times.len() && world.time() >= self.times[self.next] - 0.5 * world.dt() {
+            if let Err(e) = self.write(world) {
+                self.error = Some(e);
+            }
+            self.next += 1;
+        }
+    }
+
+    fn write(&mut self, world: &crate::world::World) -> Result<(), ImpactError> {
+        let step = world.steps();
+        let name = format!("snapshot_{step:07}.vtp");
+        let columns = crate::vtk::ParticleColumns::from_particles(&world.particles);
+        crate::vtk::write_particles(&self.out.join(&name), &columns, crate::vtk::Encoding::Base64)?;
+        let r = self.rod;
+        let plane = crate::render::SlicePlane { point: r.tip, normal: [0.0, -1.0, 0.0], up: [0.0, 0.0, 1.0] };
+        let outline = crate::render::RodOutline { tip: r.tip, axis: r.axis, radius: r.radius, length: r.length };
+        let options = crate::render::SliceOptions { speed_max: Some(self.speed_max), ..Default::default() };
+        crate::render::slice_png(&self.out.join(format!("slice_{step:07}.png")), &columns, &plane, Some(&outline), world.time() * 1e6, &options)?;
+        self.written.push((world.time(), name));
+        Ok(())
+    }
+
+    /// Writes `particles.pvd` listing the snapshots and `rod.vtp` (the rod's surface), and
+    /// returns the first error met while writing snapshots, if any.
+    pub fn finish(self) -> Result<Vec<(f64, String)>, ImpactError> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        let entries: Vec<(f64, &str)> = self.written.iter().map(|(t, n)| (*t, n.as_str())).collect();
+        crate::vtk::write_collection(&self.out.join("particles.pvd"), &entries)?;
+        let r = self.rod;
+        crate::vtk::write_rod(&self.out.join("rod.vtp"), r.tip, r.axis, r.radius, r.length, 96)?;
+        Ok(self.written)
+    }
+}
+
+/// Runs the whole benchmark into `out`: the scene of `options`, the run with `world`
+/// options, `head_force.csv`, `head_force_avg100.csv`, `head_force.png`/`.svg`, the
+/// snapshots at `snapshot_times` (s) and `summary.json` (written last: a directory with a
+/// `summary.json` holds a finished run). Returns the summary.
+pub fn benchmark(
+    options: &ImpactOptions,
+    out: &Path,
+    world: crate::world::WorldOptions,
+    snapshot_times: &[f64],
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<serde_json::Value, ImpactError> {
+    use crate::output::AtPath;
+    let (scene, rod) = scene(options)?;
+    std::fs::create_dir_all(out).at(out)?;
+    let summary_path = out.join("summary.json");
+    match std::fs::remove_file(&summary_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).at(&summary_path)?,
+        _ => {}
+    }
+    let mut snapshots = Snapshots::new(out, rod, options.velocity, snapshot_times.to_vec());
+    let s = run(&scene, &rod, world, progress, &mut |w| snapshots.observe(w));
+    let snapshots = snapshots.finish()?;
+    let output_clock = std::time::Instant::now();
+    let curve = write_force_csvs(out, &s)?;
+    let averaged = crate::force_curve::block_average(&curve, crate::force_curve::AVERAGE_BLOCK);
+    let title = format!("Axial force on the hemispherical head ({} balls at {} m/s)", s.particles, options.velocity);
+    crate::plot::force_curves(&out.join("head_force.png"), &out.join("head_force.svg"), &curve, &averaged, &title)?;
+    let metrics = crate::force_curve::metrics(&curve);
+    // The head is a third of its diameter deep when the packing has moved 2R/3 past the tip.
+    let third_deep_us = 2.0 * rod.radius / 3.0 / options.velocity * 1e6;
+    let ph = s.phases;
+    let summary = serde_json::json!({
+        "granula_version": env!("CARGO_PKG_VERSION"),
+        "instruction_set": crate::cpu::compiled_level(),
+        "kernel": format!("{:?}", world.kernel).to_lowercase(),
+        "kernel_variant": granula_kernels::simd::Variant::for_laws(&crate::world::law_table(&scene)).to_string(),
+        "lanes": format!("{:?}", world.lanes).to_lowercase(),
+        "threads": crate::world::resolved_threads(world.threads),
+        "packing": options.packing,
+        "particles": s.particles,
+        "steps": s.steps,
+        "dt": s.dt,
+        "t_end": scene.t_end,
+        "velocity": options.velocity,
+        "restitution": options.restitution,
+        "friction": options.friction,
+        "damping": format!("{:?}", options.damping).to_lowercase(),
+        "skin": scene.skin,
+        "material": { "youngs_modulus": scene.materials[0].youngs_modulus, "poisson_ratio": scene.materials[0].poisson_ratio, "density": scene.materials[0].density },
+        "rod": { "tip": rod.tip, "axis": rod.axis, "radius": rod.radius, "length": rod.length },
+        "first_contact_time_s": s.first_contact_time,
+        "head_force": metrics,
+        "peak_head_force_N": metrics.peak,
+        "peak_head_force_time_us": metrics.peak_time,
+        "impulse_105us_Ns": metrics.impulse_105us,
+        "impulse_200us_Ns": metrics.impulse_200us,
+        "head_third_deep_time_us": third_deep_us,
+        "wall_seconds": s.wall_seconds,
+        "setup_seconds": s.setup_seconds,
+        "output_seconds": output_clock.elapsed().as_secs_f64(),
+        "particle_steps_per_second": s.particle_steps_per_second,
+        "phase_seconds": { "integrate": ph.integrate, "neighbour": ph.neighbour, "pair_forces": ph.pair_forces, "accumulate": ph.accumulate, "wall_forces": ph.wall_forces, "energy": ph.energy },
+        "neighbour_list": {
+            "builds": s.list.builds,
+            "rebuilds": s.list.builds.saturating_sub(1),
+            "morton_resorts": s.list.resorts,
+            "candidates_per_step": s.list.listed as f64 / (s.steps + 1) as f64,
+            "evaluated_per_step": s.list.evaluated as f64 / (s.steps + 1) as f64,
+        },
+        "snapshots": snapshots.iter().map(|(t, n)| serde_json::json!({ "time_us": t * 1e6, "file": n })).collect::<Vec<_>>(),
+    });
+    crate::output::write_json_atomic(&summary_path, &summary)?;
+    Ok(summary)
 }

@@ -169,63 +169,38 @@ fn run() -> anyhow::Result<ExitCode> {
     }
 }
 
-/// The `impact` command: builds the scene, runs it with a progress bar, writes the outputs.
+/// The `impact` command: runs the benchmark with a progress bar and prints its figures.
 fn impact(options: &granula::impact::ImpactOptions, out: &std::path::Path, threads: Option<usize>) -> anyhow::Result<()> {
-    use granula::impact;
-    let (scene, rod) = impact::scene(options).with_context(|| format!("building the impact scene from {}", options.packing.display()))?;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let summary_path = out.join("summary.json");
-    match std::fs::remove_file(&summary_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).with_context(|| format!("removing {}", summary_path.display())),
-        _ => {}
-    }
     // The impact writes no energy columns: the ledger's pass would be work the outputs never read.
     let world_options = WorldOptions { energy_ledger: false, threads: threads.unwrap_or(0), ..WorldOptions::default() };
-    let bar = indicatif::ProgressBar::new(scene.steps());
+    let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  ETA {eta}  {msg}")
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  ETA {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let mut progress = |s: u64, _n: u64| {
-        if s % 100 == 0 {
+    let mut progress = |s: u64, n: u64| {
+        if s % 100 == 0 || s == n {
+            bar.set_length(n);
             bar.set_position(s);
         }
     };
-    let s = impact::run(&scene, &rod, world_options, &mut progress, &mut |_| {});
+    let summary = granula::impact::benchmark(options, out, world_options, &granula::impact::SNAPSHOT_TIMES, &mut progress)
+        .with_context(|| format!("impact benchmark from {}", options.packing.display()))?;
     bar.finish_and_clear();
-    impact::write_force_csvs(out, &s)?;
-    let curve = impact::head_curve(&s);
-    let (peak_t, peak) = curve.iter().fold((0.0, f64::NEG_INFINITY), |a, &(t, f)| if f > a.1 { (t, f) } else { a });
-    let ph = s.phases;
-    let summary = serde_json::json!({
-        "granula_version": env!("CARGO_PKG_VERSION"),
-        "instruction_set": granula::cpu::compiled_level(),
-        "kernel": format!("{:?}", world_options.kernel).to_lowercase(),
-        "packing": options.packing,
-        "particles": s.particles,
-        "steps": s.steps,
-        "dt": s.dt,
-        "t_end": scene.t_end,
-        "velocity": options.velocity,
-        "restitution": options.restitution,
-        "friction": options.friction,
-        "damping": format!("{:?}", options.damping).to_lowercase(),
-        "skin": scene.skin,
-        "material": { "youngs_modulus": scene.materials[0].youngs_modulus, "poisson_ratio": scene.materials[0].poisson_ratio, "density": scene.materials[0].density },
-        "rod": { "tip": rod.tip, "axis": rod.axis, "radius": rod.radius, "length": rod.length },
-        "first_contact_time_s": s.first_contact_time,
-        "peak_head_force_N": peak,
-        "peak_head_force_time_us": peak_t,
-        "wall_seconds": s.wall_seconds,
-        "setup_seconds": s.setup_seconds,
-        "particle_steps_per_second": s.particle_steps_per_second,
-        "phase_seconds": { "integrate": ph.integrate, "neighbour": ph.neighbour, "pair_forces": ph.pair_forces, "accumulate": ph.accumulate, "wall_forces": ph.wall_forces, "energy": ph.energy },
-        "neighbour_list": { "builds": s.list.builds, "rebuilds": s.list.builds.saturating_sub(1), "morton_resorts": s.list.resorts, "candidates_per_step": s.list.listed as f64 / (s.steps + 1) as f64, "evaluated_per_step": s.list.evaluated as f64 / (s.steps + 1) as f64 },
-    });
-    granula::output::write_json_atomic(&summary_path, &summary)?;
+    let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
     println!(
-        "{} balls, {} steps of {:.3e} s in {:.2} s ({:.3e} particle-steps/s); peak head force {:.1} kN at {:.1} µs; outputs in {}",
-        s.particles, s.steps, s.dt, s.wall_seconds, s.particle_steps_per_second, peak / 1e3, peak_t, out.display()
+        "{} balls, {} steps of {:.3e} s in {:.2} s ({:.3e} particle-steps/s, {} threads)",
+        summary["particles"], summary["steps"], f("dt"), f("wall_seconds"), f("particle_steps_per_second"), summary["threads"]
     );
+    println!(
+        "head force: peak {:.1} kN at {:.1} µs, peak of the 100-step average {:.1} kN at {:.1} µs; impulse {:.3} N·s to 105 µs, {:.3} N·s to 200 µs",
+        f("peak_head_force_N") / 1e3,
+        f("peak_head_force_time_us"),
+        summary["head_force"]["peak_avg100"].as_f64().unwrap_or(f64::NAN) / 1e3,
+        summary["head_force"]["peak_avg100_time"].as_f64().unwrap_or(f64::NAN),
+        f("impulse_105us_Ns"),
+        f("impulse_200us_Ns")
+    );
+    println!("outputs in {}", out.display());
     Ok(())
 }

@@ -289,6 +289,19 @@ pub fn pair_law(scene: &Scene, a: usize, b: usize) -> PairLaw {
     }
 }
 
+/// The pair laws of every two materials of a scene (each unordered pair computed once, so
+/// that the table is exactly symmetric).
+pub fn law_table(scene: &Scene) -> LawTable {
+    let m = scene.materials.len();
+    let mut laws = Vec::with_capacity(m * m);
+    for a in 0..m {
+        for b in 0..m {
+            laws.push(if b < a { laws[b * m + a] } else { pair_law(scene, a, b) });
+        }
+    }
+    LawTable { materials: m, laws }
+}
+
 impl World {
     /// Builds the world of a validated scene with the default options and computes the
     /// forces of its initial state.
@@ -298,14 +311,7 @@ impl World {
 
     /// Builds the world of a validated scene and computes the forces of its initial state.
     pub fn with_options(scene: &Scene, options: WorldOptions) -> World {
-        let m = scene.materials.len();
-        let mut laws = Vec::with_capacity(m * m);
-        for a in 0..m {
-            for b in 0..m {
-                // Computed once per unordered pair so that the table is exactly symmetric.
-                laws.push(if b < a { laws[b * m + a] } else { pair_law(scene, a, b) });
-            }
-        }
+        let laws = law_table(scene);
         let mut particles = Particles::default();
         for p in &scene.particles {
             particles.push(ParticleInit {
@@ -330,7 +336,7 @@ impl World {
         }
         let mut world = World {
             particles,
-            laws: LawTable { materials: m, laws },
+            laws,
             walls,
             part_offset,
             dt: scene.dt,
@@ -489,7 +495,9 @@ impl World {
         let h = 0.5 * self.dt;
         let g = self.gravity;
         let pool = self.pool.clone();
-        let pool = pool.as_deref();
+        // Element-wise column passes are memory-bound: below a size the dispatch to the
+        // threads costs more than it saves (measured on 12 243 balls: 5× slower on 2 threads).
+        let pool = pool.as_deref().filter(|_| self.particles.len() >= PARALLEL_COLUMNS);
         half_kick_par(pool, &mut self.particles, g, h);
         let p = &mut self.particles;
         if g != [0.0; 3] {
@@ -653,6 +661,7 @@ impl World {
         // Only the candidates whose horizon has been reached can touch (module
         // `granula_kernels::horizon`); the others keep zero force and a zero spring.
         let n_awake = if self.options.horizons {
+            let pool = pool.filter(|_| pairs.len() >= PARALLEL_COLUMNS);
             wake_par(pool, &self.travel, &pairs.first, &pairs.second, &self.horizons, &mut self.awake)
         } else {
             self.awake.clear();
@@ -785,14 +794,27 @@ fn max_speed(pool: Option<&rayon::ThreadPool>, p: &Particles) -> f64 {
 /// do not depend on the thread count.
 const CHUNK: usize = 2048;
 
+/// Particles from which the integration's column passes and the horizon test run on the
+/// pool (the results are the same either way).
+const PARALLEL_COLUMNS: usize = 65_536;
+
 /// Awake candidates per block of the SIMD contact stage: the blocks are the tasks of the
 /// threads, and their tallies are added in a fixed tree over the blocks.
 const KERNEL_BLOCK: usize = 2048;
 
+/// The thread count that [`WorldOptions::threads`] asks for: 0 means one per core.
+pub fn resolved_threads(threads: usize) -> usize {
+    if threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        threads
+    }
+}
+
 /// A pool of `threads` workers (0: one per core), or `None` for one thread or if the
 /// operating system refuses threads (the world then runs serially, with the same results).
 fn thread_pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
-    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+    let threads = resolved_threads(threads);
     (threads > 1).then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok().map(Arc::new)).flatten()
 }
 
