@@ -225,6 +225,6 @@ criterion_group! {
     name = benches;
     // No plots: criterion's plotting backend needs a system font, which a fresh machine may lack.
     config = Criterion::default().with_measurement(ThreadTime(WallTime)).without_plots();
-    targets = variants, pair_stage
+    targets = pair_stage, variants
 }
 criterion_main!(benches);

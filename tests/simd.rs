@@ -185,21 +185,21 @@ fn check(
     general: &mut Vec<(Width, StageTally)>,
 ) -> Result<(), String> {
     let len = e.springs.len();
-    if out.in_contact.len() != len || out.fx.len() != len {
+    if out.in_contact.len() != len || out.fx.len() != len || s.len() != len {
         return Err(format!("{kernel:?}: output columns not resized"));
     }
-    for k in 0..len {
+    for (k, sk) in s.iter().enumerate() {
         let c = e.out.in_contact[k];
         if out.in_contact[k] != c {
             return Err(format!("{kernel:?}: candidate {k}: in_contact {} vs reference {c}", out.in_contact[k]));
         }
         if !c {
-            if s[k] != [0.0; 3] {
-                return Err(format!("{kernel:?}: candidate {k} not in contact: spring {:?} not zero", s[k]));
+            if *sk != [0.0; 3] {
+                return Err(format!("{kernel:?}: candidate {k} not in contact: spring {sk:?} not zero"));
             }
             continue;
         }
-        let simd = [out.fx[k], out.fy[k], out.fz[k], out.cx[k], out.cy[k], out.cz[k], s[k][0], s[k][1], s[k][2]];
+        let simd = [out.fx[k], out.fy[k], out.fz[k], out.cx[k], out.cy[k], out.cz[k], sk[0], sk[1], sk[2]];
         let (o, r) = (&e.out, &e.springs[k]);
         let refv = [o.fx[k], o.fy[k], o.fz[k], o.cx[k], o.cy[k], o.cz[k], r[0], r[1], r[2]];
         if simd.iter().any(|v| v.is_nan()) || simd != refv {
@@ -440,7 +440,7 @@ proptest! {
         let (frictionless, elastic, identical) = (kind & 1 != 0, kind & 2 != 0, kind & 4 != 0);
         let (mats, laws) = variant_materials(&mut g, frictionless, elastic, identical);
         let v = Variant::for_laws(&laws);
-        prop_assert!(!(frictionless && v.friction) && !(elastic && v.damping) && !(identical && !v.single_material), "{v}");
+        prop_assert!((!frictionless || !v.friction) && (!elastic || !v.damping) && (!identical || v.single_material), "{v}");
         let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws);
         let dt = time_step(&mut g, dt_kind);
         let mut scratch = Scratch::default();
@@ -489,7 +489,7 @@ fn underflowing_contact() {
 fn frictionless_underflowing_tangential_force() {
     for e in [0.5, 1.0] {
         let steel = Material { friction: 0.0, restitution: e, ..Material::steel() };
-        let laws = law_table(&[steel.clone()], DampingMode::Paper);
+        let laws = law_table(std::slice::from_ref(&steel), DampingMode::Paper);
         let v = Variant::for_laws(&laws);
         assert!(!v.friction && v.damping == (e < 1.0) && v.single_material, "{v}");
         let r = 1e-3;

@@ -95,11 +95,16 @@
 //! Correctly rounded square roots and divisions per sliding contact (single material, equal
 //! sizes): general 10, frictionless 8, elastic 8, frictionless+elastic 3 while no spring is
 //! loaded (the rotation is skipped per chunk, and with `μ = 0` and `e = 1` every sliding
-//! spring is reset to zero; 5 otherwise).
+//! spring is reset to zero; 5 otherwise). Instructions per contact (callgrind, 4 lanes, a
+//! compressed FCC packing where every candidate slides, rejection pass included): general
+//! 201–205; single-material 178, frictionless+single-material 174, elastic+single-material
+//! 158, frictionless+elastic+single-material 150. Once the divider no longer bounds the pass,
+//! the gathers, the rejection pass and the stores do.
 //!
 //! # Lane width
-//! [`pair_forces`] and [`pair_forces_with_records`] use 4 lanes ([`Width::X4`]). On the x86-64-v3 build (AVX2) an `f64x8` is two registers:
-//! more spills (≈ 215 instead of ≈ 183 instructions per contact) and 5–15 % slower. On an
+//! [`pair_forces`] and [`pair_forces_with_records`] use 4 lanes ([`Width::X4`]). On the
+//! x86-64-v3 build (AVX2) an `f64x8` is two registers: more spills (≈ 215 instead of ≈ 183
+//! instructions per contact) and 5–15 % slower. On an
 //! x86-64-v4 build (AVX-512, one register) 8 lanes measured no faster than 4 either: the
 //! divider, not the instruction count, bounds the contact pass. Both widths are tested
 //! against the reference at every tail length.

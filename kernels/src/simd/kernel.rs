@@ -406,7 +406,7 @@ struct ChunkOut<V> {
 ///
 /// Without friction a sliding lane has `F_t = 0` and `ξ = (v_t c_t)(−1/k_t)` (without
 /// damping too, `ξ = 0`): the general kernel's factor `μ F_n/√|F_t|²` is `±0/√|F_t|² = ±0`
-/// (`|F_t|² > 0` is finite), so its `F_t` is `±0`, and `±0 + v_t c_t = v_t c_t` unless that
+/// (`√|F_t|² > 0`), so its `F_t` is `±0`, and `±0 + v_t c_t = v_t c_t` unless that
 /// is a zero itself. Without damping the spring reset is `F_t (−1/k_t)` and there is no
 /// dashpot loss (the general kernel's `(±0 |v_t|²) Δt = ±0` leaves a sum that started at
 /// `+0` unchanged).
@@ -419,7 +419,9 @@ fn cap_phase<const N: usize, V: Lanes<N>, K: Switches>(a: &Normal<V>, t: &Trial<
     let [mut xx, mut xy, mut xz] = t.xi;
     let sliding = t.sliding;
     if sliding.bitmask() != 0 {
-        // The capped force `g` and the numerator `F_t + v_t c_t` of the spring reset.
+        // The capped force `g` (0 without friction) and the numerator `g + v_t c_t` of the
+        // reset spring `(g + v_t c_t)(−1/k_t)`; `None` where that spring is 0 (no friction,
+        // no damping).
         let ([gx, gy, gz], reset) = if K::FRICTION {
             let f = a.limit / t.f_t_len2.sqrt();
             let g = [ftx * f, fty * f, ftz * f];
