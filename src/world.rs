@@ -147,6 +147,10 @@ pub struct WorldOptions {
     pub threads: usize,
     /// Lanes of the SIMD kernel (results do not depend on it).
     pub lanes: Width,
+    /// Kernel variant; `None`: the narrowest that is exact for the scene
+    /// ([`Variant::for_laws`]). A variant that leaves out a term the scene needs is replaced
+    /// by the narrowest exact one (see [`World::variant`]).
+    pub variant: Option<Variant>,
 }
 
 impl Default for WorldOptions {
@@ -160,6 +164,7 @@ impl Default for WorldOptions {
             energy_ledger: true,
             threads: 1,
             lanes: Width::X4,
+            variant: None,
         }
     }
 }
@@ -377,7 +382,10 @@ impl World {
             awake_springs: Vec::new(),
             awake_forces: PairForces::default(),
         };
-        world.variant = Variant::for_laws(&world.laws);
+        world.variant = match options.variant {
+            Some(v) if v.is_exact_for(&world.laws) => v,
+            _ => Variant::for_laws(&world.laws),
+        };
         world.update_contacts(true);
         // Initial forces without advancing the springs (as LAMMPS's setup with
         // shearupdate = 0): the first half kick needs F(0).
@@ -420,6 +428,16 @@ impl World {
     /// force evaluation.
     pub fn contacts(&self) -> (usize, usize) {
         (self.pair_tally.contacts, self.wall_tally.contacts)
+    }
+
+    /// The SIMD kernel variant in use.
+    pub fn variant(&self) -> Variant {
+        self.variant
+    }
+
+    /// Worker threads in use.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
     }
 
     /// Wall-clock seconds per phase of the step, accumulated since the world was built.

@@ -30,7 +30,7 @@ impl LawTable {
 }
 
 /// Contact count and energy bookkeeping of one contact stage (sums of the
-/// [`ContactForce`](crate::hertz_mindlin::ContactForce) energy terms), J.
+/// [`ContactForce`] energy terms), J.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTally {
     /// Candidates that were in contact (overlap > 0).

@@ -1,0 +1,46 @@
+//! The dense-packing impact, shortened: steps of the benchmark scene (`granula impact`'s
+//! scene from the committed packing) after the first 2 µs, so that the head is in contact.
+//! Throughput is in particle-steps. Groups: general vs narrowest kernel variant, 1 vs 2
+//! threads, and contact horizons on vs off (what skipping candidates that cannot touch buys).
+//!
+//! `cargo bench --bench impact -- --warm-up-time 1 --measurement-time 3`
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+
+use granula::impact::{scene, ImpactOptions};
+use granula::kernels::simd::Variant;
+use granula::world::{World, WorldOptions};
+
+/// Steps taken before measuring: the head is 0.3 mm deep, with contacts.
+const WARM_STEPS: usize = 100;
+
+fn bench(c: &mut Criterion) {
+    let options = ImpactOptions { t_end: 20e-6, ..ImpactOptions::default() };
+    let (scene, _) = match scene(&options) {
+        Ok(s) => s,
+        Err(e) => panic!("the impact bench needs the committed packing: {e}"),
+    };
+    let n = scene.particles.len() as u64;
+    let mut group = c.benchmark_group("impact_step");
+    group.throughput(Throughput::Elements(n));
+    group.sample_size(20);
+    let base = WorldOptions { energy_ledger: false, ..WorldOptions::default() };
+    let cases = [
+        ("narrowest_1_thread", WorldOptions { threads: 1, ..base }),
+        ("general_1_thread", WorldOptions { threads: 1, variant: Some(Variant::GENERAL), ..base }),
+        ("narrowest_2_threads", WorldOptions { threads: 2, ..base }),
+        ("no_horizons_1_thread", WorldOptions { threads: 1, horizons: false, ..base }),
+    ];
+    for (name, o) in cases {
+        let mut world = World::with_options(&scene, o);
+        for _ in 0..WARM_STEPS {
+            world.step();
+        }
+        // Each sample continues the same run: the packing evolves a little over the samples.
+        group.bench_function(name, |b| b.iter(|| world.step()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
