@@ -17,12 +17,12 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum ForceCurveError {
     /// The file could not be read.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (shown in the message, not chained, so it is printed once).
+        cause: std::io::Error,
     },
     /// The file's content is not a force curve.
     #[error("{}:{line}: {message}", path.display())]
@@ -138,7 +138,7 @@ pub fn metrics(per_step: &[(f64, f64)]) -> CurveMetrics {
 /// first) and the column named `head_force_N` (else the second). `#` lines and blank lines
 /// are skipped.
 pub fn read_force_csv(path: &Path) -> Result<Vec<(f64, f64)>, ForceCurveError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ForceCurveError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|cause| ForceCurveError::Io { path: path.to_path_buf(), cause })?;
     parse_force_csv(&text).map_err(|(line, message)| ForceCurveError::Format { path: path.to_path_buf(), line, message })
 }
 

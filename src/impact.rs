@@ -103,8 +103,9 @@ pub fn default_skin(max_radius: f64) -> f64 {
     0.1 * max_radius
 }
 
-/// Builds the impact scene from the packing: the rod's tip at the highest ball top on the
-/// container axis (`x = y = 0`, axis `+z`), every ball moving at `velocity` along `+z`.
+/// Builds the impact scene from the packing: the rod on the container axis (`x = y = 0`,
+/// axis `+z`) with its tip at the highest ball top under the head, every ball moving at
+/// `velocity` along `+z`.
 pub fn scene(options: &ImpactOptions) -> Result<(Scene, Rod), ImpactError> {
     let check = |field: &'static str, ok: bool, message: &str| {
         if ok {
@@ -124,7 +125,18 @@ pub fn scene(options: &ImpactOptions) -> Result<(Scene, Rod), ImpactError> {
     let steel = Material { restitution: options.restitution, friction: options.friction, ..Material::steel() };
     let mut particles: Vec<ParticleSpec> = Vec::new();
     crate::packing::read_csv(&options.packing, 0, 0, [0.0, 0.0, options.velocity], &mut particles)?;
-    let top = particles.iter().map(|p| p.position[2] + p.radius).fold(f64::NEG_INFINITY, f64::max);
+    // The head just touching the packing: the tip as high as the first ball the head would
+    // meet. A ball of radius r at distance ρ < R + r from the axis touches the head's sphere
+    // (centre R above the tip) when its centre is √((R + r)² − ρ²) − R below the tip.
+    let reach = |p: &ParticleSpec| {
+        let rho = p.position[0].hypot(p.position[1]);
+        let sum = ROD_RADIUS + p.radius;
+        (rho < sum).then(|| p.position[2] + (sum * sum - rho * rho).sqrt() - ROD_RADIUS)
+    };
+    let top = particles.iter().filter_map(reach).fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        return Err(ImpactError::Option { field: "packing", message: "no ball lies under the rod's head (within its radius of the axis x = y = 0)".into() });
+    }
     let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
     let rod = Rod { tip: [0.0, 0.0, top], axis: [0.0, 0.0, 1.0], radius: ROD_RADIUS, length: ROD_LENGTH };
     let mut s = Scene::new(1.0, options.t_end, vec![steel]);
@@ -306,7 +318,9 @@ impl<'a> Snapshots<'a> {
             return Err(e);
         }
         let entries: Vec<(f64, &str)> = self.written.iter().map(|(t, n)| (*t, n.as_str())).collect();
-        crate::vtk::write_collection(&self.out.join("particles.pvd"), &entries)?;
+        if !entries.is_empty() {
+            crate::vtk::write_collection(&self.out.join("particles.pvd"), &entries)?;
+        }
         let r = self.rod;
         crate::vtk::write_rod(&self.out.join("rod.vtp"), r.tip, r.axis, r.radius, r.length, 96)?;
         Ok(self.written)
@@ -351,7 +365,7 @@ pub fn benchmark(
         "kernel_variant": granula_kernels::simd::Variant::for_laws(&crate::world::law_table(&scene)).to_string(),
         "lanes": format!("{:?}", world.lanes).to_lowercase(),
         "threads": crate::world::resolved_threads(world.threads),
-        "packing": options.packing,
+        "packing": std::fs::canonicalize(&options.packing).unwrap_or_else(|_| options.packing.clone()),
         "particles": s.particles,
         "steps": s.steps,
         "dt": s.dt,

@@ -69,6 +69,23 @@ enum Command {
     /// as a 0.2 mm STL mesh), runs it serially and compares the head-force curves and timings;
     /// or, with --one-ball, one ball onto the head mesh against Hertz (benches/peers/liggghts).
     Liggghts(granula::peers::liggghts::Args),
+    /// Form the benchmark's packing the way the paper did: balls poured under gravity into
+    /// the 54.5 mm cylinder and settled at rest at E = 200 GPa (granula::pack); writes the
+    /// packing CSV and its JSON report next to it.
+    Pack {
+        /// Seed of the random pre-placement.
+        #[arg(long, default_value_t = granula::pack::PackOptions::default().seed)]
+        seed: u64,
+        /// Number of balls (12 243 balls of 2 mm steel weigh 400 g).
+        #[arg(long, default_value_t = granula::pack::PackOptions::default().count)]
+        count: usize,
+        /// Output CSV (`x,y,z,radius`); the report is written to the same name with `.json`.
+        #[arg(long, default_value = "assets/packing_400g.csv")]
+        out: PathBuf,
+        /// Worker threads (default: all available cores; the packing does not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Validate a scene file and print its derived scales and a verdict on its time step.
     Check {
         /// The scene (TOML).
@@ -80,6 +97,48 @@ enum Command {
 enum Neighbours {
     Verlet,
     Reference,
+}
+
+/// `granula pack`: forms the packing with a progress bar per phase, writes it and prints
+/// its report.
+fn pack(options: &granula::pack::PackOptions, out: &std::path::Path) -> anyhow::Result<()> {
+    use granula::pack::{PackPhase, PackProgress};
+    let bar = indicatif::ProgressBar::new(1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix:>11} {bar:40} {pos}/{len} {elapsed:>4} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut phase: Option<(PackPhase, std::time::Instant)> = None;
+    let mut progress = |p: PackProgress| {
+        if phase.map(|(q, _)| q) != Some(p.phase) {
+            phase = Some((p.phase, std::time::Instant::now()));
+            bar.reset();
+            bar.set_length(p.total.max(1));
+            bar.set_prefix(p.phase.to_string());
+        }
+        bar.set_position(p.done.min(p.total));
+        let message = match p.phase {
+            PackPhase::Placement => "balls placed".to_string(),
+            PackPhase::Separation => format!("largest overlap {:.2e} m (target {:.2e} m)", p.residual, p.target),
+            _ => format!("t = {:.4} s, kinetic energy {:.2e} J (target {:.2e} J)", p.time, p.residual, p.target),
+        };
+        bar.set_message(message.clone());
+        if p.finished {
+            let seconds = phase.map_or(0.0, |(_, t)| t.elapsed().as_secs_f64());
+            bar.println(format!("{:>11} done in {seconds:.1} s: {} steps, {message}", p.phase, p.done));
+        }
+    };
+    let packing = granula::pack::pack(options, &mut progress)?;
+    bar.finish_and_clear();
+    granula::pack::write_packing(out, &packing)?;
+    let r = &packing.report;
+    println!("{} balls, {:.6} kg, in a cylinder of radius {} m; written to {}", r.count, r.mass, options.container_radius, out.display());
+    println!("  largest overlap      {:.3e} R (ball-ball {:.3e} R, ball-wall {:.3e} R), {} contacts", r.max_overlap_over_radius, r.max_pair_overlap_over_radius, r.max_wall_overlap_over_radius, r.contacts);
+    println!("  at rest              kinetic energy {:.3e} J <= {:.3e} J ({:e} E_ref), largest speed {:.2e} m/s, largest unbalanced force {:.2e} weights", r.kinetic_energy, r.kinetic_threshold, options.kinetic_ratio, r.max_speed, r.max_unbalanced_force);
+    println!("  fill height          h = {:.3} mm (half-bulk point of the fraction profile; highest ball top {:.3} mm)", 1e3 * r.fill_height, 1e3 * r.top_height);
+    println!("  volume fraction      M/(rho pi r^2 h) = {:.4} (bulk {:.4}, core {:.4})", r.volume_fraction, r.bulk_fraction, r.core_fraction);
+    println!("  time                 {:.1} s ({})", r.seconds, r.phases.iter().map(|p| format!("{} {:.1} s", p.phase, p.seconds)).collect::<Vec<_>>().join(", "));
+    Ok(())
 }
 
 fn main() -> ExitCode {
@@ -134,6 +193,11 @@ fn run() -> anyhow::Result<ExitCode> {
         }
         Command::Liggghts(args) => {
             granula::peers::liggghts::main(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Pack { seed, count, out, threads } => {
+            let options = granula::pack::PackOptions { seed, count, threads: threads.unwrap_or(0), ..Default::default() };
+            pack(&options, &out)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { scene } => {

@@ -30,12 +30,12 @@ pub enum StlError {
     #[error("rod mesh: {0}")]
     Geometry(String),
     /// Writing failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (shown in the message, not chained, so it is printed once).
+        cause: std::io::Error,
     },
 }
 
@@ -229,7 +229,7 @@ pub fn write_atomic(path: &Path, body: impl FnOnce(&mut dyn Write) -> std::io::R
     let tmp = PathBuf::from(tmp);
     let io = |p: &Path| {
         let p = p.to_path_buf();
-        move |source| StlError::Io { path: p, source }
+        move |cause| StlError::Io { path: p, cause }
     };
     {
         let f = File::create(&tmp).map_err(io(&tmp))?;
@@ -265,7 +265,7 @@ pub fn write_ascii(path: &Path, name: &str, triangles: &[Triangle], unit: f64) -
 
 /// Reads the triangles of an ASCII STL file (coordinates multiplied by `unit`).
 pub fn read_ascii(path: &Path, unit: f64) -> Result<Vec<Triangle>, StlError> {
-    let text = std::fs::read_to_string(path).map_err(|source| StlError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|cause| StlError::Io { path: path.to_path_buf(), cause })?;
     let mut out = Vec::new();
     let mut cur: Vec<Vec3> = Vec::with_capacity(3);
     for (k, line) in text.lines().enumerate() {

@@ -38,12 +38,12 @@ use crate::stl::{self, RodGeometry, RodMesh, StlError};
 #[derive(Debug, thiserror::Error)]
 pub enum PeerError {
     /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (shown in the message, not chained, so it is printed once).
+        cause: std::io::Error,
     },
     /// The mesh could not be built or written.
     #[error(transparent)]
@@ -82,7 +82,7 @@ pub enum PeerError {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> PeerError + '_ {
-    move |source| PeerError::Io { path: path.to_path_buf(), source }
+    move |cause| PeerError::Io { path: path.to_path_buf(), cause }
 }
 
 /// Default head cell size, m: the paper's 0.2 mm.
@@ -490,9 +490,25 @@ pub struct GranulaRun {
     pub pair_seconds: f64,
     /// `phase_seconds.accumulate` (0 if absent).
     pub accumulate_seconds: f64,
-    /// CPU seconds of the whole `granula impact` process, if `run.sh` recorded them
-    /// (`process_stat.txt`: `/proc/PID/stat` of the shell that waited for it).
-    pub process_cpu_seconds: Option<f64>,
+    /// Wall-clock and CPU seconds of the whole `granula impact` process, if `run.sh`
+    /// recorded them ([`parse_process_stat`]).
+    pub process: Option<ProcessTime>,
+}
+
+/// Parses `process_stat.txt` as `run.sh` writes it next to granula's outputs: a line
+/// `start end` (epoch seconds around the `granula impact` process), then `/proc/PID/stat` of
+/// the shell that waited for it (its children's CPU time is granula's). A file without the
+/// first line gives a NaN wall time.
+pub fn parse_process_stat(text: &str) -> Option<ProcessTime> {
+    let mut lines = text.lines();
+    let first = lines.next()?;
+    let times: Vec<f64> = first.split_whitespace().map(|x| x.parse::<f64>()).collect::<Result<_, _>>().unwrap_or_default();
+    if times.len() == 2 {
+        let cpu = stat_children_cpu_seconds(lines.next()?)?;
+        Some(ProcessTime { wall: times[1] - times[0], cpu })
+    } else {
+        Some(ProcessTime { wall: f64::NAN, cpu: stat_children_cpu_seconds(first)? })
+    }
 }
 
 fn field<'a>(v: &'a Value, path: &str) -> Option<&'a Value> {
@@ -517,10 +533,9 @@ pub fn read_granula(dir: &Path) -> Result<GranulaRun, PeerError> {
     let pair_seconds = num("phase_seconds.pair_forces")?;
     let accumulate_seconds = num("phase_seconds.accumulate").unwrap_or(0.0);
     let curve = force_curve::read_force_csv(&dir.join("head_force.csv"))?;
-    let process_cpu_seconds =
-        std::fs::read_to_string(dir.join("process_stat.txt")).ok().and_then(|t| stat_children_cpu_seconds(&t));
+    let process = std::fs::read_to_string(dir.join("process_stat.txt")).ok().and_then(|t| parse_process_stat(&t));
     Ok(GranulaRun {
-        process_cpu_seconds,
+        process,
         summary,
         curve,
         dt,
@@ -643,8 +658,12 @@ pub struct Comparison {
     pub wall_ratio: f64,
     /// LIGGGHTS `Pair` / granula pair stage.
     pub pair_ratio: f64,
-    /// CPU seconds of the whole granula process, if recorded.
-    pub granula_process_cpu_seconds: Option<f64>,
+    /// Wall-clock and CPU seconds of the whole granula process, if recorded.
+    pub granula_process: Option<ProcessTime>,
+    /// Each code's phase times scaled by its process's CPU/wall share (an estimate of the CPU
+    /// time of the loop and of the contact stage on a machine shared with other jobs):
+    /// `(whole-run ratio, contact-stage ratio)`, LIGGGHTS / granula.
+    pub cpu_scaled_ratios: Option<(f64, f64)>,
 }
 
 /// Compares a granula run with the LIGGGHTS case run in `case_dir`.
@@ -673,7 +692,14 @@ pub fn compare(g: &GranulaRun, axis: Vec3, case_dir: &Path) -> Result<Comparison
         atoms: (atoms, timing.atoms),
         wall_ratio: timing.loop_time / g.wall_seconds,
         pair_ratio: timing.pair / gp,
-        granula_process_cpu_seconds: g.process_cpu_seconds,
+        granula_process: g.process,
+        cpu_scaled_ratios: match (process, g.process) {
+            (Some(l), Some(gr)) if l.cpu.is_finite() && gr.wall.is_finite() && l.wall > 0.0 && gr.wall > 0.0 => {
+                let (sl, sg) = ((l.cpu / l.wall).min(1.0), (gr.cpu / gr.wall).min(1.0));
+                Some(((timing.loop_time * sl) / (g.wall_seconds * sg), (timing.pair * sl) / (gp * sg)))
+            }
+            _ => None,
+        },
     })
 }
 
@@ -758,14 +784,26 @@ pub fn print_comparison(c: &Comparison) -> String {
         "    (Pair includes summing forces and torques into the balls, hence granula's pair_forces + accumulate; against pair_forces alone: {:.2}x)",
         c.liggghts_timing.pair / c.granula_pair_forces_only
     );
-    if let (Some(p), Some(gc)) = (c.liggghts_process.filter(|p| p.cpu.is_finite()), c.granula_process_cpu_seconds) {
+    if let (Some(l), Some(g)) = (c.liggghts_process.filter(|p| p.cpu.is_finite()), c.granula_process) {
         let _ = writeln!(
             w,
-            "  CPU time of the whole processes (setup included; robust to a loaded machine): LIGGGHTS {:.2} s / granula {:.2} s = {:.2}x",
-            p.cpu,
-            gc,
-            p.cpu / gc
+            "  whole processes (setup and outputs included): CPU LIGGGHTS {:.2} s / granula {:.2} s = {:.2}x; wall {:.2} s / {:.2} s",
+            l.cpu,
+            g.cpu,
+            l.cpu / g.cpu,
+            l.wall,
+            g.wall
         );
+        if let Some((whole, pair)) = c.cpu_scaled_ratios {
+            let _ = writeln!(
+                w,
+                "  CPU share during the runs: LIGGGHTS {:.0} %, granula {:.0} %; phases scaled to CPU time: whole run {:.2}x, contact stage {:.2}x",
+                100.0 * (l.cpu / l.wall).min(1.0),
+                100.0 * (g.cpu / g.wall).min(1.0),
+                whole,
+                pair
+            );
+        }
     }
     t
 }
@@ -895,7 +933,7 @@ pub fn one_ball(binary: &Path, dir: &Path, s: &OneBallSettings, aim: Aim, run_li
     let mut scene = Scene::new(s.dt, steps as f64 * s.dt, vec![steel.clone()]);
     scene.damping = DampingMode::Paper;
     scene.skin = 0.1 * s.radius;
-    scene.particles.push(ball.clone());
+    scene.particles.push(ball);
     scene.add_wall("rod", WallKind::Rod { tip: rod.tip, axis: rod.axis, radius: rod.radius, length: rod.length }, 0);
     scene.validate()?;
     let mut world = crate::world::World::new(&scene);
@@ -1052,6 +1090,11 @@ pub struct Args {
 
 /// Runs the `granula liggghts` command; prints the comparison.
 pub fn main(args: &Args) -> Result<(), PeerError> {
+    if let Some(c) = args.curvature {
+        if !(c.is_finite() && c > 0.0 && c < 90.0) {
+            return Err(PeerError::Setting(format!("--curvature {c}: must be an angle in (0, 90) degrees")));
+        }
+    }
     if args.one_ball {
         let s = OneBallSettings {
             velocity: args.velocity,
@@ -1062,7 +1105,7 @@ pub fn main(args: &Args) -> Result<(), PeerError> {
             curvature_deg: args.curvature,
             ..OneBallSettings::default()
         };
-        if !(s.velocity.is_finite() && s.velocity > 0.0) || !(s.dt.is_finite() && s.dt > 0.0) {
+        if !(s.velocity.is_finite() && s.velocity > 0.0 && s.dt.is_finite() && s.dt > 0.0) {
             return Err(PeerError::Setting("--velocity and --dt must be > 0".into()));
         }
         if !(s.restitution > 0.0 && s.restitution <= 1.0) {

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# LIGGGHTS 3.8 side by side with granula on the impact benchmark (issue 5, item 4).
+# See README.md next to this script. Usage, from anywhere:
+#
+#   benches/peers/liggghts/run.sh [extra `granula impact` options, e.g. --t-end 5e-5]
+#
+# Environment: PACKING (default assets/packing_400g.csv), DT (default 1e-8 s, the same on
+# both sides), OUT (default out/peers), SKIP_ONE_BALL=1 to skip the one-ball case.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../../.." && pwd)"
+packing="${PACKING:-$root/assets/packing_400g.csv}"
+dt="${DT:-1e-8}"
+out="${OUT:-$root/out/peers}"
+
+# 1. LIGGGHTS (Debian's liggghts 3.8.0) if missing: as root, no sudo.
+if ! command -v liggghts >/dev/null 2>&1; then
+    if [ "$(id -u)" -ne 0 ]; then
+        echo "liggghts is not installed and this is not root: run 'apt-get install -y liggghts' as root" >&2
+        exit 1
+    fi
+    echo "== installing liggghts (apt-get install -y liggghts)"
+    apt-get install -y liggghts || { apt-get update && apt-get install -y liggghts; }
+fi
+
+# 2. granula, release build.
+cd "$root"
+echo "== building granula (release)"
+cargo build --release --quiet
+granula="$root/target/release/granula"
+
+# 3. granula on one core: the impact with the head force every step.
+echo "== granula impact --threads 1 --dt $dt --packing $packing $*"
+# The inner shell records the start and end times and then its own /proc stat after waiting
+# for granula: its children's CPU time is granula's, which the comparison prints next to
+# LIGGGHTS's (on a machine shared with other jobs the wall clock alone misleads).
+bash -c 't0=$(date +%s.%N); "$@"; rc=$?; t1=$(date +%s.%N); { echo "$t0 $t1"; cat /proc/$$/stat; } > "$0/process_stat.txt"; exit $rc' "$out/granula" \
+    "$granula" impact --packing "$packing" --dt "$dt" --threads 1 --out "$out/granula" "$@"
+
+# 4. The equivalent LIGGGHTS deck (same balls, material, e, mu, dt, skin, steps; head as a
+#    0.2 mm STL mesh written by granula), run serially, and the comparison with both ratios.
+echo "== granula liggghts: deck, LIGGGHTS run (serial), comparison"
+"$granula" liggghts --granula "$out/granula" --work "$out/liggghts"
+
+# 5. The one-ball case: one ball at 160 m/s onto a facet, an edge and a vertex of the head
+#    mesh, LIGGGHTS and granula against Hertz.
+if [ "${SKIP_ONE_BALL:-0}" != 1 ]; then
+    echo "== granula liggghts --one-ball"
+    "$granula" liggghts --one-ball --dt "$dt" --work "$out/one_ball"
+fi
+echo "== outputs in $out (comparison.txt/json in $out/liggghts, one_ball.txt/json in $out/one_ball)"
