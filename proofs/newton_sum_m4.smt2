@@ -3,7 +3,8 @@
 ;   satisfies |h4 - (F1 + F2 + F3 + F4)| <= ((1 + u)^3 - 1) (|F1| + |F2| + |F3| + |F4|).
 ;   Stated in one piece (four terms, three rounding errors as bounded variables) it times
 ;   out; it is proved here from three instances of newton_sum_step.smt2.
-; Justifies: granula_kernels::reference::accumulate_pairs for a particle with 4 entries.
+; Justifies: granula_kernels::reference::accumulate_pairs and scatter_pairs (the same
+;   order per slot: accumulation_range_order) for a particle with 4 entries.
 ; Assumes: the standard model (|delta| <= u, no underflow, no overflow); u >= 0.
 ; Kind: real arithmetic (QF_NRA) about floating point, scalar.
 ; Expect: unsat (proved)

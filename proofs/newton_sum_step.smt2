@@ -6,7 +6,9 @@
 ;   Base: the first term is added to +0.0 exactly (c_1 = 0), so after m terms
 ;   c_m = (1 + u)^(m-1) - 1 (c_(m+1) = c_m (1 + u) + u): for every m, by induction.
 ; Justifies: the per-particle sums `fx += f.fx[q]` / `fx -= f.fx[q]` of
-;   granula_kernels::reference::accumulate_pairs (one lemma per force component).
+;   granula_kernels::reference::accumulate_pairs and of scatter_pairs_range
+;   (`fx[i] += f.fx[k]` / `fx[j] -= f.fx[k]`, the world's accumulation: the same terms in
+;   the same order per slot, accumulation_range_order); one lemma per force component.
 ; Assumes: the standard model (|delta| <= u, no underflow, no overflow); u >= 0.
 ; Kind: real arithmetic (QF_NRA) about floating point, scalar.
 ; Expect: unsat (proved)

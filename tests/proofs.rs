@@ -5,12 +5,16 @@
 //!
 //! * Lemmas that involve constants of the code are generated here from those constants:
 //!   [`REBUILD_FRACTION`], the Morton masks, [`BITS`], [`MAX_COORD`] and the shift sequence
-//!   of `spread`/`compact` (parsed from `kernels/src/morton.rs`), and the entry order of the
-//!   [`Csr`] index that `accumulate_pairs` sums in. The committed copy under
+//!   of `spread`/`compact` (parsed from `kernels/src/morton.rs`), the entry order of the
+//!   [`Csr`] index that `accumulate_pairs` sums in, [`HORIZON_MARGIN`] and
+//!   [`TRAVEL_ROUNDING`] (with the statements of `kernels/src/horizon.rs` that use them), and
+//!   the loop conditions of `scatter_pairs_range` (parsed from `kernels/src/reference.rs`).
+//!   The committed copy under
 //!   `proofs/generated/` must equal what the code generates now, so a changed constant
 //!   shows up as a diff to review; `GRANULA_BLESS_PROOFS=1` rewrites the copies.
 //! * Deliberately false lemmas (the skin step with fraction 0.6, a Morton mask with a bit
-//!   cleared) must not be proved: a failing proof is detected.
+//!   cleared, a horizon without one particle's travel, no horizon margin, a slot range
+//!   without its incoming pairs) must not be proved: a failing proof is detected.
 //! * z3 is required (Debian package `z3`; `.ci/run` installs it): without it the tests fail.
 //!   Each file gets `-T:60` seconds; the whole set takes well under a minute.
 
@@ -18,6 +22,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+use granula::kernels::horizon::{HORIZON_MARGIN, TRAVEL_ROUNDING};
 use granula::kernels::morton::{BITS, MAX_COORD, SPREAD_MASKS};
 use granula::neighbour::Csr;
 use granula::world::REBUILD_FRACTION;
@@ -28,6 +33,14 @@ const Z3_TIMEOUT_S: u32 = 60;
 /// The source of `spread`, `compact`, `encode` and `decode`, whose statements the Morton
 /// lemmas are generated from.
 const MORTON_RS: &str = include_str!("../kernels/src/morton.rs");
+
+/// The sources whose statements the horizon, lane-masking and accumulation lemmas model: each
+/// generator (or, for the hand-written lane lemmas, [`lane_masking_lemmas`]) checks that the
+/// statements it models are still there, so that an edit of them fails here and points to the
+/// lemma to review.
+const HORIZON_RS: &str = include_str!("../kernels/src/horizon.rs");
+const KERNEL_RS: &str = include_str!("../kernels/src/simd/kernel.rs");
+const REFERENCE_RS: &str = include_str!("../kernels/src/reference.rs");
 
 /// What z3 must answer for a lemma.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,6 +96,14 @@ const LEMMAS: &[Lemma] = &[
     generated("skin_safety", Status::Proved, skin_safety),
     written("skin_listed_pair", Status::Proved),
     generated("skin_per_axis_refuted", Status::Refuted, skin_per_axis_refuted),
+    written("horizon_frame", Status::Proved),
+    generated("horizon_travel_step", Status::Proved, horizon_travel_step),
+    written("horizon_relative_displacement", Status::Proved),
+    written("horizon_core", Status::Proved),
+    generated("horizon_safety", Status::Proved, horizon_safety),
+    written("horizon_distance_rounding", Status::Proved),
+    generated("horizon_travel_rounding", Status::Proved, horizon_travel_rounding),
+    generated("horizon_rounding", Status::Proved, horizon_rounding),
     written("coulomb_cap_magnitude", Status::Proved),
     written("coulomb_cap_direction", Status::Proved),
     written("coulomb_spring_reset", Status::Proved),
@@ -103,6 +124,14 @@ const LEMMAS: &[Lemma] = &[
     generated("morton_compact", Status::Proved, morton_compact),
     generated("morton_bijection", Status::Proved, morton_bijection),
     generated("morton_z_order", Status::Proved, morton_z_order),
+    written("lanes_select", Status::Proved),
+    written("lanes_spring_keep", Status::Proved),
+    written("lanes_all_zero", Status::Proved),
+    written("lanes_all_zero_ordered_refuted", Status::Refuted),
+    written("lanes_compaction", Status::Proved),
+    written("lanes_padding", Status::Proved),
+    written("lanes_zero_sum", Status::Proved),
+    generated("accumulation_range_order", Status::Proved, accumulation_range_order),
     written("newton_sum_step", Status::Proved),
     written("newton_sum_m4", Status::Proved),
     generated("newton_total_csr", Status::Proved, newton_total_csr),
@@ -221,6 +250,43 @@ fn newton_third_law_lemmas() {
     check_group("newton_");
 }
 
+#[test]
+fn contact_horizon_lemmas() {
+    check_group("horizon_");
+}
+
+/// The hand-written lane lemmas model statements of `kernels/src/simd/kernel.rs` and
+/// `kernels/src/horizon.rs`; this checks that the statements are still there (an edit of one
+/// fails here and names the lemma to review), then runs the lemmas.
+#[test]
+fn lane_masking_lemmas() {
+    let modelled = [
+        (KERNEL_RS, "simd/kernel.rs", "lanes_spring_keep", "let bit = mask >> l & 1;"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_spring_keep", "let keep = 0u64.wrapping_sub(u64::from(bit));"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_spring_keep", "*s = s.map(|x| f64::from_bits(x.to_bits() & keep));"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_compaction", "maybe[count] = k[l];"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_compaction", "count += bit as usize;"),
+        (HORIZON_RS, "horizon.rs", "lanes_compaction", "out[count] = k as u32;"),
+        (HORIZON_RS, "horizon.rs", "lanes_compaction", "count += usize::from(sum >= horizons[k]);"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_all_zero", "let any = x.chunks_exact(4).fold(f64x4::splat(0.0), |a, c| a | f64x4::from(c));"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_all_zero", "any.simd_ne(f64x4::splat(0.0)).to_bitmask() == 0"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_select", "let live_or_zero = |v: V| live.select(v, zero);"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_select", "let live = touching & k_t.gt(zero);"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_padding", "let k: [u32; N] = per_lane(|l| (full + l).min(len - 1) as u32);"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_padding", "c.k = per_lane(|l| k[l.min(valid - 1)]);"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_padding", "V::splat(c.valid as f64).gt(lane_index)"),
+    ];
+    for (source, file, lemma, statement) in modelled {
+        code_has(source, file, statement, lemma);
+    }
+    check_group("lanes_");
+}
+
+#[test]
+fn accumulation_order_lemmas() {
+    check_group("accumulation_");
+}
+
 /// The same generators with a wrong constant: z3 must find the counterexample.
 #[test]
 fn false_lemmas_are_not_proved() {
@@ -229,6 +295,12 @@ fn false_lemmas_are_not_proved() {
     let cases = [
         ("skin_relative_displacement_fraction_0_6", relative_displacement_lemma(0.6)),
         ("morton_spread_wrong_mask", spread_lemma(&corrupted)),
+        // The horizon of a pair counting only particle i's travel: j may have moved.
+        ("horizon_safety_without_travel_j", horizon_safety_lemma(false)),
+        // No relative margin: the rounding of the gap and of the contact test is uncovered.
+        ("horizon_rounding_margin_0", horizon_rounding_lemma(0.0)),
+        // A slot range that ignores the pairs whose first slot lies below it.
+        ("accumulation_range_without_incoming", accumulation_lemma(false)),
     ];
     for (name, text) in cases {
         let a = z3(name, &text);
@@ -807,7 +879,10 @@ fn newton_total_csr() -> String {
 ;   counted in two slots, hence the factor 2). A pair not in contact is skipped by both of
 ;   its slots (PairForces::in_contact): the same list without that pair.
 ; Justifies: granula_kernels::reference::accumulate_pairs with the index of
-;   granula::neighbour::Csr::build (the test also checks the two entries of every pair).
+;   granula::neighbour::Csr::build (the test also checks the two entries of every pair),
+;   and reference::scatter_pairs / scatter_pairs_range, the world's accumulation (serial
+;   and threaded), which add each slot's terms in the same order
+;   (accumulation_range_order).
 ; Assumes: the standard model (|delta| <= u, no underflow, no overflow); u >= 0; the exact
 ;   pair forces P_p are the same numbers for both slots (one stored value per pair).
 ; Kind: real arithmetic (QF_NRA) about floating point, scalar. Generated by tests/proofs.rs
@@ -834,5 +909,522 @@ fn newton_total_csr() -> String {
         decl = (0..NEWTON_PAIRS.len()).map(|q| format!("(declare-const P{q} Real)\n")).collect::<String>(),
         totals = (0..NEWTON_SLOTS).map(|k| format!("H{k}")).collect::<Vec<_>>().join(" "),
         pairs_abs = pairs.join(" "),
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// Statements of the code that hand-written and generated lemmas model.
+
+/// Panics unless `source` (the file `file`) contains `statement`: the lemma `lemma` models
+/// it, so an edit must be reviewed against the lemma.
+fn code_has(source: &str, file: &str, statement: &str, lemma: &str) {
+    assert!(
+        source.contains(statement),
+        "kernels/src/{file} no longer contains `{statement}`, which proofs/{lemma} models: \
+         review the lemma against the new code, then update the statement here"
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Generated lemmas: contact horizons (HORIZON_MARGIN, TRAVEL_ROUNDING).
+
+/// The statements of `kernels/src/horizon.rs` that the horizon lemmas model.
+fn horizon_statements(lemma: &str) {
+    for statement in [
+        "let step = dt * (1.0 + TRAVEL_ROUNDING);",
+        "let speed = (dx * dx + dy * dy + dz * dz).sqrt();",
+        "let extent = x[k].abs() + y[k].abs() + z[k].abs() + travel[k];",
+        "travel[k] += speed * step + TRAVEL_ROUNDING * extent;",
+        "let gap = distance2.sqrt() - radius_sum;",
+        "let margin = HORIZON_MARGIN * radius_sum + TRAVEL_ROUNDING * travel_sum;",
+        "if gap > margin {",
+        "travel_sum + (gap - margin)",
+        "let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize];",
+        "count += usize::from(sum >= horizons[k]);",
+    ] {
+        code_has(HORIZON_RS, "horizon.rs", statement, lemma);
+    }
+}
+
+fn horizon_travel_step() -> String {
+    horizon_statements("generated/horizon_travel_step.smt2");
+    format!(
+        "; Lemma: horizon_travel_step -- induction step of the travel bound: if particle k's
+;   displacement in the moving frame since the horizon was set, a (horizon_frame), has
+;   |a| <= U (its travel since then), then after a drift with velocity v the new
+;   displacement a' = a + w, w = (v - V) dt, has |a'| <= U', where U' adds the increment of
+;   advance_travel, |v - V| dt (1 + eps) + eps (|x| + |y| + |z| + u), eps = TRAVEL_ROUNDING
+;   = 2^-48 (its eps terms are the rounding allowance, >= 0 in real arithmetic). Stated over
+;   scalars: A = |a|^2 <= U^2, B = |w|^2 = s^2 dt^2 (s = |v - V|), C = a.w with
+;   C^2 <= A B (skin_cauchy_schwarz) and |a + w|^2 = A + 2C + B (skin_expansion). Base:
+;   a = 0 when the horizon is set, with U = u_k - u_k0 = 0; so by induction over the steps
+;   |a| <= u_k - u_k0 at every later step (the travels only grow).
+; Justifies: granula_kernels::horizon::advance_travel (after the drift of World::step,
+;   with the same velocities), TRAVEL_ROUNDING.
+; Assumes: real arithmetic (the rounding of the drift and of the travel sums:
+;   horizon_travel_rounding); ext >= 0 stands for |x| + |y| + |z| + u; dt >= 0.
+; Kind: real arithmetic (QF_NRA), scalar. Generated by tests/proofs.rs from
+;   TRAVEL_ROUNDING and the statements of advance_travel; do not edit
+;   (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_NRA)
+(declare-const A Real)
+(declare-const B Real)
+(declare-const C Real)
+(declare-const U Real)
+(declare-const s Real)
+(declare-const dt Real)
+(declare-const ext Real)
+(define-fun eps () Real {eps})
+(assert (and (>= A 0.0) (>= U 0.0) (>= s 0.0) (>= dt 0.0) (>= ext 0.0)))
+(assert (= B (* s s dt dt)))
+(assert (<= A (* U U)))
+(assert (<= (* C C) (* A B)))
+(define-fun U_next () Real (+ U (* s dt (+ 1.0 eps)) (* eps ext)))
+(assert (not (<= (+ A (* 2.0 C) B) (* U_next U_next))))
+(check-sat)
+",
+        eps = smt_real(TRAVEL_ROUNDING),
+        expect = Status::Proved.header()
+    )
+}
+
+fn horizon_safety() -> String {
+    horizon_safety_lemma(true)
+}
+
+/// Horizon safety with the code's horizon (`both`), or with a horizon that counts particle
+/// i's travel only (a false variant: z3 must find the counterexample).
+fn horizon_safety_lemma(both: bool) -> String {
+    horizon_statements("generated/horizon_safety.smt2");
+    let skip = if both { "(< (+ ui uj) h)" } else { "(< ui (+ ui0 (- g M)))" };
+    format!(
+        "; Lemma: horizon_safety -- a candidate skipped by its horizon is not in contact: it was
+;   found apart with |r0| = a = S + g (S = R_i + R_j, gap g) and given the horizon
+;   h = T0 + (g - M), T0 = u_i0 + u_j0, margin M = HORIZON_MARGIN S + TRAVEL_ROUNDING T0
+;   (= {hm:e} S + 2^-48 T0), only if g > M; it is skipped while u_i + u_j < h. Then each
+;   particle's frame displacement since then has |a_k| <= u_k - u_k0 (horizon_travel_step by
+;   induction), the change of r is e = a_i - a_j (horizon_frame), and |r0 + e| > S.
+;   Assembled from instances of the step lemmas over the scalar atoms they relate:
+;     N = |r0 + e|^2 = D + 2p + E, E = |e|^2 = Ai - 2q + Aj       (skin_expansion)
+;     p^2 <= D E, q^2 <= Ai Aj                                    (skin_cauchy_schwarz)
+;     p >= -a b, q >= -ni nj                                      (skin_norm_product)
+;     ni <= Ui, nj <= Uj => E <= (Ui + Uj)^2                      (horizon_relative_displacement)
+;     a >= S + g, 0 <= b < g, p >= -a b => N > S^2               (horizon_core)
+;   with a = |r0|, b = |e|, ni = |a_i|, nj = |a_j|, Uk = u_k - u_k0: the skip test gives
+;   Ui + Uj < g - M <= g. So the reference law would give the pair zero force and a zero
+;   spring, and skipping it changes no bit (its spring was zeroed when it was last found
+;   apart). Only the sum of both travels is safe: the variant that counts u_i alone is
+;   refuted (tests/proofs.rs, false_lemmas_are_not_proved).
+; Justifies: granula_kernels::horizon::{{horizon, wake}}, HORIZON_MARGIN, TRAVEL_ROUNDING, and
+;   World::compute_forces (src/world.rs: only the candidates woken by wake are evaluated;
+;   a candidate found apart gets horizon(d2, R_i + R_j, u_i + u_j), one in contact ALWAYS;
+;   at a build the travels restart at 0 and every horizon is recomputed).
+; Assumes: real arithmetic (the rounding of d2, the gap, the margin, the horizon and the
+;   sums is covered by the margin: horizon_rounding, horizon_travel_rounding);
+;   R_i, R_j >= 0, travels >= 0.
+; Kind: real arithmetic (QF_NRA), 3-D statement via scalar atoms. Generated by
+;   tests/proofs.rs from HORIZON_MARGIN, TRAVEL_ROUNDING and the statements of
+;   kernels/src/horizon.rs; do not edit (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_NRA)
+(declare-const a Real)
+(declare-const D Real)
+(declare-const b Real)
+(declare-const E Real)
+(declare-const p Real)
+(declare-const N Real)
+(declare-const ni Real)
+(declare-const nj Real)
+(declare-const Ai Real)
+(declare-const Aj Real)
+(declare-const q Real)
+(declare-const Ri Real)
+(declare-const Rj Real)
+(declare-const ui0 Real)
+(declare-const uj0 Real)
+(declare-const ui Real)
+(declare-const uj Real)
+(define-fun hm () Real {hm_smt})
+(define-fun tr () Real {tr_smt})
+(define-fun S () Real (+ Ri Rj))
+(define-fun g () Real (- a S))
+(define-fun T0 () Real (+ ui0 uj0))
+(define-fun M () Real (+ (* hm S) (* tr T0)))
+(define-fun h () Real (+ T0 (- g M)))
+(define-fun Ui () Real (- ui ui0))
+(define-fun Uj () Real (- uj uj0))
+(assert (and (>= Ri 0.0) (>= Rj 0.0) (>= ui0 0.0) (>= uj0 0.0)))
+(assert (and (>= a 0.0) (= (* a a) D)))
+(assert (and (>= b 0.0) (= (* b b) E)))
+(assert (and (>= ni 0.0) (= (* ni ni) Ai)))
+(assert (and (>= nj 0.0) (= (* nj nj) Aj)))
+; found apart: a horizon is set only if the gap exceeds the margin
+(assert (> g M))
+; skipped
+(assert {skip})
+; horizon_travel_step, by induction since the horizon was set
+(assert (<= ni Ui))
+(assert (<= nj Uj))
+; skin_expansion
+(assert (= N (+ D (* 2.0 p) E)))
+(assert (= E (+ Ai (* -2.0 q) Aj)))
+; skin_cauchy_schwarz
+(assert (<= (* p p) (* D E)))
+(assert (<= (* q q) (* Ai Aj)))
+; skin_norm_product
+(assert (=> (<= (* p p) (* D E)) (>= p (- (* a b)))))
+(assert (=> (<= (* q q) (* Ai Aj)) (>= q (- (* ni nj)))))
+; horizon_relative_displacement
+(assert (=> (and (<= ni Ui) (<= nj Uj) (>= q (- (* ni nj)))) (<= (+ Ai (* -2.0 q) Aj) (* (+ Ui Uj) (+ Ui Uj)))))
+; horizon_core
+(assert (=> (and (>= a (+ S g)) (>= b 0.0) (< b g) (>= p (- (* a b)))) (> (+ (* a a) (* 2.0 p) (* b b)) (* S S))))
+(assert (not (> N (* S S))))
+(check-sat)
+",
+        hm = HORIZON_MARGIN,
+        hm_smt = smt_real(HORIZON_MARGIN),
+        tr_smt = smt_real(TRAVEL_ROUNDING),
+        expect = Status::Proved.header()
+    )
+}
+
+/// `u = 2^-53` of f64 as an exact SMT-LIB real.
+fn f64_unit_roundoff() -> String {
+    smt_real(f64::EPSILON / 2.0)
+}
+
+fn horizon_travel_rounding() -> String {
+    horizon_statements("generated/horizon_travel_rounding.smt2");
+    format!(
+        "; Lemma: horizon_travel_rounding -- the computed travel increment covers the frame step
+;   and the rounding of the drift's addition: with u = 2^-53 (f64), eps = TRAVEL_ROUNDING,
+;   sp = |v - V| exact and spc its computed value (within 4u: horizon_distance_rounding,
+;   the same sequence on velocities), step = fl(dt (1 + eps)) (1 + eps exact),
+;   ext = fl(fl(fl(|x| + |y|) + |z|) + u_k) within (1 +- u)^3 of X1 + u_k (X1 = |x| + |y| + |z|
+;   of the drifted position, u_k the travel: sums of non-negative terms), eps ext exact (a
+;   power of two) and the two additions rounded,
+;     fl(u_k + fl(fl(spc step) + eps ext)) - u_k >= sp dt + 2u X1.
+;   The drift x' = fl(x + fl(v dt)) moves each coordinate by v dt + e with
+;   |e| <= u |v dt| + u |x'| / (1 - u): the second part is covered (2u X1 per 1-norm, and the
+;   Euclidean norm of e is at most its 1-norm), the first, u |v|_1 dt <= sqrt(3) u |v| dt,
+;   is not when v is close to V and x' close to 0 (the eps terms then vanish). Over the steps
+;   since a build it sums to at most sqrt(3) u Sum v_max dt <= sqrt(3) u s / 2 per particle
+;   (the rebuild rule keeps Sum v_max dt <= s/2 between builds), which horizon_rounding
+;   charges to the margin: the travels bound |a_k| up to that deficit.
+; Justifies: granula_kernels::horizon::advance_travel in floating point, TRAVEL_ROUNDING.
+; Assumes: the standard model with u = 2^-53 (no underflow, no overflow, no FMA); the
+;   drift as kernels/src/integrate.rs `drift` computes it (`*x += v * dt`).
+; Kind: real arithmetic (QF_NRA) about floating point, scalar. Generated by
+;   tests/proofs.rs from TRAVEL_ROUNDING and the statements of advance_travel; do not edit
+;   (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_NRA)
+(define-fun u () Real {u})
+(define-fun eps () Real {eps})
+(declare-const sp Real)
+(declare-const spc Real)
+(declare-const dt Real)
+(declare-const X1 Real)
+(declare-const ext Real)
+(declare-const tr Real)
+(declare-const d1 Real)
+(declare-const d2 Real)
+(declare-const d3 Real)
+(declare-const d4 Real)
+(define-fun within ((x Real) (b Real)) Bool (<= (- b) x b))
+(assert (and (within d1 u) (within d2 u) (within d3 u) (within d4 u)))
+(assert (and (>= sp 0.0) (>= dt 0.0) (>= X1 0.0) (>= tr 0.0)))
+(assert (and (<= (* (- 1.0 (* 4.0 u)) sp) spc) (<= spc (* (+ 1.0 (* 4.0 u)) sp))))
+(define-fun lo3 () Real (* (- 1.0 u) (- 1.0 u) (- 1.0 u)))
+(define-fun hi3 () Real (* (+ 1.0 u) (+ 1.0 u) (+ 1.0 u)))
+(assert (and (<= (* lo3 (+ X1 tr)) ext) (<= ext (* hi3 (+ X1 tr)))))
+(define-fun step () Real (* dt (+ 1.0 eps) (+ 1.0 d1)))
+(define-fun increment () Real (* (+ (* spc step (+ 1.0 d2)) (* eps ext)) (+ 1.0 d3)))
+(define-fun tr_next () Real (* (+ tr increment) (+ 1.0 d4)))
+(assert (not (>= (- tr_next tr) (+ (* sp dt) (* 2.0 u X1)))))
+(check-sat)
+",
+        u = f64_unit_roundoff(),
+        eps = smt_real(TRAVEL_ROUNDING),
+        expect = Status::Proved.header()
+    )
+}
+
+/// Largest skin, in units of the pair's radius sum, for which [`horizon_rounding`] shows that
+/// the margin covers the rounding (an assumption on the scene, not a constant of the code:
+/// the default skin is 5 % of the largest diameter).
+const HORIZON_SKIN_RATIO: f64 = 1e5;
+
+fn horizon_rounding() -> String {
+    horizon_rounding_lemma(HORIZON_MARGIN)
+}
+
+/// The floating-point horizon test with the relative margin `margin` (HORIZON_MARGIN; a
+/// false variant with 0 must be refuted).
+fn horizon_rounding_lemma(margin: f64) -> String {
+    horizon_statements("generated/horizon_rounding.smt2");
+    format!(
+        "; Lemma: horizon_rounding -- the horizon test in floating point: a candidate skipped by
+;   its computed horizon fails the kernel's contact test, fl(fl(R_i + R_j) - d) > 0, at the
+;   step it is skipped. With u = 2^-53 (f64) and the standard model:
+;     Sc = fl(R_i + R_j) = S (1 + d1); when the horizon was set: the computed distance dc0
+;     within 4u of the exact |r0| = a0 (horizon_distance_rounding), G = fl(dc0 - Sc),
+;     T0c = fl(u_i0 + u_j0), Mc = fl(fl(HORIZON_MARGIN Sc) + TRAVEL_ROUNDING T0c) (the
+;     product by 2^-48 is exact), G > Mc, H = fl(T0c + fl(G - Mc)); when it is skipped:
+;     fl(u_i + u_j) < H, the change e of r has |e| = b <= (u_i - u_i0) + (u_j - u_j0) + dlt
+;     (horizon_safety's chain, with the drift-rounding deficit dlt <= sqrt(3) u s < 2u s
+;     of horizon_travel_rounding for both particles, s the skin), the exact distance
+;     a >= a0 - b (triangle inequality), the computed distance dc within 4u of a.
+;   Claim: dc >= Sc, so fl(Sc - dc) <= 0 and the kernel (reference::pair_kinematics, the
+;   SIMD kernel's `touching`) finds no contact. The relative margin pays for the rounding of
+;   the gap (about 5u (S + 2s): relative to the distance, which is at most S + 2s for a listed
+;   pair between builds) and of the contact test (about 5u S) and for the drift deficit;
+;   HORIZON_MARGIN = {hm:e} is about {ulps:.1e} u, so skins up to {ratio:e} (R_i + R_j) are
+;   covered (z3 refutes the claim for 10^6, and for any skin with margin 0); the travel part
+;   2^-48 T0 = 32u T0 pays for the rounding of the travel sums.
+; Justifies: granula_kernels::horizon::{{horizon, wake}} and HORIZON_MARGIN, TRAVEL_ROUNDING
+;   in floating point: skipping changes no bit of the reference's result.
+; Assumes: the standard model with u = 2^-53 (no underflow, no overflow, no FMA); the skin
+;   s <= {ratio:e} (R_i + R_j) (an assumption on the scene: the default skin is 5 % of the
+;   largest diameter, so this holds unless radii differ by a factor above 10^6); a listed
+;   pair's distance is at most S + 2s while the list lives (listed below S + s, each
+;   particle moves at most s/2 before a rebuild: skin_safety's rule); the travels bound
+;   the displacements up to dlt (horizon_travel_step, horizon_travel_rounding). In the
+;   every-step search (NeighbourMode::Reference) every listed pair touches, so no horizon
+;   is set.
+; Kind: real arithmetic (QF_NRA) about floating point, scalar. Generated by tests/proofs.rs
+;   from HORIZON_MARGIN, TRAVEL_ROUNDING and the statements of horizon and wake; do not edit
+;   (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_NRA)
+(define-fun u () Real {u})
+(define-fun hm () Real {hm_smt})
+(define-fun tr () Real {tr_smt})
+(define-fun K () Real {ratio_smt})
+(declare-const S Real)
+(declare-const s Real)
+(declare-const a0 Real)
+(declare-const dc0 Real)
+(declare-const T0 Real)
+(declare-const T Real)
+(declare-const b Real)
+(declare-const dlt Real)
+(declare-const a Real)
+(declare-const dc Real)
+(declare-const d1 Real)
+(declare-const d2 Real)
+(declare-const d3 Real)
+(declare-const d4 Real)
+(declare-const d5 Real)
+(declare-const d6 Real)
+(declare-const d7 Real)
+(declare-const d8 Real)
+(define-fun within ((x Real) (b Real)) Bool (<= (- b) x b))
+(assert (and (within d1 u) (within d2 u) (within d3 u) (within d4 u)))
+(assert (and (within d5 u) (within d6 u) (within d7 u) (within d8 u)))
+(assert (> S 0.0))
+(assert (and (>= s 0.0) (<= s (* K S))))
+; when the horizon was set
+(assert (and (>= a0 0.0) (<= a0 (+ S (* 2.0 s)))))
+(assert (and (<= (* (- 1.0 (* 4.0 u)) a0) dc0) (<= dc0 (* (+ 1.0 (* 4.0 u)) a0))))
+(define-fun Sc () Real (* S (+ 1.0 d1)))
+(define-fun G () Real (* (- dc0 Sc) (+ 1.0 d2)))
+(assert (>= T0 0.0))
+(define-fun T0c () Real (* T0 (+ 1.0 d3)))
+(define-fun Mc () Real (* (+ (* hm Sc (+ 1.0 d4)) (* tr T0c)) (+ 1.0 d5)))
+(assert (> G Mc))
+(define-fun H () Real (* (+ T0c (* (- G Mc) (+ 1.0 d6))) (+ 1.0 d7)))
+; when it is skipped
+(assert (>= T 0.0))
+(assert (< (* T (+ 1.0 d8)) H))
+(assert (and (>= dlt 0.0) (<= dlt (* 2.0 u s))))
+(assert (and (>= b 0.0) (<= b (+ (- T T0) dlt))))
+(assert (and (>= a 0.0) (>= a (- a0 b))))
+(assert (and (<= (* (- 1.0 (* 4.0 u)) a) dc) (<= dc (* (+ 1.0 (* 4.0 u)) a))))
+(assert (not (>= dc Sc)))
+(check-sat)
+",
+        hm = margin,
+        ulps = margin / (f64::EPSILON / 2.0),
+        ratio = HORIZON_SKIN_RATIO,
+        u = f64_unit_roundoff(),
+        hm_smt = smt_real(margin),
+        tr_smt = smt_real(TRAVEL_ROUNDING),
+        ratio_smt = smt_real(HORIZON_SKIN_RATIO),
+        expect = Status::Proved.header()
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// Generated lemma: accumulation order of the slot ranges (parsed from reference.rs).
+
+/// The statements of `pub fn <name>(` in reference.rs, trimmed, without blank or comment
+/// lines.
+fn reference_body(name: &str) -> Vec<&'static str> {
+    let start = REFERENCE_RS
+        .find(&format!("pub fn {name}("))
+        .unwrap_or_else(|| panic!("kernels/src/reference.rs has no `pub fn {name}(`: update tests/proofs.rs"));
+    REFERENCE_RS[start..]
+        .lines()
+        .skip(1)
+        .take_while(|l| *l != "}")
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("//"))
+        .collect()
+}
+
+/// A condition of the code over the slots `i`, `j`, `lo`, `hi` (comparisons joined by `||`
+/// or `&&`) as an SMT-LIB term.
+fn smt_condition(code: &str) -> String {
+    let comparison = |c: &str| -> String {
+        let words: Vec<&str> = c.split_whitespace().collect();
+        let known = |w: &str| matches!(w, "i" | "j" | "lo" | "hi");
+        match words[..] {
+            [a, op @ ("<" | "<=" | ">" | ">="), b] if known(a) && known(b) => format!("({op} {a} {b})"),
+            [a, "==", b] if known(a) && known(b) => format!("(= {a} {b})"),
+            _ => panic!("reference.rs: cannot translate the condition `{c}` of scatter_pairs_range: update tests/proofs.rs"),
+        }
+    };
+    if code.contains("||") {
+        format!("(or {})", code.split("||").map(|c| comparison(c.trim())).collect::<Vec<_>>().join(" "))
+    } else if code.contains("&&") {
+        format!("(and {})", code.split("&&").map(|c| comparison(c.trim())).collect::<Vec<_>>().join(" "))
+    } else {
+        comparison(code.trim())
+    }
+}
+
+/// The conditions of `scatter_pairs_range`, as written and as SMT-LIB terms: skip in the loop
+/// over the pairs below `own` (after `!in_contact[k] || `), break of the loop from `own`, and
+/// whether that loop adds to the second slot.
+fn scatter_conditions() -> [(String, String); 3] {
+    let body = reference_body("scatter_pairs_range");
+    let find = |s: &str| body.iter().position(|l| *l == s).unwrap_or_else(|| panic!("reference.rs scatter_pairs_range lacks `{s}`: update tests/proofs.rs"));
+    let incoming = find("for k in 0..own.min(n) {");
+    let own_loop = find("for k in own..n {");
+    assert!(incoming < own_loop, "reference.rs scatter_pairs_range: the loops changed order");
+    for (loop_start, statements) in [
+        (incoming, &["let j = pair_j[k] as usize;", "let j = j - lo;", "fx[j] -= f.fx[k];", "tx[j] += f.cx[k];"][..]),
+        (own_loop, &["let i = pair_i[k] as usize;", "let i = i - lo;", "fx[i] += f.fx[k];", "tx[i] += f.cx[k];", "let j = pair_j[k] as usize;", "fx[j] -= f.fx[k];"][..]),
+    ] {
+        for s in statements {
+            assert!(body[loop_start..].contains(s), "reference.rs scatter_pairs_range lacks `{s}`: update tests/proofs.rs");
+        }
+    }
+    let condition = |line: &str| line.strip_prefix("if ").and_then(|l| l.strip_suffix(" {")).map(str::to_string);
+    let skip = body[incoming..own_loop]
+        .iter()
+        .find_map(|l| condition(l).and_then(|c| c.strip_prefix("!in_contact[k] || ").map(str::to_string)))
+        .expect("reference.rs scatter_pairs_range: the skip test of the incoming loop (`if !in_contact[k] || ... {`) is missing");
+    let rest = &body[own_loop..];
+    let stop = rest
+        .windows(2)
+        .find_map(|w| if w[1] == "break;" { condition(w[0]) } else { None })
+        .expect("reference.rs scatter_pairs_range: the break of the own loop is missing");
+    let second = rest
+        .iter()
+        .filter_map(|l| condition(l))
+        .find(|c| c.contains('j') && !c.contains("in_contact"))
+        .expect("reference.rs scatter_pairs_range: the test before adding to the second slot is missing");
+    assert!(rest.contains(&"if !in_contact[k] {") && rest.contains(&"continue;"), "reference.rs scatter_pairs_range: the own loop no longer skips candidates not in contact");
+    [skip, stop, second].map(|c| {
+        let smt = smt_condition(&c);
+        (c, smt)
+    })
+}
+
+fn accumulation_range_order() -> String {
+    accumulation_lemma(true)
+}
+
+/// The slot-range accumulation with (`incoming`) or without its loop over the pairs whose
+/// first slot lies below the range (a false variant).
+fn accumulation_lemma(incoming: bool) -> String {
+    let [(skip_code, skip), (stop_code, stop), (second_code, second)] = scatter_conditions();
+    let from_below = if incoming { "(and (< p own) (not (skip i j lo hi)) (= j k))" } else { "false" };
+    // The second check does not involve the incoming loop; the false variant is the first alone.
+    let monotone = if incoming {
+        format!(
+            "(reset)
+; the stop condition is monotone in the (sorted) first slot
+(set-logic QF_LIA)
+(declare-const i Int)
+(declare-const j Int)
+(declare-const i2 Int)
+(declare-const j2 Int)
+(declare-const lo Int)
+(declare-const hi Int)
+(define-fun stop ((i Int) (j Int) (lo Int) (hi Int)) Bool {stop})
+(assert (and (<= i i2) (< i j) (< i2 j2)))
+(assert (stop i j lo hi))
+(assert (not (stop i2 j2 lo hi)))
+(check-sat)
+"
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "; Lemma: accumulation_range_order -- summing slot ranges separately visits each slot's
+;   pairs in the serial order. For a pair list sorted by (first, second) with
+;   first < second < n, take a pair p = (i, j), a slot range lo <= k < hi (the slots one
+;   thread sums) and own, the first pair with first >= lo (p < own iff i < lo: the list is
+;   sorted and world.rs accumulate_par passes first.partition_point(|&i| i < lo)). Then the
+;   contributions of p to slot k in scatter_pairs_range(lo, .., own) -- from the pairs below
+;   own, `-F` to the second slot unless `!in_contact[k] || {skip_code}`; from own on, stopping at
+;   `{stop_code}`, `+F` to the first slot and `-F` to the second if `{second_code}`
+;   (conditions parsed from the code) -- are exactly those of the serial pass
+;   scatter_pairs = scatter_pairs_range(0, .., 0) over all n slots, and exactly the entries of
+;   Csr::build (`+` at the first slot, `-` at the second), and p adds to k at most once.
+;   Second check: the stop condition holds for every later pair once it holds (it is
+;   monotone in the sorted first slot), so the loop from own visits exactly the pairs with
+;   own <= p and not stop(i). Both passes visit the pairs in increasing p (the loop over
+;   0..own, then the loop from own; the serial loop over 0..n; Csr::build scatters in list
+;   order), so every slot receives the same terms in the same order: the same bits, for any
+;   split into ranges (accumulate_par's ranges partition 0..n: starts[0] = 0, increasing).
+;   Candidates not in contact are skipped alike by every pass (and would add a zero:
+;   lanes_zero_sum). So newton_total_csr's bound holds for scatter_pairs and the threaded
+;   accumulation too.
+; Justifies: granula_kernels::reference::{{scatter_pairs, scatter_pairs_range}} and
+;   src/world.rs accumulate_par (threads give the serial bits), and the claim of
+;   scatter_pairs that it sums in the order of accumulate_pairs with Csr::build.
+; Assumes: the list is sorted by (first, second) with first < second (CellSearch::find
+;   and ContactList keep it so; horizon::wake keeps list order); own is the partition point
+;   of first < lo; the torque columns follow the force columns (the same loop bodies add
+;   +c to both slots).
+; Kind: linear integer arithmetic (QF_LIA), one pair and one slot (two checks). Generated
+;   by tests/proofs.rs from the loop conditions of scatter_pairs_range in
+;   kernels/src/reference.rs; do not edit (GRANULA_BLESS_PROOFS=1 regenerates it).
+{expect}
+(set-logic QF_LIA)
+(declare-const n Int)
+(declare-const lo Int)
+(declare-const hi Int)
+(declare-const own Int)
+(declare-const p Int)
+(declare-const i Int)
+(declare-const j Int)
+(declare-const k Int)
+; conditions of scatter_pairs_range, as written in reference.rs
+(define-fun skip ((i Int) (j Int) (lo Int) (hi Int)) Bool {skip})
+(define-fun stop ((i Int) (j Int) (lo Int) (hi Int)) Bool {stop})
+(define-fun second ((i Int) (j Int) (lo Int) (hi Int)) Bool {second})
+; what slot k receives from pair p in a pass over the slots lo..hi
+(define-fun plus ((lo Int) (hi Int) (own Int)) Bool (and (>= p own) (not (stop i j lo hi)) (= i k)))
+(define-fun minus ((lo Int) (hi Int) (own Int)) Bool
+  (or {from_below}
+      (and (>= p own) (not (stop i j lo hi)) (second i j lo hi) (= j k))))
+(assert (and (<= 0 i) (< i j) (< j n) (<= 0 p)))
+(assert (and (<= 0 lo) (< lo hi) (<= hi n) (<= lo k) (< k hi)))
+(assert (= (< p own) (< i lo)))
+(assert (not (and (= (plus lo hi own) (plus 0 n 0))
+                  (= (minus lo hi own) (minus 0 n 0))
+                  (= (plus 0 n 0) (= i k))
+                  (= (minus 0 n 0) (= j k))
+                  (not (and (plus lo hi own) (minus lo hi own))))))
+(check-sat)
+{monotone}",
+        expect = Status::Proved.header()
     )
 }
