@@ -1,38 +1,76 @@
 //! `granula pack`: forms the benchmark's packing the way the paper did (MODEL.md, "The
 //! benchmark scene"; seed paper, section 2) — balls poured into a cylinder under gravity and
-//! settled until at rest — and writes it as a packing CSV that `granula impact` reads.
+//! settled until at rest — and writes it as the packing CSV that `granula impact` reads.
 //!
 //! # Method
 //!
+//! The container is an infinite cylinder of inner radius `r` about the z axis (open at the
+//! top) on a floor at `z = 0`; gravity points along −z; balls and walls share one material.
+//! Each dynamic phase is a [`World`] built from the previous phase's final state (positions,
+//! velocities and spins by ball index).
+//!
 //! 1. **Pre-placement** ([`PackPhase::Placement`]): the balls are put one by one at uniformly
-//!    random positions in a column of the container's radius (random sequential addition,
-//!    each ball at least `PLACEMENT_GAP·R` from every other ball and from the walls) to the
-//!    height at which they fill [`PackOptions::initial_fraction`] of it: a loose cloud that
-//!    then falls as a pour.
-//! 2. **Soft frictionless settling** ([`PackPhase::Soft`]): the cloud falls under gravity onto
-//!    the floor with a reduced Young's modulus ([`PackOptions::soft_youngs_modulus`], 5e7 Pa
-//!    by default), no friction and a low restitution. Without friction the balls slide into
-//!    the dense random packing (about 0.64 in the bulk); the soft contacts allow a time step
-//!    ~30× longer than steel's. It ends once every ball has had time to land and the
-//!    kinetic energy is below [`PackOptions::soft_kinetic_ratio`]` · E_ref` (see below).
-//! 3. **Separation** ([`PackPhase::Separation`]): the soft contacts overlap by up to ~1e-3 R
-//!    under the weight of the column, which at 200 GPa would store ~10⁴× more elastic energy
-//!    and blow the packing apart. They are removed geometrically: Jacobi projection sweeps
-//!    move each pair apart along its normal by its overlap (shared half and half, each ball's
-//!    corrections averaged over its contacts) and push balls out of the floor and the
-//!    cylinder, until the largest overlap is at most [`PackOptions::separation_tolerance`]` · R`.
-//!    The balls move by a few µm (the column lengthens by the sum of its soft overlaps).
-//! 4. **Relaxation at the real stiffness** ([`PackPhase::Hard`]): the separated packing is
-//!    settled under gravity with steel's E = 200 GPa, ν = 0.3, ρ = 7800 kg/m³, no friction
-//!    and a low restitution, until the kinetic energy is below
-//!    [`PackOptions::kinetic_ratio`]` · E_ref`. The balls sink into their contacts by the
-//!    Hertz overlap of their weight (~1e-8 m ≈ 1e-5 R). A frictionless static packing is an
-//!    equilibrium of normal forces only, so it is also at rest with friction and the
-//!    tangential springs at zero, as an impact run starts.
+//!    random positions in the container up to the height `H₀` at which they fill
+//!    [`PackOptions::initial_fraction`] of it (random sequential addition, each ball at least
+//!    [`PLACEMENT_GAP`]` · R` from every other ball and from the walls): a loose cloud at rest,
+//!    about four times as tall as the packing.
+//! 2. **Pour** ([`PackPhase::Pour`]): the cloud falls onto the floor under gravity with a
+//!    reduced Young's modulus ([`PackOptions::soft_youngs_modulus`], 5e7 Pa), **without
+//!    friction** and with a moderate restitution ([`PackOptions::pour_restitution`]).
+//!    Frictionless balls slide past each other into a dense random packing (core fraction
+//!    ≈ 0.63, where frictional balls jam near 0.60); a dilute cloud, which lands over a
+//!    longer time, and some bouncing give a denser pile than a dense cloud or strong
+//!    damping (measured on 2000 balls: +0.005 in fraction from `φ₀` = 0.3 to 0.15 and
+//!    restitution 0.2 to 0.5). The soft contacts allow a time step 15× longer than steel's.
+//!    The pour ends once every ball has had time to land (`t ≥ sqrt(2 H₀/g)`) and the
+//!    kinetic energy is below [`PackOptions::pour_kinetic_ratio`]` · E_ref`: the bulk has
+//!    settled, while the free surface of a frictionless pile would go on flowing (it has no
+//!    angle of repose).
+//! 3. **Freeze** ([`PackPhase::Freeze`]): friction ([`PackOptions::friction`]) is switched on
+//!    at the same soft stiffness, which stops the flow, and the packing is relaxed to rest
+//!    (kinetic energy below [`PackOptions::freeze_kinetic_ratio`]` · E_ref`).
+//! 4. **Separation** ([`PackPhase::Separation`]): under the weight of the column the soft
+//!    contacts overlap by up to ~1 % of R; at 200 GPa these overlaps would store ~10⁴× more
+//!    elastic energy and blow the packing apart. They are removed geometrically by
+//!    Gauss–Seidel sweeps that move both balls of each overlapping pair apart along their
+//!    line of centres by half the overlap, and push balls out of the floor and the wall,
+//!    until the largest overlap is at most [`PackOptions::separation_tolerance`]` · R`
+//!    (about the overlap of a ball's weight at 200 GPa). The balls move by micrometres and
+//!    the column lengthens by the sum of its soft overlaps, but the sweeps open some
+//!    contacts: a few balls are left hanging by up to ~10 µm, and some surface balls lose a
+//!    support and slide. Velocities are set to zero.
+//! 5. **Settling** ([`PackPhase::Settle`]): with friction, under gravity, until the kinetic
+//!    energy is below [`PackOptions::stage_kinetic_ratio`]` · E_ref` and no ball feels an
+//!    unbalanced force (contacts and weight) above [`PackOptions::force_tolerance`] of its
+//!    weight: the hanging balls drop into place and the sliding ones find a new rest.
+//!    Steps 4 and 5 are done first at an intermediate modulus
+//!    ([`PackOptions::intermediate_moduli`], 3e9 Pa, where this rearrangement of tens of
+//!    milliseconds costs 5× fewer steps than at 200 GPa), then at the real E = 200 GPa, where
+//!    the second separation moves the balls only by the ~20× smaller overlaps of 3e9 Pa and
+//!    the settling ends at the final thresholds, [`PackOptions::kinetic_ratio`]` · E_ref` and
+//!    the same force tolerance: a static packing whose balls sink into their contacts by
+//!    the Hertz overlap of their load, ~1e-5 R.
+//!
+//! In the freeze and the settling the balls are kept from rotating (their angular
+//! velocities are set to zero after every step). The contact law has no rolling
+//! resistance, so a ball resting in the groove between two others would otherwise roll
+//! along it for a long time before it finds a pocket; without spin it can only slide,
+//! which friction stops. (A numerical device for reaching rest, like the rolling friction
+//! of packing generators; the written packing holds positions only.)
+//!
+//! Time steps: the shortest Hertz collision ([`PackOptions::dt`]) at the phase's modulus,
+//! over [`PackOptions::steps_per_collision`], at the fall speed `sqrt(2 g H₀)` in the pour
+//! and the freeze (6.1e-6 s) and at [`PackOptions::settle_speed`] in the settlings
+//! (2.4e-6 s at 3e9 Pa, 4.5e-7 s = 0.41 of steel's Rayleigh time at 200 GPa).
 //!
 //! `E_ref = N m g (2R)` is the energy that lifts every ball by one diameter (7.85e-3 J for
-//! the benchmark); the default threshold `1e-9 E_ref` (7.9e-12 J, an rms speed of about
-//! 6e-6 m/s) is 1e-15 of the impact's kinetic energy at 160 m/s.
+//! the benchmark). The default rest threshold `1e-9 E_ref` (7.9e-12 J, an rms speed of
+//! 6e-6 m/s) is 1.5e-15 of the impact's kinetic energy at 160 m/s, and a ball at that speed
+//! moves 1e-9 m during the 200 µs of the impact, a tenth of its contact overlap.
+//!
+//! The written packing is static with friction at 200 GPa. The impact run starts it with
+//! zero tangential springs and without gravity; its weight-induced overlaps (~1e-5 R) then
+//! relax with an elastic energy ~1e-11 of the impact's.
 //!
 //! # Fill height and volume fraction
 //!
@@ -41,19 +79,21 @@
 //! of [`PROFILE_SLAB`]` · R` over the container's cross-section `π r²`), smoothed by a moving
 //! average over one ball diameter (which removes the layering): the **fill height** `h` is
 //! the highest `z` (floor at `z = 0`) where the smoothed profile is half the bulk fraction
-//! `φ_b`, the mean of the profile over the middle half of the column,
-//! `z ∈ [¼, ¾] · z_top` (`z_top`: the highest ball top). The **volume fraction** is
-//! `M / (ρ π r² h)` with `M` the total mass. The report also gives `z_top` and the core
-//! fraction (balls' volume in `ρ < r − 5R`, `5R < z < h − 5R`).
+//! `φ_b`, its mean over the middle half of the column, `z ∈ [¼, ¾] · z_top` (`z_top`: the
+//! highest ball top). The **volume fraction** is `M / (ρ π r² h)` with `M` the total mass.
+//! The report also gives `z_top`, `φ_b` and the core fraction (ball volume with centres in
+//! `ρ < r − 5R`, `5R < z < h − 5R`, over that volume).
 //!
 //! # Determinism
 //!
 //! Every phase is a fixed sequence of floating-point operations on the state: the random
 //! numbers come from [`crate::packing::rng`] with the seed, the world's step is bitwise
-//! deterministic (and independent of its thread count), the stopping tests are evaluated
-//! on the state every [`CHECK_EVERY`] steps, and the separation sweeps run in a fixed order.
-//! So a seed gives the same packing bit for bit on every run on the same build; the CSV
-//! holds no wall-clock times (they go to the JSON report only).
+//! deterministic and independent of its thread count, the spin reset, the separation sweeps
+//! and the stopping tests (every [`CHECK_EVERY`] steps, sums in stable-id order) run in a
+//! fixed order. So a seed gives the same packing bit for bit on every run of the same build
+//! on the same platform; the CSV holds no wall-clock times and no thread count (the JSON
+//! report does). Parameters such as the time steps go through `powf`, and the world's
+//! damping solve through `ln`/`exp`, whose last bit may differ between C libraries.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -65,8 +105,8 @@ use serde::Serialize;
 use crate::kernels::material::{effective_youngs_modulus, sphere_mass};
 use crate::packing::{rng, uniform};
 use crate::scales::{rayleigh_time, HertzCollision};
-use crate::scene::{Material, Scene, SceneError, WallKind};
-use crate::world::World;
+use crate::scene::{Material, ParticleSpec, Scene, SceneError, WallKind};
+use crate::world::{World, WorldOptions};
 
 /// Smallest distance between surfaces at pre-placement, as a fraction of the radius: no two
 /// balls (and no ball and a wall) touch at the start.
@@ -76,7 +116,7 @@ pub const CHECK_EVERY: u64 = 100;
 /// Thickness of the slabs of the solid-fraction profile, as a fraction of the radius.
 pub const PROFILE_SLAB: f64 = 0.05;
 /// Largest number of separation sweeps before [`PackError::Separation`].
-pub const MAX_SEPARATION_SWEEPS: u64 = 200_000;
+pub const MAX_SEPARATION_SWEEPS: u64 = 100_000;
 /// Random positions tried per ball on average before pre-placement gives up.
 pub const MAX_PLACEMENT_TRIES_PER_BALL: usize = 10_000;
 
@@ -99,28 +139,55 @@ pub struct PackOptions {
     pub gravity: f64,
     /// Seed of the pre-placement.
     pub seed: u64,
-    /// Solid fraction of the loose pre-placed column, of the container volume below its top
-    /// (0.3; random sequential addition cannot go much above 0.35).
+    /// Solid fraction of the loose pre-placed cloud, of the container volume below its top
+    /// `H₀` (0.15: a cloud about four times as tall as the packing; random sequential
+    /// addition cannot go much above 0.35).
     pub initial_fraction: f64,
-    /// Young's modulus of the soft settling, Pa (5e7).
+    /// Young's modulus of the pour and the freeze, Pa (5e7).
     pub soft_youngs_modulus: f64,
-    /// Coefficient of restitution in both settling phases (0.2), ball–ball and ball–wall.
+    /// Coefficient of restitution of the pour, ball–ball and ball–wall (0.5): the pile
+    /// keeps some agitation while it forms, which lets it rearrange into a denser packing
+    /// than a strongly damped pour.
+    pub pour_restitution: f64,
+    /// Coefficient of restitution of the freeze and the settlings (0.2), which damps them
+    /// quickly.
     pub restitution: f64,
-    /// Soft-phase time step as a fraction of the shortest soft Hertz collision at the largest
-    /// fall speed `sqrt(2 g H₀)`: steps per collision (40).
-    pub soft_steps_per_collision: f64,
-    /// Hard-phase time step as a fraction of steel's Rayleigh time (0.25, see [`pack`]).
-    pub hard_dt_rayleigh: f64,
-    /// The soft phase ends when the kinetic energy is below this times `E_ref` (1e-6).
-    pub soft_kinetic_ratio: f64,
-    /// The written packing has a kinetic energy below this times `E_ref` (1e-9).
+    /// Friction coefficient of the freeze and the settlings, ball–ball and ball–wall (0.3,
+    /// the benchmark's); the pour is frictionless.
+    pub friction: f64,
+    /// Steps per shortest Hertz collision that set the time steps ([`PackOptions::dt`], 25).
+    pub steps_per_collision: f64,
+    /// Collision speed that sets the time step of the settlings, m/s (0.05): the balls there
+    /// fall at most through the gaps the separation leaves, up to a few tens of µm
+    /// (0.02 m/s after 20 µm), or slide off a lost support.
+    pub settle_speed: f64,
+    /// The pour ends when the kinetic energy is below this times `E_ref` (2e-3).
+    pub pour_kinetic_ratio: f64,
+    /// The freeze ends when the kinetic energy is below this times `E_ref` (1e-7).
+    pub freeze_kinetic_ratio: f64,
+    /// The written packing (the last settling) has a kinetic energy below this times `E_ref`
+    /// (1e-9).
     pub kinetic_ratio: f64,
-    /// Largest overlap left by the separation, as a fraction of the radius (1e-6).
+    /// At the end of every settling no ball feels an unbalanced force (contacts and weight)
+    /// above this times its weight (1e-2).
+    pub force_tolerance: f64,
+    /// Largest overlap left by a separation, as a fraction of the radius (1e-5, about the
+    /// overlap of a ball's weight at 200 GPa).
     pub separation_tolerance: f64,
-    /// Longest simulated soft settling, s (2); beyond it [`PackError::NotSettled`].
-    pub max_soft_time: f64,
-    /// Longest simulated relaxation at the real stiffness, s (0.1).
-    pub max_hard_time: f64,
+    /// Longest simulated pour, s (1); beyond it [`PackError::NotSettled`].
+    pub max_pour_time: f64,
+    /// Longest simulated freeze, s (0.5).
+    pub max_freeze_time: f64,
+    /// Young's moduli of the settling steps before the real one, Pa ([3e9]); each is preceded
+    /// by a separation (module docs, steps 4 and 5).
+    pub intermediate_moduli: Vec<f64>,
+    /// A settling step before the last ends when the kinetic energy is below this times
+    /// `E_ref` (1e-8) and the unbalanced forces are below `force_tolerance`.
+    pub stage_kinetic_ratio: f64,
+    /// Longest simulated settling step, s (0.1).
+    pub max_settle_time: f64,
+    /// Worker threads of the worlds (0: one per core). The packing does not depend on it.
+    pub threads: usize,
 }
 
 impl Default for PackOptions {
@@ -134,16 +201,24 @@ impl Default for PackOptions {
             density: 7800.0,
             gravity: 9.81,
             seed: 1,
-            initial_fraction: 0.3,
+            initial_fraction: 0.15,
             soft_youngs_modulus: 5e7,
+            pour_restitution: 0.5,
             restitution: 0.2,
-            soft_steps_per_collision: 40.0,
-            hard_dt_rayleigh: 0.25,
-            soft_kinetic_ratio: 1e-6,
+            friction: 0.3,
+            steps_per_collision: 25.0,
+            settle_speed: 0.05,
+            pour_kinetic_ratio: 2e-3,
+            freeze_kinetic_ratio: 1e-7,
             kinetic_ratio: 1e-9,
-            separation_tolerance: 1e-6,
-            max_soft_time: 2.0,
-            max_hard_time: 0.1,
+            force_tolerance: 1e-2,
+            separation_tolerance: 1e-5,
+            max_pour_time: 1.0,
+            max_freeze_time: 0.5,
+            intermediate_moduli: vec![3e9],
+            stage_kinetic_ratio: 1e-8,
+            max_settle_time: 0.1,
+            threads: 1,
         }
     }
 }
@@ -174,8 +249,8 @@ pub enum PackError {
     },
     /// A dynamic phase did not come to rest within its longest time.
     #[error(
-        "{phase} phase: kinetic energy {kinetic_energy:e} J still above {threshold:e} J after {time} s \
-         (raise `{field}` or lower the restitution)"
+        "{phase} not at rest after {time} s: kinetic energy {kinetic_energy:e} J (at rest: ≤ {threshold:e} J), \
+         largest unbalanced force {force:e} weights (at rest: ≤ {force_tolerance:e}); raise `{field}`"
     )]
     NotSettled {
         /// The phase.
@@ -188,9 +263,13 @@ pub enum PackError {
         kinetic_energy: f64,
         /// The threshold, J.
         threshold: f64,
+        /// Largest unbalanced force over the weight then.
+        force: f64,
+        /// Its tolerance.
+        force_tolerance: f64,
     },
     /// The separation sweeps did not remove the overlaps.
-    #[error("separation: largest overlap {overlap:e} m still above {tolerance:e} m after {sweeps} sweeps")]
+    #[error("separation: the largest overlap {overlap:e} m is still above {tolerance:e} m after {sweeps} sweeps")]
     Separation {
         /// Largest overlap left, m.
         overlap: f64,
@@ -199,8 +278,14 @@ pub enum PackError {
         /// Sweeps done.
         sweeps: u64,
     },
-    /// A phase's scene was refused (should not happen for valid options).
-    #[error("{phase} phase scene: {source}")]
+    /// The state became non-finite (a time step far too long for the options).
+    #[error("{phase}: the state became non-finite; raise `steps_per_collision`")]
+    Diverged {
+        /// The phase.
+        phase: PackPhase,
+    },
+    /// A phase's scene was refused (a bug: valid options give valid scenes).
+    #[error("{phase}: scene refused: {source}")]
     Scene {
         /// The phase.
         phase: PackPhase,
@@ -223,23 +308,26 @@ pub enum PackError {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PackPhase {
-    /// Random sequential addition of the loose column.
+    /// Random sequential addition of the loose cloud.
     Placement,
-    /// Soft frictionless settling under gravity.
-    Soft,
-    /// Geometric removal of the soft overlaps.
-    Separation,
-    /// Damped relaxation at the real stiffness under gravity.
-    Hard,
+    /// Soft frictionless fall and settling under gravity.
+    Pour,
+    /// Soft relaxation with friction.
+    Freeze,
+    /// Geometric removal of the overlaps before settling step k (1, 2, …).
+    Separation(u8),
+    /// Settling step k with friction at a higher stiffness (the last at the real one).
+    Settle(u8),
 }
 
 impl std::fmt::Display for PackPhase {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             PackPhase::Placement => "placement",
-            PackPhase::Soft => "soft settling",
-            PackPhase::Separation => "separation",
-            PackPhase::Hard => "relaxation at 200 GPa",
+            PackPhase::Pour => "pour",
+            PackPhase::Freeze => "freeze",
+            PackPhase::Separation(k) => return write!(f, "separation {k}"),
+            PackPhase::Settle(k) => return write!(f, "settling {k}"),
         })
     }
 }
@@ -249,17 +337,17 @@ impl std::fmt::Display for PackPhase {
 pub struct PackProgress {
     /// The current phase.
     pub phase: PackPhase,
-    /// Work done in the phase: balls placed, steps taken, or sweeps done.
+    /// Work done in the phase: balls placed, steps taken or sweeps done.
     pub done: u64,
     /// Upper bound of `done` for the phase (the phase usually ends earlier, when `residual`
     /// falls below `target`).
     pub total: u64,
     /// Simulated time of the phase, s (0 for placement and separation).
     pub time: f64,
-    /// What the phase drives down: kinetic energy (J) in the dynamic phases, largest
+    /// What the phase drives down: the kinetic energy (J) in the dynamic phases, the largest
     /// overlap (m) in the separation, 0 in the placement.
     pub residual: f64,
-    /// The value of `residual` that ends the phase (same unit).
+    /// The `residual` that ends the phase (same unit).
     pub target: f64,
     /// Whether the phase has just ended.
     pub finished: bool,
@@ -270,18 +358,28 @@ pub struct PackProgress {
 pub struct PhaseReport {
     /// The phase.
     pub phase: PackPhase,
+    /// Young's modulus, Pa (0 for placement and separation).
+    pub youngs_modulus: f64,
+    /// Friction coefficient (0 for placement and separation).
+    pub friction: f64,
+    /// Coefficient of restitution (0 for placement and separation).
+    pub restitution: f64,
     /// Steps (dynamic phases), sweeps (separation) or random positions tried (placement).
     pub steps: u64,
     /// Time step, s (0 for placement and separation).
     pub dt: f64,
-    /// Simulated time, s (0 for placement and separation).
+    /// Simulated time, s.
     pub simulated_time: f64,
     /// Wall-clock time, s.
     pub seconds: f64,
     /// The phase's residual at its end (see [`PackProgress::residual`]).
     pub residual: f64,
-    /// The phase's target (see [`PackProgress::target`]).
+    /// The target that ended the phase (see [`PackProgress::target`]).
     pub target: f64,
+    /// Largest unbalanced force on a ball at the end over its weight (dynamic phases).
+    pub max_unbalanced_force: f64,
+    /// Largest ball speed at the end, m/s.
+    pub max_speed: f64,
 }
 
 /// Measured properties of the written packing.
@@ -307,15 +405,17 @@ pub struct PackReport {
     pub reference_energy: f64,
     /// Largest ball speed at the end, m/s.
     pub max_speed: f64,
+    /// Largest unbalanced force `|F + m g|` on a ball (contacts and weight) over its weight.
+    pub max_unbalanced_force: f64,
     /// Fill height `h` (half-bulk-fraction point of the smoothed profile), m.
     pub fill_height: f64,
     /// Highest ball top `max(z + R)`, m.
     pub top_height: f64,
     /// `M / (ρ π r² h)`.
     pub volume_fraction: f64,
-    /// Bulk fraction `φ_b` of the profile (mean over `z ∈ [¼, ¾] z_top`).
+    /// Bulk fraction `φ_b` of the profile (mean over `z ∈ [¼, ¾] z_top`, whole cross-section).
     pub bulk_fraction: f64,
-    /// Fraction of the core `ρ < r − 5R`, `5R < z < h − 5R`.
+    /// Fraction of the core `ρ < r − 5R`, `5R < z < h − 5R` (balls counted by centre).
     pub core_fraction: f64,
     /// Phases in order.
     pub phases: Vec<PhaseReport>,
@@ -355,7 +455,7 @@ impl PackOptions {
         }
         positive("radius", self.radius)?;
         positive("container_radius", self.container_radius)?;
-        if self.container_radius < self.radius * (1.0 + PLACEMENT_GAP) * 2.0 {
+        if self.container_radius <= 2.0 * self.radius * (1.0 + PLACEMENT_GAP) {
             return bad(
                 "container_radius",
                 format!("{} m is too narrow for balls of radius {} m (needs > 2.02 R)", self.container_radius, self.radius),
@@ -372,24 +472,45 @@ impl PackOptions {
         }
         positive("soft_youngs_modulus", self.soft_youngs_modulus)?;
         if self.soft_youngs_modulus > self.youngs_modulus {
-            return bad("soft_youngs_modulus", format!("{} Pa is stiffer than youngs_modulus", self.soft_youngs_modulus));
+            return bad(
+                "soft_youngs_modulus",
+                format!("{} Pa is stiffer than youngs_modulus = {} Pa", self.soft_youngs_modulus, self.youngs_modulus),
+            );
+        }
+        if !(self.pour_restitution > 0.0 && self.pour_restitution <= 1.0) {
+            return bad("pour_restitution", format!("{} is outside (0, 1]", self.pour_restitution));
         }
         if !(self.restitution > 0.0 && self.restitution <= 1.0) {
             return bad("restitution", format!("{} is outside (0, 1]", self.restitution));
         }
-        if !(self.soft_steps_per_collision.is_finite() && self.soft_steps_per_collision >= 10.0) {
-            return bad("soft_steps_per_collision", format!("{} must be ≥ 10", self.soft_steps_per_collision));
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return bad("friction", format!("{} must be a finite coefficient ≥ 0", self.friction));
         }
-        if !(self.hard_dt_rayleigh > 0.0 && self.hard_dt_rayleigh <= 1.0) {
-            return bad("hard_dt_rayleigh", format!("{} is outside (0, 1]", self.hard_dt_rayleigh));
+        if !(self.steps_per_collision.is_finite() && self.steps_per_collision >= 10.0) {
+            return bad("steps_per_collision", format!("{} must be ≥ 10", self.steps_per_collision));
         }
-        positive("soft_kinetic_ratio", self.soft_kinetic_ratio)?;
+        positive("settle_speed", self.settle_speed)?;
+        positive("stage_kinetic_ratio", self.stage_kinetic_ratio)?;
+        let mut below = self.soft_youngs_modulus;
+        for &e in &self.intermediate_moduli {
+            if !(e.is_finite() && e > below && e < self.youngs_modulus) {
+                return bad(
+                    "intermediate_moduli",
+                    format!("{e} Pa: the moduli must rise strictly from soft_youngs_modulus to youngs_modulus"),
+                );
+            }
+            below = e;
+        }
+        positive("pour_kinetic_ratio", self.pour_kinetic_ratio)?;
+        positive("freeze_kinetic_ratio", self.freeze_kinetic_ratio)?;
         positive("kinetic_ratio", self.kinetic_ratio)?;
+        positive("force_tolerance", self.force_tolerance)?;
         if !(self.separation_tolerance > 0.0 && self.separation_tolerance <= 1e-4) {
             return bad("separation_tolerance", format!("{} is outside (0, 1e-4]", self.separation_tolerance));
         }
-        positive("max_soft_time", self.max_soft_time)?;
-        positive("max_hard_time", self.max_hard_time)?;
+        positive("max_pour_time", self.max_pour_time)?;
+        positive("max_freeze_time", self.max_freeze_time)?;
+        positive("max_settle_time", self.max_settle_time)?;
         Ok(())
     }
 
@@ -403,108 +524,158 @@ impl PackOptions {
         self.count as f64 * self.ball_mass() * self.gravity * 2.0 * self.radius
     }
 
-    /// Height of the pre-placed column, m: `N V / (φ₀ π r²)`.
+    /// Height `H₀ = N V / (φ₀ π r²)` of the pre-placed cloud, m.
     pub fn initial_height(&self) -> f64 {
         let v = 4.0 / 3.0 * std::f64::consts::PI * self.radius.powi(3);
         self.count as f64 * v / (self.initial_fraction * std::f64::consts::PI * self.container_radius * self.container_radius)
     }
 
-    /// Soft-phase time step, s: the shortest soft Hertz collision (ball–ball or ball–wall)
-    /// at the largest fall speed `sqrt(2 g H₀)` over `soft_steps_per_collision`, and at most
-    /// a tenth of the soft Rayleigh time.
-    pub fn soft_dt(&self) -> f64 {
-        let e = self.soft_youngs_modulus;
-        let y = effective_youngs_modulus(e, self.poisson_ratio, e, self.poisson_ratio);
-        let m = self.ball_mass();
-        let v = (2.0 * self.gravity * self.initial_height()).sqrt();
-        let pair = HertzCollision::new(0.5 * self.radius, 0.5 * m, y, v).duration;
-        let wall = HertzCollision::new(self.radius, m, y, v).duration;
-        let t_r = rayleigh_time(self.radius, self.density, e, self.poisson_ratio);
-        (pair.min(wall) / self.soft_steps_per_collision).min(0.1 * t_r)
+    /// Largest fall speed of the pour, `sqrt(2 g H₀)`, m/s.
+    pub fn fall_speed(&self) -> f64 {
+        (2.0 * self.gravity * self.initial_height()).sqrt()
     }
 
-    /// Hard-phase time step, s: `hard_dt_rayleigh` times steel's Rayleigh time.
+    /// Time step at Young's modulus `e` (Pa) for collisions at up to `speed` (m/s), s: the
+    /// shortest Hertz collision (ball–ball or ball–wall, MODEL.md
+    /// `t_c ≈ 2.868 (m*²/(R* Y*² v))^(1/5)`) over `steps_per_collision`.
     ///
-    /// The Rayleigh criterion (0.1–0.2 t_R) is made for collisions; at rest the fastest
-    /// motion is a contact vibration. At the largest allowed overlap, 1e-4 R, a 2 mm steel
-    /// pair has `k_n = 4/3 Y* sqrt(R* δ) ≈ 1.0e6 N/m` and `ω = sqrt(k_n/m*) ≈ 2.5e5 rad/s`
-    /// (period 25 µs); 0.25 t_R = 0.27 µs gives ~90 steps per period, and even twelve such
-    /// contacts on one ball keep `ω Δt` far below Verlet's limit of 2.
-    pub fn hard_dt(&self) -> f64 {
-        self.hard_dt_rayleigh * rayleigh_time(self.radius, self.density, self.youngs_modulus, self.poisson_ratio)
+    /// The pour and the freeze use the fall speed (4.1e-6 s at 5e7 Pa), the final settling
+    /// [`PackOptions::settle_speed`] (4.5e-7 s = 0.41 t_Rayleigh at 200 GPa). Near rest the
+    /// fastest motion is a contact vibration: for steel at the largest overlap allowed in the
+    /// written packing, 1e-4 R, a pair has `k_n = 4/3 Y* sqrt(R* δ) ≈ 1.0e6 N/m` and
+    /// `ω = sqrt(k_n/m*) ≈ 2.5e5 rad/s`, so ωΔt = 0.11, far inside velocity Verlet's limit
+    /// ωΔt < 2 even for a ball with twelve such contacts.
+    pub fn dt(&self, e: f64, speed: f64) -> f64 {
+        let y = effective_youngs_modulus(e, self.poisson_ratio, e, self.poisson_ratio);
+        let m = self.ball_mass();
+        let pair = HertzCollision::new(0.5 * self.radius, 0.5 * m, y, speed).duration;
+        let wall = HertzCollision::new(self.radius, m, y, speed).duration;
+        pair.min(wall) / self.steps_per_collision
     }
+
+    /// The Young's moduli of the settling steps: the intermediate ones, then the real one, Pa.
+    pub fn settle_moduli(&self) -> Vec<f64> {
+        let mut m = self.intermediate_moduli.clone();
+        m.push(self.youngs_modulus);
+        m
+    }
+
+    /// Rayleigh time of a ball at Young's modulus `e` (Pa), s (for the report).
+    pub fn rayleigh_time(&self, e: f64) -> f64 {
+        rayleigh_time(self.radius, self.density, e, self.poisson_ratio)
+    }
+}
+
+/// The state carried from one phase to the next, by ball index (stable id).
+struct State {
+    position: Vec<[f64; 3]>,
+    velocity: Vec<[f64; 3]>,
+    spin: Vec<[f64; 3]>,
 }
 
 /// Forms the packing described by `options`, reporting progress to `progress`.
 pub fn pack(options: &PackOptions, progress: &mut dyn FnMut(PackProgress)) -> Result<Packing, PackError> {
     options.validate()?;
+    let o = options;
     let start = Instant::now();
     let mut phases = Vec::new();
 
     // 1. Pre-placement.
     let t = Instant::now();
-    let (mut positions, tries) = place(options, progress)?;
+    let (position, tries) = place(o, progress)?;
     phases.push(PhaseReport {
         phase: PackPhase::Placement,
+        youngs_modulus: 0.0,
+        friction: 0.0,
+        restitution: 0.0,
         steps: tries,
         dt: 0.0,
         simulated_time: 0.0,
         seconds: t.elapsed().as_secs_f64(),
         residual: 0.0,
         target: 0.0,
+        max_unbalanced_force: f64::NAN,
+        max_speed: 0.0,
     });
+    let n = position.len();
+    let mut state = State { position, velocity: vec![[0.0; 3]; n], spin: vec![[0.0; 3]; n] };
 
-    // 2. Soft frictionless settling.
-    let e_ref = options.reference_energy();
-    let soft = Material::new("soft", options.soft_youngs_modulus, options.poisson_ratio, options.density, options.restitution, 0.0);
-    let fall_time = (2.0 * options.initial_height() / options.gravity).sqrt();
-    let (report, _, _) = settle(
-        options,
-        PackPhase::Soft,
-        soft,
-        options.soft_dt(),
-        &mut positions,
-        fall_time,
-        options.max_soft_time,
-        "max_soft_time",
-        options.soft_kinetic_ratio * e_ref,
-        progress,
-    )?;
-    phases.push(report);
+    // 2. Pour: soft and frictionless, from rest, until landed and nearly at rest.
+    let e_ref = o.reference_energy();
+    let soft = o.soft_youngs_modulus;
+    let pour = Settle {
+        phase: PackPhase::Pour,
+        youngs_modulus: soft,
+        friction: 0.0,
+        restitution: o.pour_restitution,
+        gravity: o.gravity,
+        speed: o.fall_speed(),
+        min_time: (2.0 * o.initial_height() / o.gravity).sqrt(),
+        max_time: o.max_pour_time,
+        field: "max_pour_time",
+        threshold: o.pour_kinetic_ratio * e_ref,
+        force_tolerance: f64::INFINITY,
+    };
+    phases.push(settle(o, &pour, &mut state, progress)?.0);
 
-    // 3. Separation.
-    phases.push(separate(options, &mut positions, progress)?);
+    // 3. Freeze: friction on, same stiffness, to rest.
+    let freeze = Settle {
+        phase: PackPhase::Freeze,
+        youngs_modulus: soft,
+        friction: o.friction,
+        restitution: o.restitution,
+        gravity: o.gravity,
+        speed: o.fall_speed(),
+        min_time: 0.0,
+        max_time: o.max_freeze_time,
+        field: "max_freeze_time",
+        threshold: o.freeze_kinetic_ratio * e_ref,
+        force_tolerance: f64::INFINITY,
+    };
+    phases.push(settle(o, &freeze, &mut state, progress)?.0);
 
-    // 4. Relaxation at the real stiffness.
-    let steel = Material::new("steel", options.youngs_modulus, options.poisson_ratio, options.density, options.restitution, 0.0);
-    let threshold = options.kinetic_ratio * e_ref;
-    let (report, kinetic_energy, max_speed) = settle(
-        options,
-        PackPhase::Hard,
-        steel,
-        options.hard_dt(),
-        &mut positions,
-        0.0,
-        options.max_hard_time,
-        "max_hard_time",
-        threshold,
-        progress,
-    )?;
-    phases.push(report);
+    // 4., 5. Separation and settling with friction at each stiffness of the ladder, the last
+    // the real one with the final thresholds.
+    let threshold = o.kinetic_ratio * e_ref;
+    let moduli = o.settle_moduli();
+    let mut last = (0.0, 0.0, 0.0);
+    for (k, &e) in moduli.iter().enumerate() {
+        let stage = k as u8 + 1;
+        let final_step = k + 1 == moduli.len();
+        phases.push(separate(o, stage, &mut state, progress)?);
+        let s = Settle {
+            phase: PackPhase::Settle(stage),
+            youngs_modulus: e,
+            friction: o.friction,
+            restitution: o.restitution,
+            gravity: o.gravity,
+            speed: o.settle_speed,
+            min_time: 0.0,
+            max_time: o.max_settle_time,
+            field: "max_settle_time",
+            threshold: if final_step { threshold } else { o.stage_kinetic_ratio * e_ref },
+            force_tolerance: o.force_tolerance,
+        };
+        let (report, end) = settle(o, &s, &mut state, progress)?;
+        phases.push(report);
+        last = end;
+    }
+    let (kinetic_energy, max_speed, unbalanced_force) = last;
 
-    let radii = vec![options.radius; options.count];
-    let m = measure(&positions, &radii, options.container_radius, options.density);
+    let radii = vec![o.radius; n];
+    let m = measure(&state.position, &radii, o.container_radius, o.density);
     let report = PackReport {
-        count: options.count,
+        count: n,
         mass: m.mass,
-        max_overlap_over_radius: m.max_pair_overlap.max(m.max_wall_overlap) / options.radius,
-        max_pair_overlap_over_radius: m.max_pair_overlap / options.radius,
-        max_wall_overlap_over_radius: m.max_wall_overlap / options.radius,
+        max_overlap_over_radius: m.max_pair_overlap.max(m.max_wall_overlap) / o.radius,
+        max_pair_overlap_over_radius: m.max_pair_overlap / o.radius,
+        max_wall_overlap_over_radius: m.max_wall_overlap / o.radius,
         contacts: m.contacts,
         kinetic_energy,
         kinetic_threshold: threshold,
         reference_energy: e_ref,
         max_speed,
+        max_unbalanced_force: unbalanced_force,
         fill_height: m.fill_height,
         top_height: m.top_height,
         volume_fraction: m.volume_fraction,
@@ -513,7 +684,148 @@ pub fn pack(options: &PackOptions, progress: &mut dyn FnMut(PackProgress)) -> Re
         phases,
         seconds: start.elapsed().as_secs_f64(),
     };
-    Ok(Packing { positions, radii, options: options.clone(), report })
+    Ok(Packing { positions: state.position, radii, options: o.clone(), report })
+}
+
+/// One dynamic phase: a settling under gravity in the container.
+struct Settle {
+    phase: PackPhase,
+    /// Young's modulus of balls and walls, Pa.
+    youngs_modulus: f64,
+    /// Friction coefficient.
+    friction: f64,
+    /// Coefficient of restitution.
+    restitution: f64,
+    /// Gravitational acceleration along −z, m/s².
+    gravity: f64,
+    /// Collision speed that sets the time step ([`PackOptions::dt`]), m/s.
+    speed: f64,
+    /// The stopping test is not applied before this simulated time, s.
+    min_time: f64,
+    /// Longest simulated time, s, and the option that sets it.
+    max_time: f64,
+    field: &'static str,
+    /// Kinetic energy at rest, J.
+    threshold: f64,
+    /// Largest unbalanced force at rest over a ball's weight.
+    force_tolerance: f64,
+}
+
+/// Runs the phase `s` from `state` until the simulated time is at least `s.min_time`, the
+/// kinetic energy at most `s.threshold` and the largest unbalanced force at most
+/// `s.force_tolerance` weights (tested every [`CHECK_EVERY`] steps, not at the start: a
+/// phase may start at rest but out of equilibrium), and writes the final state back.
+/// Returns the phase report and the final kinetic energy (J), largest speed (m/s) and
+/// largest unbalanced force over the weight.
+fn settle(
+    o: &PackOptions,
+    s: &Settle,
+    state: &mut State,
+    progress: &mut dyn FnMut(PackProgress),
+) -> Result<(PhaseReport, (f64, f64, f64)), PackError> {
+    let t0 = Instant::now();
+    let phase = s.phase;
+    let dt = o.dt(s.youngs_modulus, s.speed);
+    let material = Material::new("ball", s.youngs_modulus, o.poisson_ratio, o.density, s.restitution, s.friction);
+    let mut scene = Scene::new(dt, s.max_time, vec![material]);
+    scene.gravity = [0.0, 0.0, -s.gravity];
+    // 5 % of the diameter, as the scene default: the list lives ~s/(2 v Δt) steps.
+    scene.skin = 0.1 * o.radius;
+    for k in 0..state.position.len() {
+        scene.particles.push(ParticleSpec {
+            material: 0,
+            radius: o.radius,
+            position: state.position[k],
+            velocity: state.velocity[k],
+            angular_velocity: state.spin[k],
+        });
+    }
+    // The walls are of the balls' material: the container is "the same steel".
+    let axis = [0.0, 0.0, 1.0];
+    let cylinder = WallKind::Cylinder { point: [0.0; 3], axis, radius: o.container_radius, inside: true, length: f64::INFINITY };
+    scene.add_wall("container", cylinder, 0);
+    scene.add_wall("floor", WallKind::Plane { point: [0.0; 3], normal: axis }, 0);
+    if phase != PackPhase::Freeze {
+        scene.validate().map_err(|source| PackError::Scene { phase, source })?;
+    } else {
+        // The freeze starts from the pour's soft contacts, which overlap by up to a few per
+        // cent of R under the weight of the column, by design, while scenes refuse initial
+        // overlaps above MAX_INITIAL_OVERLAP (a guard against mistakes in scene files). So
+        // its settings are validated with one ball, and the state is checked to be finite.
+        let mut probe = scene.clone();
+        probe.particles.truncate(1);
+        probe.validate().map_err(|source| PackError::Scene { phase, source })?;
+        let finite = |v: &[[f64; 3]]| v.iter().all(|a| a.iter().all(|x| x.is_finite()));
+        if !(finite(&state.position) && finite(&state.velocity) && finite(&state.spin)) {
+            return Err(PackError::Diverged { phase });
+        }
+    }
+    let options = WorldOptions { threads: o.threads, energy_ledger: false, ..WorldOptions::default() };
+    let mut world = World::with_options(&scene, options);
+    let max_steps = (s.max_time / dt).ceil() as u64;
+    let mut steps = 0u64;
+    let (mut ke, mut vmax) = kinetic(&world);
+    let mut force = unbalanced(&world, s.gravity);
+    loop {
+        let done = steps > 0 && world.time() >= s.min_time && ke <= s.threshold && force <= s.force_tolerance;
+        progress(PackProgress {
+            phase,
+            done: steps,
+            total: max_steps,
+            time: world.time(),
+            residual: ke,
+            target: s.threshold,
+            finished: done,
+        });
+        if done {
+            break;
+        }
+        if steps >= max_steps {
+            return Err(PackError::NotSettled {
+                phase,
+                field: s.field,
+                time: world.time(),
+                kinetic_energy: ke,
+                threshold: s.threshold,
+                force,
+                force_tolerance: s.force_tolerance,
+            });
+        }
+        for _ in 0..CHECK_EVERY {
+            world.step();
+            if s.friction > 0.0 {
+                stop_spins(&mut world);
+            }
+        }
+        steps += CHECK_EVERY;
+        (ke, vmax) = kinetic(&world);
+        force = unbalanced(&world, s.gravity);
+        if !(ke.is_finite() && force.is_finite()) {
+            return Err(PackError::Diverged { phase });
+        }
+    }
+    let p = &world.particles;
+    for k in 0..p.len() {
+        let id = p.id[k] as usize;
+        state.position[id] = [p.x[k], p.y[k], p.z[k]];
+        state.velocity[id] = [p.vx[k], p.vy[k], p.vz[k]];
+        state.spin[id] = [p.wx[k], p.wy[k], p.wz[k]];
+    }
+    let report = PhaseReport {
+        phase,
+        youngs_modulus: s.youngs_modulus,
+        friction: s.friction,
+        restitution: s.restitution,
+        steps,
+        dt,
+        simulated_time: world.time(),
+        seconds: t0.elapsed().as_secs_f64(),
+        residual: ke,
+        target: s.threshold,
+        max_unbalanced_force: force,
+        max_speed: vmax,
+    };
+    Ok((report, (ke, vmax, force)))
 }
 
 /// Random sequential addition of `count` balls in the container below the initial height.
@@ -564,86 +876,24 @@ fn place(o: &PackOptions, progress: &mut dyn FnMut(PackProgress)) -> Result<(Vec
     Ok((out, tries))
 }
 
-/// Runs a damped, frictionless settling under gravity from rest at `positions` until the
-/// simulated time is at least `min_time` and the kinetic energy is at most `threshold`;
-/// writes the final positions back. Returns the phase report, the final kinetic energy (J)
-/// and the largest speed (m/s).
-#[allow(clippy::too_many_arguments)]
-fn settle(
-    o: &PackOptions,
-    phase: PackPhase,
-    material: Material,
-    dt: f64,
-    positions: &mut [[f64; 3]],
-    min_time: f64,
-    max_time: f64,
-    field: &'static str,
-    threshold: f64,
-    progress: &mut dyn FnMut(PackProgress),
-) -> Result<(PhaseReport, f64, f64), PackError> {
-    let t0 = Instant::now();
-    let mut scene = Scene::new(dt, max_time, vec![material]);
-    scene.gravity = [0.0, 0.0, -o.gravity];
-    // 5 % of the diameter, as the scene default: the list lives ~s/(2 v Δt) steps.
-    scene.skin = 0.1 * o.radius;
-    for &p in positions.iter() {
-        scene.add_particle(0, o.radius, p, [0.0; 3]);
+/// Sets every angular velocity to zero.
+fn stop_spins(world: &mut World) {
+    let p = &mut world.particles;
+    for col in [&mut p.wx, &mut p.wy, &mut p.wz] {
+        col.iter_mut().for_each(|w| *w = 0.0);
     }
-    scene.add_wall(
-        "container",
-        WallKind::Cylinder {
-            point: [0.0; 3],
-            axis: [0.0, 0.0, 1.0],
-            radius: o.container_radius,
-            inside: true,
-            length: f64::INFINITY,
-        },
-        0,
-    );
-    scene.add_wall("floor", WallKind::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] }, 0);
-    scene.validate().map_err(|source| PackError::Scene { phase, source })?;
-    let mut world = World::new(&scene);
-    let max_steps = (max_time / dt).ceil() as u64;
-    let mut steps = 0u64;
-    let (mut ke, mut vmax) = kinetic(&world);
-    loop {
-        let done = world.time() >= min_time && ke <= threshold;
-        let timed_out = steps >= max_steps;
-        progress(PackProgress {
-            phase,
-            done: steps,
-            total: max_steps,
-            time: world.time(),
-            residual: ke,
-            target: threshold,
-            finished: done,
-        });
-        if done {
-            break;
-        }
-        if timed_out {
-            return Err(PackError::NotSettled { phase, field, time: world.time(), kinetic_energy: ke, threshold });
-        }
-        for _ in 0..CHECK_EVERY {
-            world.step();
-        }
-        steps += CHECK_EVERY;
-        (ke, vmax) = kinetic(&world);
-    }
+}
+
+/// Largest unbalanced force `|F + m g|` on a ball over its weight `m |g|`.
+fn unbalanced(world: &World, g: f64) -> f64 {
     let p = &world.particles;
+    let mut worst = 0.0f64;
     for k in 0..p.len() {
-        positions[p.id[k] as usize] = [p.x[k], p.y[k], p.z[k]];
+        let w = p.mass[k] * g;
+        let f = [p.fx[k], p.fy[k], p.fz[k] - w];
+        worst = worst.max((f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt() / w);
     }
-    let report = PhaseReport {
-        phase,
-        steps,
-        dt,
-        simulated_time: world.time(),
-        seconds: t0.elapsed().as_secs_f64(),
-        residual: ke,
-        target: threshold,
-    };
-    Ok((report, ke, vmax))
+    worst
 }
 
 /// Kinetic energy `Σ ½ m v² + ½ I ω²` (J) and the largest speed (m/s), summed in stable-id
@@ -666,68 +916,76 @@ fn kinetic(world: &World) -> (f64, f64) {
     (e, v2max.sqrt())
 }
 
-/// Removes the overlaps by Jacobi projection sweeps (module docs, step 3).
-fn separate(o: &PackOptions, positions: &mut [[f64; 3]], progress: &mut dyn FnMut(PackProgress)) -> Result<PhaseReport, PackError> {
+/// Removes the overlaps geometrically (module docs, step 4) and sets the velocities to zero.
+///
+/// Each sweep moves the two balls of every overlapping pair apart along their line of
+/// centres by half the overlap each, in ascending pair order (Gauss–Seidel: later pairs see
+/// the moved balls), then pushes balls out of the floor and the cylinder, until the largest
+/// overlap found in a sweep is at most [`PackOptions::separation_tolerance`]` · R`.
+fn separate(o: &PackOptions, stage: u8, state: &mut State, progress: &mut dyn FnMut(PackProgress)) -> Result<PhaseReport, PackError> {
     let t0 = Instant::now();
+    let phase = PackPhase::Separation(stage);
+    let positions = &mut state.position[..];
+    state.velocity.iter_mut().for_each(|v| *v = [0.0; 3]);
+    state.spin.iter_mut().for_each(|v| *v = [0.0; 3]);
     let r = o.radius;
     let rc = o.container_radius;
     let tolerance = o.separation_tolerance * r;
     let n = positions.len();
-    // Pairs closer than 2R + margin; rebuilt when a ball may have moved margin/2.
+    // Pairs closer than 2R + margin; rebuilt once a ball may have moved margin/2, so that no
+    // unlisted pair can overlap (the skin argument of the world's Verlet list).
     let margin = 0.05 * r;
     let mut pairs = Vec::new();
     let mut moved = vec![0.0f64; n];
-    let mut corr = vec![[0.0f64; 3]; n];
-    let mut count = vec![0u32; n];
     let mut rebuild = true;
     let mut sweeps = 0u64;
-    let report_every = 100;
     loop {
         if rebuild {
             pairs = close_pairs(positions, 2.0 * r + margin);
             moved.iter_mut().for_each(|m| *m = 0.0);
             rebuild = false;
         }
-        corr.iter_mut().for_each(|c| *c = [0.0; 3]);
-        count.iter_mut().for_each(|c| *c = 0);
         let mut worst = 0.0f64;
         for &(i, j) in &pairs {
-            let (a, b) = (positions[i as usize], positions[j as usize]);
+            let (i, j) = (i as usize, j as usize);
+            let (a, b) = (positions[i], positions[j]);
             let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
             let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             let overlap = 2.0 * r - dist;
             if overlap > 0.0 {
                 worst = worst.max(overlap);
-                // Each ball moves half the overlap along the line of centres.
                 let s = 0.5 * overlap / dist;
                 for c in 0..3 {
-                    corr[i as usize][c] += s * d[c];
-                    corr[j as usize][c] -= s * d[c];
+                    positions[i][c] += s * d[c];
+                    positions[j][c] -= s * d[c];
                 }
-                count[i as usize] += 1;
-                count[j as usize] += 1;
+                moved[i] += 0.5 * overlap;
+                moved[j] += 0.5 * overlap;
             }
         }
-        for (k, p) in positions.iter().enumerate() {
+        for (k, p) in positions.iter_mut().enumerate() {
             let floor = r - p[2];
             if floor > 0.0 {
                 worst = worst.max(floor);
-                corr[k][2] += floor;
-                count[k] += 1;
+                p[2] += floor;
+                moved[k] += floor;
             }
             let rho = (p[0] * p[0] + p[1] * p[1]).sqrt();
             let wall = rho + r - rc;
             if wall > 0.0 {
                 worst = worst.max(wall);
-                corr[k][0] -= wall * p[0] / rho;
-                corr[k][1] -= wall * p[1] / rho;
-                count[k] += 1;
+                p[0] -= wall * p[0] / rho;
+                p[1] -= wall * p[1] / rho;
+                moved[k] += wall;
             }
         }
+        if moved.iter().any(|&m| m > 0.5 * margin) {
+            rebuild = true;
+        }
         let finished = worst <= tolerance;
-        if finished || sweeps % report_every == 0 {
+        if finished || sweeps % 100 == 0 {
             progress(PackProgress {
-                phase: PackPhase::Separation,
+                phase,
                 done: sweeps,
                 total: MAX_SEPARATION_SWEEPS,
                 time: 0.0,
@@ -737,44 +995,26 @@ fn separate(o: &PackOptions, positions: &mut [[f64; 3]], progress: &mut dyn FnMu
             });
         }
         if finished {
-            break;
+            return Ok(PhaseReport {
+                phase,
+                youngs_modulus: 0.0,
+                friction: 0.0,
+                restitution: 0.0,
+                steps: sweeps,
+                dt: 0.0,
+                simulated_time: 0.0,
+                seconds: t0.elapsed().as_secs_f64(),
+                residual: worst,
+                target: tolerance,
+                max_unbalanced_force: f64::NAN,
+                max_speed: 0.0,
+            });
         }
         if sweeps >= MAX_SEPARATION_SWEEPS {
             return Err(PackError::Separation { overlap: worst, tolerance, sweeps });
         }
-        for k in 0..n {
-            if count[k] > 0 {
-                // Averaged over the ball's contacts (constraint averaging): corrections from
-                // several contacts pushing the same way would otherwise overshoot.
-                let inv = 1.0 / count[k] as f64;
-                let c = [corr[k][0] * inv, corr[k][1] * inv, corr[k][2] * inv];
-                for d in 0..3 {
-                    positions[k][d] += c[d];
-                }
-                moved[k] += (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
-                if moved[k] > 0.5 * margin {
-                    rebuild = true;
-                }
-            }
-        }
         sweeps += 1;
     }
-    Ok(PhaseReport {
-        phase: PackPhase::Separation,
-        steps: sweeps,
-        dt: 0.0,
-        simulated_time: 0.0,
-        seconds: t0.elapsed().as_secs_f64(),
-        residual: positions_worst(positions, r, rc),
-        target: tolerance,
-    })
-}
-
-/// Largest ball–ball or ball–wall overlap of equal balls of radius `r`, m.
-fn positions_worst(positions: &[[f64; 3]], r: f64, rc: f64) -> f64 {
-    let radii = vec![r; positions.len()];
-    let (pair, wall, _) = overlaps(positions, &radii, rc);
-    pair.max(wall)
 }
 
 /// Pairs `(i, j)`, `i < j`, with centres closer than `reach`, in ascending order.
@@ -845,7 +1085,14 @@ impl Grid {
     /// Cells at least `h` wide along each axis covering the box `[lo, hi]`. Points outside
     /// the box go to the edge cells, which keeps the 27-cell queries complete.
     fn new(lo: [f64; 3], hi: [f64; 3], h: f64) -> Grid {
-        let dims = [0, 1, 2].map(|d| (((hi[d] - lo[d]) / h).floor() as usize).clamp(1, 1 << 10));
+        // At most MAX_CELLS cells: wider cells keep the queries correct, only slower.
+        const MAX_CELLS: f64 = (1u64 << 24) as f64;
+        let count = |h: f64| [0, 1, 2].map(|d| ((hi[d] - lo[d]) / h).floor().clamp(1.0, 1e9));
+        let mut h = h;
+        while count(h).iter().product::<f64>() > MAX_CELLS {
+            h *= 1.25;
+        }
+        let dims = count(h).map(|c| c as usize);
         // dims[d] cells of width (hi − lo)/dims[d] ≥ h span the box.
         let inv_h = [0, 1, 2].map(|d| dims[d] as f64 / (hi[d] - lo[d]).max(h));
         Grid { lo, inv_h, dims, head: vec![NONE; dims[0] * dims[1] * dims[2]], next: Vec::new() }
@@ -1048,7 +1295,7 @@ the bulk fraction (its mean over z in [1/4, 3/4] of the highest ball top); volum
 /// How the kinetic-energy threshold is defined (also written into the CSV and JSON).
 pub const KINETIC_THRESHOLD_DEFINITION: &str =
     "at rest: kinetic energy (translational + rotational) below kinetic_ratio * E_ref, E_ref = N m g (2R), the energy that \
-lifts every ball by one diameter";
+lifts every ball by one diameter, and no unbalanced force (contacts + weight) above force_tolerance weights";
 
 fn csv_header(o: &PackOptions, r: &PackReport) -> String {
     let mut h = String::new();
@@ -1057,40 +1304,52 @@ fn csv_header(o: &PackOptions, r: &PackReport) -> String {
         h.push_str(&s);
         h.push('\n');
     };
-    line(format!("granula pack {}: {} balls of radius {} m poured into a cylinder of inner radius {} m", env!("CARGO_PKG_VERSION"), o.count, o.radius, o.container_radius));
     line(format!(
-        "(axis along z through the origin, floor at z = 0) under gravity {} m/s^2, settled until at rest; seed {}",
-        o.gravity, o.seed
+        "granula pack {}: {} balls of radius {:?} m poured under gravity {:?} m/s^2 into a cylinder of inner radius {:?} m and settled until at rest",
+        env!("CARGO_PKG_VERSION"),
+        o.count,
+        o.radius,
+        o.gravity,
+        o.container_radius
+    ));
+    line(format!("frame: container axis along z through the origin, floor at z = 0; seed {}", o.seed));
+    line(format!(
+        "written at rest at E = {:?} Pa, nu = {:?}, rho = {:?} kg/m^3, friction {:?}, restitution {:?}",
+        o.youngs_modulus, o.poisson_ratio, o.density, o.friction, o.restitution
     ));
     line(format!(
-        "material of the written packing: E = {} Pa, nu = {}, rho = {} kg/m^3 (friction and restitution are the impact's choice)",
-        o.youngs_modulus, o.poisson_ratio, o.density
-    ));
-    line(format!(
-        "method: random sequential addition at fraction {} up to z = {} m; soft frictionless settling (E = {} Pa, e = {}, dt = {} s) \
-         until KE <= {} E_ref;",
+        "method (granula::pack): random sequential addition at fraction {:?} below z = {:?} m; frictionless pour at E = {:?} Pa, \
+         restitution {:?}, until KE <= {:?} E_ref; freeze with friction to KE <= {:?} E_ref; then for E = {:?} Pa: overlaps \
+         removed by Gauss-Seidel projection to <= {:?} R, settling with friction and balls kept from rotating to KE <= {:?} E_ref \
+         ({:?} E_ref at the last) and unbalanced forces <= {:?} weights",
         o.initial_fraction,
         o.initial_height(),
         o.soft_youngs_modulus,
-        o.restitution,
-        o.soft_dt(),
-        o.soft_kinetic_ratio
+        o.pour_restitution,
+        o.pour_kinetic_ratio,
+        o.freeze_kinetic_ratio,
+        o.settle_moduli(),
+        o.separation_tolerance,
+        o.stage_kinetic_ratio,
+        o.kinetic_ratio,
+        o.force_tolerance,
     ));
-    line(format!(
-        "overlaps removed by Jacobi projection to <= {} R; frictionless relaxation at E = {} Pa (e = {}, dt = {} s) under gravity \
-         until KE <= {} E_ref",
-        o.separation_tolerance, o.youngs_modulus, o.restitution, o.hard_dt(), o.kinetic_ratio
-    ));
-    for p in &r.phases {
-        line(format!("phase {}: {} steps, dt = {} s, simulated {} s, final residual {} (target {})", p.phase, p.steps, p.dt, p.simulated_time, p.residual, p.target));
+    for p in &r.phases[1..] {
+        line(format!(
+            "phase {}: E = {:?} Pa, friction {:?}, restitution {:?}, dt = {:?} s, {} steps, {:?} s simulated, residual {:?} (target {:?}), unbalanced {:?} weights",
+            p.phase, p.youngs_modulus, p.friction, p.restitution, p.dt, p.steps, p.simulated_time, p.residual, p.target, p.max_unbalanced_force
+        ));
     }
-    line(format!("mass = {} kg, largest overlap = {} R (ball-ball {} R, ball-wall {} R), {} contacts", r.mass, r.max_overlap_over_radius, r.max_pair_overlap_over_radius, r.max_wall_overlap_over_radius, r.contacts));
     line(format!(
-        "kinetic energy = {} J <= threshold {} J ({}), largest speed {} m/s",
-        r.kinetic_energy, r.kinetic_threshold, KINETIC_THRESHOLD_DEFINITION, r.max_speed
+        "mass = {:?} kg; largest overlap = {:?} R (ball-ball {:?} R, ball-wall {:?} R); {} ball-ball contacts",
+        r.mass, r.max_overlap_over_radius, r.max_pair_overlap_over_radius, r.max_wall_overlap_over_radius, r.contacts
     ));
     line(format!(
-        "fill height h = {} m, highest ball top = {} m, volume fraction = {}, bulk fraction {}, core fraction {}",
+        "kinetic energy = {:?} J <= threshold {:?} J = {:?} E_ref, E_ref = N m g (2R) = {:?} J; largest speed {:?} m/s; largest unbalanced force {:?} weights",
+        r.kinetic_energy, r.kinetic_threshold, o.kinetic_ratio, r.reference_energy, r.max_speed, r.max_unbalanced_force
+    ));
+    line(format!(
+        "fill height h = {:?} m; highest ball top {:?} m; volume fraction M/(rho pi r^2 h) = {:?}; bulk fraction {:?}; core fraction {:?}",
         r.fill_height, r.top_height, r.volume_fraction, r.bulk_fraction, r.core_fraction
     ));
     line(FILL_HEIGHT_DEFINITION.to_string());
