@@ -105,7 +105,7 @@ fn pack(options: &granula::pack::PackOptions, out: &std::path::Path) -> anyhow::
     use granula::pack::{PackPhase, PackProgress};
     let bar = indicatif::ProgressBar::new(1);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{prefix:>11} {bar:40} {pos}/{len} {elapsed:>4} {msg}")
+        indicatif::ProgressStyle::with_template("{prefix:>13} {bar:40} {pos}/{len} {elapsed:>4} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut phase: Option<(PackPhase, std::time::Instant)> = None;
@@ -119,13 +119,19 @@ fn pack(options: &granula::pack::PackOptions, out: &std::path::Path) -> anyhow::
         bar.set_position(p.done.min(p.total));
         let message = match p.phase {
             PackPhase::Placement => "balls placed".to_string(),
-            PackPhase::Separation => format!("largest overlap {:.2e} m (target {:.2e} m)", p.residual, p.target),
+            PackPhase::Separation(_) => format!("largest overlap {:.2e} m (target {:.2e} m)", p.residual, p.target),
             _ => format!("t = {:.4} s, kinetic energy {:.2e} J (target {:.2e} J)", p.time, p.residual, p.target),
         };
         bar.set_message(message.clone());
         if p.finished {
             let seconds = phase.map_or(0.0, |(_, t)| t.elapsed().as_secs_f64());
-            bar.println(format!("{:>11} done in {seconds:.1} s: {} steps, {message}", p.phase, p.done));
+            let line = format!("{:>13} done in {seconds:.1} s: {} steps, {message}", p.phase, p.done);
+            // A hidden bar (output not a terminal) prints nothing: log the phases anyway.
+            if bar.is_hidden() {
+                eprintln!("{line}");
+            } else {
+                bar.println(line);
+            }
         }
     };
     let packing = granula::pack::pack(options, &mut progress)?;
