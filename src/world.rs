@@ -600,11 +600,7 @@ impl World {
         self.travel.clear();
         self.travel.resize(p.len(), 0.0);
         self.horizons.clear();
-        self.horizons.extend(pairs.first.iter().zip(&pairs.second).map(|(&i, &j)| {
-            let (i, j) = (i as usize, j as usize);
-            let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
-            horizon::horizon(rx * rx + ry * ry + rz * rz, p.radius[i] + p.radius[j], 0.0)
-        }));
+        self.horizons.extend(pairs.first.iter().zip(&pairs.second).map(|(&i, &j)| pair_horizon(p, i, j, 0.0)));
 
         // Wall candidates, ordered by (particle id, wall).
         let wc = &mut self.wall_contacts;
@@ -729,9 +725,8 @@ impl World {
             self.horizons[k] = if f.in_contact[a] {
                 horizon::ALWAYS
             } else {
-                let (i, j) = (first[a] as usize, second[a] as usize);
-                let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
-                horizon::horizon(rx * rx + ry * ry + rz * rz, p.radius[i] + p.radius[j], self.travel[i] + self.travel[j])
+                let (i, j) = (first[a], second[a]);
+                pair_horizon(p, i, j, self.travel[i as usize] + self.travel[j as usize])
             };
         }
         self.seconds.pair_forces += lap(clock);
@@ -774,6 +769,14 @@ impl World {
         self.ledger.normal_damping.push(-power.normal_damping * self.dt);
         self.ledger.tangential.push(-power.tangential * self.dt);
     }
+}
+
+/// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with the
+/// travels' sum `travel_sum`.
+fn pair_horizon(p: &Particles, i: u32, j: u32, travel_sum: f64) -> f64 {
+    let (i, j) = (i as usize, j as usize);
+    let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
+    horizon::horizon(rx * rx + ry * ry + rz * rz, p.radius[i] + p.radius[j], travel_sum)
 }
 
 /// Mass-weighted mean initial velocity of the scene's particles (zero without particles), m/s.
