@@ -82,9 +82,10 @@ enum Command {
         /// Output CSV (`x,y,z,radius`); the report is written to the same name with `.json`.
         #[arg(long, default_value = "assets/packing_400g.csv")]
         out: PathBuf,
-        /// Worker threads (default: all available cores; the packing does not depend on it).
-        #[arg(long)]
-        threads: Option<usize>,
+        /// Worker threads, 0: one per core (the packing does not depend on it; on 12 243 balls
+        /// two threads of a shared 2-core machine were slower than one).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
     },
     /// Validate a scene file and print its derived scales and a verdict on its time step.
     Check {
@@ -119,13 +120,13 @@ fn pack(options: &granula::pack::PackOptions, out: &std::path::Path) -> anyhow::
         bar.set_position(p.done.min(p.total));
         let message = match p.phase {
             PackPhase::Placement => "balls placed".to_string(),
-            PackPhase::Separation(_) => format!("largest overlap {:.2e} m (target {:.2e} m)", p.residual, p.target),
-            _ => format!("t = {:.4} s, kinetic energy {:.2e} J (target {:.2e} J)", p.time, p.residual, p.target),
+            PackPhase::Separation(_) => format!("sweeps, largest overlap {:.2e} m (target {:.2e} m)", p.residual, p.target),
+            _ => format!("steps, t = {:.4} s, kinetic energy {:.2e} J (target {:.2e} J)", p.time, p.residual, p.target),
         };
         bar.set_message(message.clone());
         if p.finished {
             let seconds = phase.map_or(0.0, |(_, t)| t.elapsed().as_secs_f64());
-            let line = format!("{:>13} done in {seconds:.1} s: {} steps, {message}", p.phase, p.done);
+            let line = format!("{:>13} done in {seconds:.1} s: {} {message}", p.phase, p.done);
             // A hidden bar (output not a terminal) prints nothing: log the phases anyway.
             if bar.is_hidden() {
                 eprintln!("{line}");
@@ -202,7 +203,7 @@ fn run() -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Pack { seed, count, out, threads } => {
-            let options = granula::pack::PackOptions { seed, count, threads: threads.unwrap_or(0), ..Default::default() };
+            let options = granula::pack::PackOptions { seed, count, threads, ..Default::default() };
             pack(&options, &out)?;
             Ok(ExitCode::SUCCESS)
         }

@@ -178,7 +178,7 @@ pub struct PackOptions {
     pub max_pour_time: f64,
     /// Longest simulated freeze, s (0.5).
     pub max_freeze_time: f64,
-    /// Young's moduli of the settling steps before the real one, Pa ([3e9]); each is preceded
+    /// Young's moduli of the settling steps before the real one, Pa (`vec![3e9]`); each is preceded
     /// by a separation (module docs, steps 4 and 5).
     pub intermediate_moduli: Vec<f64>,
     /// A settling step before the last ends when the kinetic energy is below this times
@@ -1226,6 +1226,8 @@ pub fn measure(positions: &[[f64; 3]], radii: &[f64], container_radius: f64, den
             break;
         }
     }
+    // A layer too thin for a bulk can put the crossing above the highest top.
+    let fill = fill.min(top);
     // Core: volume of the balls inside ρ < r − 5R, 5R < z < h − 5R, counted by centre
     // (the core is large against a ball, so the surface error is of order R/size).
     let (core_r, core_lo, core_hi) = (container_radius - 5.0 * r_mean, 5.0 * r_mean, fill - 5.0 * r_mean);
@@ -1335,10 +1337,18 @@ fn csv_header(o: &PackOptions, r: &PackReport) -> String {
         o.force_tolerance,
     ));
     for p in &r.phases[1..] {
-        line(format!(
-            "phase {}: E = {:?} Pa, friction {:?}, restitution {:?}, dt = {:?} s, {} steps, {:?} s simulated, residual {:?} (target {:?}), unbalanced {:?} weights",
-            p.phase, p.youngs_modulus, p.friction, p.restitution, p.dt, p.steps, p.simulated_time, p.residual, p.target, p.max_unbalanced_force
-        ));
+        line(match p.phase {
+            PackPhase::Separation(_) => format!(
+                "phase {}: {} sweeps, largest overlap {:?} m (target {:?} m)",
+                p.phase, p.steps, p.residual, p.target
+            ),
+            _ => format!(
+                "phase {}: E = {:?} Pa, friction {:?}, restitution {:?}, dt = {:?} s, {} steps, {:?} s simulated, kinetic energy \
+                 {:?} J (target {:?} J), largest unbalanced force {:?} weights",
+                p.phase, p.youngs_modulus, p.friction, p.restitution, p.dt, p.steps, p.simulated_time, p.residual, p.target,
+                p.max_unbalanced_force
+            ),
+        });
     }
     line(format!(
         "mass = {:?} kg; largest overlap = {:?} R (ball-ball {:?} R, ball-wall {:?} R); {} ball-ball contacts",
