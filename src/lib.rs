@@ -19,6 +19,7 @@ pub mod run;
 pub mod scales;
 pub mod scene;
 pub mod stl;
+pub mod team;
 pub mod vtk;
 pub mod walls;
 pub mod world;

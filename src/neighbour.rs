@@ -19,6 +19,8 @@ use granula_kernels::particles::Particles;
 use granula_kernels::vec3::Vec3;
 
 use crate::scene::{Scene, SceneError, MAX_INITIAL_OVERLAP};
+use crate::team::{Disjoint, Team};
+use std::ops::Range;
 
 /// Key of a pair of slots `a < b`, or of particle (stable id) `a` with wall `b`.
 #[inline]
@@ -59,8 +61,9 @@ pub struct CellSearch {
     cell_start: Vec<u32>,
     fill: Vec<u32>,
     partners: Vec<u32>,
-    found_lo: Vec<u32>,
-    found_hi: Vec<u32>,
+    /// Pairs found by each member of the team: lower slots, higher slots (buffers longer
+    /// than what was found, kept grown), and the number found.
+    found: Vec<(Vec<u32>, Vec<u32>, usize)>,
     first_start: Vec<u32>,
     /// Centres, radii and slots in cell order, so the scan of a cell streams memory.
     binned_x: Vec<f64>,
@@ -78,6 +81,13 @@ impl CellSearch {
     /// spheres can be listed, so every partner is in the 27 cells around a sphere's own,
     /// whatever the radii (polydisperse packings included).
     pub fn find(&mut self, s: Spheres<'_>, margin: f64, first: &mut Vec<u32>, second: &mut Vec<u32>, keys: &mut Vec<u64>) {
+        self.find_with(None, s, margin, first, second, keys);
+    }
+
+    /// [`CellSearch::find`] with the scan of the cells split over the members of `team`
+    /// (by ranges of cells holding equal numbers of spheres). The list is the same for any
+    /// team: it is sorted by `(a, b)` whichever member found a pair.
+    pub fn find_with(&mut self, team: Option<&Team>, s: Spheres<'_>, margin: f64, first: &mut Vec<u32>, second: &mut Vec<u32>, keys: &mut Vec<u64>) {
         first.clear();
         second.clear();
         keys.clear();
@@ -175,81 +185,108 @@ impl CellSearch {
         // The compaction below writes every candidate before testing it, so the buffers need
         // room for one sphere's candidates beyond what was found (at most n more: memory stays
         // bounded even when a runaway sphere makes the cells huge).
-        let (mut found_lo, mut found_hi) = (std::mem::take(&mut self.found_lo), std::mem::take(&mut self.found_hi));
         let (bx, by, bz, br, bs) = (&self.binned_x, &self.binned_y, &self.binned_z, &self.binned_r, &self.binned_slot);
-        let mut used = 0usize;
-        for cz in 0..dz {
-            for cy in 0..dy {
-                for cx in 0..dx {
-                    let c = (cz * dy + cy) * dx + cx;
-                    let (own_start, own_end) = (start[c] as usize, start[c + 1] as usize);
-                    if own_start == own_end {
-                        continue;
+        let scan = |cells: Range<usize>, found_lo: &mut Vec<u32>, found_hi: &mut Vec<u32>| -> usize {
+            let mut used = 0usize;
+            for c in cells {
+                let (cx, cy, cz) = (c % dx, (c / dx) % dy, c / (dx * dy));
+                let (own_start, own_end) = (start[c] as usize, start[c + 1] as usize);
+                if own_start == own_end {
+                    continue;
+                }
+                let (ranges, count) = forward_ranges(cx, cy, cz);
+                let forward: usize = ranges[..count].iter().map(|r| r.1 - r.0).sum();
+                for q in own_start..own_end {
+                    let room = used + (own_end - q - 1) + forward;
+                    if found_lo.len() < room {
+                        let grown = room.max(2 * found_lo.len()).max(1024);
+                        found_lo.resize(grown, 0);
+                        found_hi.resize(grown, 0);
                     }
-                    let (ranges, count) = forward_ranges(cx, cy, cz);
-                    let forward: usize = ranges[..count].iter().map(|r| r.1 - r.0).sum();
-                    for q in own_start..own_end {
-                        let room = used + (own_end - q - 1) + forward;
-                        if found_lo.len() < room {
-                            let grown = room.max(2 * found_lo.len()).max(1024);
-                            found_lo.resize(grown, 0);
-                            found_hi.resize(grown, 0);
-                        }
-                        let (lo_out, hi_out) = (&mut found_lo[..], &mut found_hi[..]);
-                        let xa = [bx[q], by[q], bz[q]];
-                        let ra = br[q] + margin;
-                        let a = bs[q];
-                        for &(lo, hi) in core::iter::once(&(q + 1, own_end)).chain(&ranges[..count]) {
-                            let candidates =
-                                bx[lo..hi].iter().zip(&by[lo..hi]).zip(&bz[lo..hi]).zip(&br[lo..hi]).zip(&bs[lo..hi]);
-                            for ((((&x, &y), &z), &r), &b) in candidates {
-                                let d = [xa[0] - x, xa[1] - y, xa[2] - z];
-                                let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                                let reach = ra + r;
-                                // Branch-free compaction: the test is unpredictable, the store is not.
-                                lo_out[used] = a.min(b);
-                                hi_out[used] = a.max(b);
-                                used += (d2 < reach * reach) as usize;
-                            }
+                    let (lo_out, hi_out) = (&mut found_lo[..], &mut found_hi[..]);
+                    let xa = [bx[q], by[q], bz[q]];
+                    let ra = br[q] + margin;
+                    let a = bs[q];
+                    for &(lo, hi) in core::iter::once(&(q + 1, own_end)).chain(&ranges[..count]) {
+                        let candidates = bx[lo..hi].iter().zip(&by[lo..hi]).zip(&bz[lo..hi]).zip(&br[lo..hi]).zip(&bs[lo..hi]);
+                        for ((((&x, &y), &z), &r), &b) in candidates {
+                            let d = [xa[0] - x, xa[1] - y, xa[2] - z];
+                            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                            let reach = ra + r;
+                            // Branch-free compaction: the test is unpredictable, the store is not.
+                            lo_out[used] = a.min(b);
+                            hi_out[used] = a.max(b);
+                            used += (d2 < reach * reach) as usize;
                         }
                     }
                 }
             }
+            used
+        };
+        let members = team.map_or(1, Team::threads);
+        self.found.resize_with(members, Default::default);
+        // Member t scans the cells from the first holding sphere ⌊t n / members⌋ of the
+        // binned order.
+        let cut = |t: usize| if t == members { cells } else { start[..cells].partition_point(|&q| (q as usize) < n * t / members) };
+        let found = Disjoint::new(&mut self.found[..]);
+        let part = |t: usize| {
+            // SAFETY: each member takes its own entry.
+            let (lo, hi, used) = &mut unsafe { found.range(t..t + 1) }[0];
+            *used = scan(cut(t)..cut(t + 1), lo, hi);
+        };
+        match team {
+            Some(team) => team.broadcast(&part),
+            None => part(0),
         }
-        found_lo.truncate(used);
-        found_hi.truncate(used);
-        (self.found_lo, self.found_hi) = (found_lo, found_hi);
+        let found = &self.found[..members];
         // Counting sort by the lower slot, then each slot's partners by slot: the list comes
         // out sorted by (first, second) without a global sort.
         self.first_start.clear();
         self.first_start.resize(n + 1, 0);
-        for &a in &self.found_lo {
-            self.first_start[a as usize + 1] += 1;
+        for (lo, _, used) in found {
+            for &a in &lo[..*used] {
+                self.first_start[a as usize + 1] += 1;
+            }
         }
         for k in 0..n {
             self.first_start[k + 1] += self.first_start[k];
         }
-        self.partners.resize(self.found_lo.len(), 0);
+        self.partners.resize(found.iter().map(|f| f.2).sum(), 0);
         self.fill.clear();
         self.fill.extend_from_slice(&self.first_start[..n]);
-        for (&a, &b) in self.found_lo.iter().zip(&self.found_hi) {
-            let slot = &mut self.fill[a as usize];
-            self.partners[*slot as usize] = b;
-            *slot += 1;
+        for (lo, hi, used) in found {
+            for (&a, &b) in lo[..*used].iter().zip(&hi[..*used]) {
+                let slot = &mut self.fill[a as usize];
+                self.partners[*slot as usize] = b;
+                *slot += 1;
+            }
         }
         let total = self.partners.len();
         first.resize(total, 0);
         second.resize(total, 0);
         keys.resize(total, 0);
-        for a in 0..n {
-            let range = self.first_start[a] as usize..self.first_start[a + 1] as usize;
-            let partners = &mut self.partners[range.clone()];
-            partners.sort_unstable();
-            for ((&b, f), (s2, key)) in partners.iter().zip(&mut first[range.clone()]).zip(second[range.clone()].iter_mut().zip(&mut keys[range])) {
-                *f = a as u32;
-                *s2 = b;
-                *key = contact_key(a as u32, b);
+        // Each slot's partners sorted, the list written: by ranges of slots per member.
+        let first_start = &self.first_start;
+        let (partners, first, second, keys) = (Disjoint::new(&mut self.partners[..]), Disjoint::new(&mut first[..]), Disjoint::new(&mut second[..]), Disjoint::new(&mut keys[..]));
+        let write = |t: usize| {
+            let slots = (n * t / members)..(n * (t + 1) / members);
+            let entries = first_start[slots.start] as usize..first_start[slots.end] as usize;
+            // SAFETY: the members' slot ranges are disjoint, so are their entry ranges.
+            let (partners, first, second, keys) = unsafe { (partners.range(entries.clone()), first.range(entries.clone()), second.range(entries.clone()), keys.range(entries.clone())) };
+            for a in slots {
+                let range = first_start[a] as usize - entries.start..first_start[a + 1] as usize - entries.start;
+                let partners = &mut partners[range.clone()];
+                partners.sort_unstable();
+                for ((&b, f), (s2, key)) in partners.iter().zip(&mut first[range.clone()]).zip(second[range.clone()].iter_mut().zip(&mut keys[range])) {
+                    *f = a as u32;
+                    *s2 = b;
+                    *key = contact_key(a as u32, b);
+                }
             }
+        };
+        match team {
+            Some(team) => team.broadcast(&write),
+            None => write(0),
         }
     }
 }

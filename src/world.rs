@@ -3,11 +3,11 @@
 
 use granula_kernels::damping::damping_coefficients;
 use granula_kernels::hertz_mindlin::PairLaw;
-use granula_kernels::integrate::{drift, half_kick, kick, spin_kick};
+use granula_kernels::integrate::{drift, kick, spin_kick};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
 use granula_kernels::reference::{self, ForceSums, LawTable, PairForces, StageTally, WallBody};
-use granula_kernels::simd::{self, LaneScratch, PairForcesMut, Records, Variant, Width};
+use granula_kernels::simd::{self, LaneScratch, PairForcesMut, RecordColumns, Records, Variant, Width};
 use granula_kernels::vec3::Vec3;
 use granula_kernels::walls::WallShape;
 
@@ -20,6 +20,7 @@ use std::time::Instant;
 
 use crate::neighbour::{contact_key, CellSearch, ContactList, Spheres};
 use crate::scene::Scene;
+use crate::team::{share, Disjoint, Team};
 
 /// Cumulative energy bookkeeping, J (MODEL.md conventions; `energy.csv` columns).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -208,14 +209,21 @@ pub struct World {
     pairs: ContactList,
     /// The particles as the SIMD kernel reads them, loaded once per force evaluation.
     records: Records,
-    /// One scratch per block of the SIMD contact stage.
+    /// One scratch per member of the team in the SIMD contact stage.
     lane_scratch: Vec<LaneScratch>,
     /// The narrowest exact kernel variant for the law table.
     variant: Variant,
-    /// Worker pool (`None`: one thread).
-    pool: Option<Arc<rayon::ThreadPool>>,
+    /// The threads of the parallel phases (`None`: one thread).
+    team: Option<Arc<Team>>,
     /// Slot where each accumulation range starts (one range per thread).
     range_starts: Vec<usize>,
+    /// Per chunk of [`CHUNK`]: the gravity work of its particles, or its woken candidates.
+    chunk_sums: Vec<f64>,
+    chunk_counts: Vec<usize>,
+    /// Largest squared speed in each member's share of the particles.
+    member_max: Vec<f64>,
+    /// Tally of each block of [`KERNEL_BLOCK`] awake candidates.
+    block_tallies: Vec<StageTally>,
     wall_contacts: ContactList,
     wall_candidates: Vec<(u64, u32, u32)>,
     morton_codes: Vec<u64>,
@@ -357,8 +365,12 @@ impl World {
             records: Records::default(),
             lane_scratch: Vec::new(),
             variant: Variant::GENERAL,
-            pool: thread_pool(options.threads),
+            team: (resolved_threads(options.threads) > 1).then(|| Arc::new(Team::new(resolved_threads(options.threads)))),
             range_starts: Vec::new(),
+            chunk_sums: Vec::new(),
+            chunk_counts: Vec::new(),
+            member_max: Vec::new(),
+            block_tallies: Vec::new(),
             wall_contacts: ContactList::default(),
             wall_candidates: Vec::new(),
             morton_codes: Vec::new(),
@@ -437,7 +449,7 @@ impl World {
 
     /// Worker threads in use.
     pub fn threads(&self) -> usize {
-        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
+        self.team.as_ref().map_or(1, |t| t.threads())
     }
 
     /// Wall-clock seconds per phase of the step, accumulated since the world was built.
@@ -508,47 +520,83 @@ impl World {
 
     /// One velocity-Verlet step: half kick, drift, forces at the new positions (with the
     /// half-step velocities), half kick.
+    ///
+    /// With several threads, each element-wise pass is split over the team by particle
+    /// (or candidate) ranges, and every sum is taken in fixed chunks of [`CHUNK`] or blocks
+    /// of [`KERNEL_BLOCK`] added in a fixed order, so no bit depends on the thread count.
     pub fn step(&mut self) {
         let mut clock = Instant::now();
-        let h = 0.5 * self.dt;
-        let g = self.gravity;
-        let pool = self.pool.clone();
-        // Element-wise column passes are memory-bound: below a size the dispatch to the
-        // threads costs more than it saves (measured on 12 243 balls: 5× slower on 2 threads).
-        let pool = pool.as_deref().filter(|_| self.particles.len() >= PARALLEL_COLUMNS);
-        half_kick_par(pool, &mut self.particles, g, h);
-        let p = &mut self.particles;
-        if g != [0.0; 3] {
-            // Σ m g·Δx with Δx = v Δt, the drift below, summed in fixed chunks.
-            let (m, vx, vy, vz) = (&p.mass, &p.vx, &p.vy, &p.vz);
-            let w = chunked_sum(pool, p.len(), &|r: std::ops::Range<usize>| {
-                r.map(|k| m[k] * (g[0] * vx[k] + g[1] * vy[k] + g[2] * vz[k])).fold(0.0, |a, b| a + b)
+        let (h, g, dt, frame) = (0.5 * self.dt, self.gravity, self.dt, self.frame);
+        let team = self.team.clone();
+        let team = team.as_deref();
+        let members = team.map_or(1, Team::threads);
+        let n = self.particles.len();
+        let chunks = n.div_ceil(CHUNK);
+        self.chunk_sums.clear();
+        self.chunk_sums.resize(chunks, 0.0);
+        self.member_max.clear();
+        self.member_max.resize(members, 0.0);
+        {
+            let Particles { x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, mass, inv_mass, inv_inertia, .. } = &mut self.particles;
+            let columns = [x, y, z, vx, vy, vz, wx, wy, wz].map(|c| Disjoint::new(&mut c[..n]));
+            let travel = Disjoint::new(&mut self.travel[..n]);
+            let gravity_work = Disjoint::new(&mut self.chunk_sums);
+            let max_v2 = Disjoint::new(&mut self.member_max);
+            let (f, torque, mass, inv_mass, inv_inertia) = ([&*fx, &*fy, &*fz], [&*tx, &*ty, &*tz], &*mass, &*inv_mass, &*inv_inertia);
+            run(team, &|t| {
+                let r = share(n, members, t, CHUNK);
+                // SAFETY (every `range` below): the members' shares are disjoint.
+                let [x, y, z, vx, vy, vz, wx, wy, wz] = columns.each_ref().map(|c| unsafe { c.range(r.clone()) });
+                for (d, v) in [&mut *vx, &mut *vy, &mut *vz].into_iter().enumerate() {
+                    kick(v, &f[d][r.clone()], &inv_mass[r.clone()], g[d], h);
+                }
+                for (d, w) in [wx, wy, wz].into_iter().enumerate() {
+                    spin_kick(w, &torque[d][r.clone()], &inv_inertia[r.clone()], h);
+                }
+                if g != [0.0; 3] {
+                    // Σ m g·Δx with Δx = v Δt, the drift below, per chunk.
+                    let sums = unsafe { gravity_work.range(r.start / CHUNK..r.end.div_ceil(CHUNK)) };
+                    for (c, sum) in sums.iter_mut().enumerate() {
+                        let lo = c * CHUNK;
+                        let hi = (lo + CHUNK).min(r.len());
+                        *sum = (lo..hi).map(|k| mass[r.start + k] * (g[0] * vx[k] + g[1] * vy[k] + g[2] * vz[k])).fold(0.0, |a, b| a + b);
+                    }
+                }
+                drift(x, vx, dt);
+                drift(y, vy, dt);
+                drift(z, vz, dt);
+                horizon::advance_travel(unsafe { travel.range(r.clone()) }, x, y, z, vx, vy, vz, frame, dt);
+                let v2 = (0..r.len()).map(|k| vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k]).fold(0.0f64, f64::max);
+                let slot = unsafe { max_v2.range(t..t + 1) };
+                slot[0] = v2;
             });
-            self.gravity_work += w * self.dt;
         }
-        for (x, v) in [(&mut p.x, &p.vx), (&mut p.y, &p.vy), (&mut p.z, &p.vz)] {
-            par_columns(pool, x, v, &|x, v| drift(x, v, self.dt));
+        if g != [0.0; 3] {
+            self.gravity_work += self.chunk_sums.iter().fold(0.0, |a, b| a + b) * self.dt;
         }
-        let (frame, dt) = (self.frame, self.dt);
-        let travel = &mut self.travel;
-        match pool {
-            Some(pool) => pool.install(|| {
-                use rayon::prelude::*;
-                travel.par_chunks_mut(CHUNK).enumerate().for_each(|(c, u)| {
-                    let r = c * CHUNK..c * CHUNK + u.len();
-                    horizon::advance_travel(u, &p.x[r.clone()], &p.y[r.clone()], &p.z[r.clone()], &p.vx[r.clone()], &p.vy[r.clone()], &p.vz[r], frame, dt);
-                })
-            }),
-            None => horizon::advance_travel(travel, &p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, frame, dt),
-        }
-        let moved = max_speed(pool, p) * self.dt;
+        let moved = self.member_max.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt() * self.dt;
         self.stats.displacement += moved;
         self.stats.displacement_since_sort += moved;
         self.seconds.integrate += lap(&mut clock);
         self.update_contacts(false);
         self.seconds.neighbour += lap(&mut clock);
         self.compute_forces(self.dt, &mut clock);
-        half_kick_par(pool, &mut self.particles, g, h);
+        {
+            let Particles { vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, .. } = &mut self.particles;
+            let columns = [vx, vy, vz, wx, wy, wz].map(|c| Disjoint::new(&mut c[..n]));
+            let (f, torque, inv_mass, inv_inertia) = ([&*fx, &*fy, &*fz], [&*tx, &*ty, &*tz], &*inv_mass, &*inv_inertia);
+            run(team, &|t| {
+                let r = share(n, members, t, CHUNK);
+                // SAFETY: the members' shares are disjoint.
+                let [vx, vy, vz, wx, wy, wz] = columns.each_ref().map(|c| unsafe { c.range(r.clone()) });
+                for (d, v) in [vx, vy, vz].into_iter().enumerate() {
+                    kick(v, &f[d][r.clone()], &inv_mass[r.clone()], g[d], h);
+                }
+                for (d, w) in [wx, wy, wz].into_iter().enumerate() {
+                    spin_kick(w, &torque[d][r.clone()], &inv_inertia[r.clone()], h);
+                }
+            });
+        }
         self.seconds.integrate += lap(&mut clock);
         if self.options.energy_ledger {
             self.record_work();
@@ -593,7 +641,7 @@ impl World {
             NeighbourMode::Verlet => self.skin,
         };
         let pairs = &mut self.pairs;
-        self.search.find(Spheres::of(&self.particles), margin, &mut pairs.next_first, &mut pairs.next_second, &mut pairs.next_keys);
+        self.search.find_with(self.team.as_deref(), Spheres::of(&self.particles), margin, &mut pairs.next_first, &mut pairs.next_second, &mut pairs.next_keys);
         pairs.commit();
         let p = &self.particles;
         // Travels restart from the build; every candidate's horizon from its gap now.
@@ -669,68 +717,150 @@ impl World {
     /// which the tangential springs advance (0 at set-up).
     /// `clock` times the phases (see [`PhaseSeconds`]).
     fn compute_forces(&mut self, spring_dt: f64, clock: &mut Instant) {
-        let pool = self.pool.clone();
-        let pool = pool.as_deref();
-        let pairs = &mut self.pairs;
-        // Only the candidates whose horizon has been reached can touch (module
-        // `granula_kernels::horizon`); the others keep zero force and a zero spring.
-        let n_awake = if self.options.horizons {
-            let pool = pool.filter(|_| pairs.len() >= PARALLEL_COLUMNS);
-            wake_par(pool, &self.travel, &pairs.first, &pairs.second, &self.horizons, &mut self.awake)
-        } else {
-            self.awake.clear();
-            self.awake.extend(0..pairs.len() as u32);
-            pairs.len()
-        };
-        let awake = &self.awake[..n_awake];
-        self.stats.listed += pairs.len() as u64;
-        self.stats.evaluated += n_awake as u64;
-        self.awake_first.clear();
-        self.awake_second.clear();
-        self.awake_springs.clear();
-        for &k in awake {
-            let k = k as usize;
-            self.awake_first.push(pairs.first[k]);
-            self.awake_second.push(pairs.second[k]);
-            self.awake_springs.push(pairs.springs[k]);
-        }
-        let (first, second, springs) = (&self.awake_first, &self.awake_second, &mut self.awake_springs);
-        self.awake_forces.resize(n_awake);
-        self.pair_tally = match self.options.kernel {
-            Kernel::Simd => {
-                self.records.load(&self.particles);
-                let blocks = n_awake.div_ceil(KERNEL_BLOCK).max(1);
-                if self.lane_scratch.len() < blocks {
-                    self.lane_scratch.resize(blocks, LaneScratch::default());
+        let team = self.team.clone();
+        let team = team.as_deref();
+        let members = team.map_or(1, Team::threads);
+        let (n, len) = (self.particles.len(), self.pairs.len());
+        let simd_kernel = self.options.kernel == Kernel::Simd;
+        // Which candidates wake (only those whose horizon has been reached can touch:
+        // `granula_kernels::horizon`; the others keep zero force and a zero spring), per
+        // chunk of the list; and the particle records of the SIMD kernel.
+        let chunks = len.div_ceil(CHUNK);
+        self.awake.resize(len, 0);
+        self.chunk_counts.clear();
+        self.chunk_counts.resize(chunks, 0);
+        {
+            let awake = Disjoint::new(&mut self.awake[..len]);
+            let counts = Disjoint::new(&mut self.chunk_counts);
+            let RecordColumns { pos, vel, spin, material } = self.records.columns_mut(if simd_kernel { n } else { 0 });
+            let records = (Disjoint::new(pos), Disjoint::new(vel), Disjoint::new(spin), Disjoint::new(material));
+            let (pairs, travel, horizons, p) = (&self.pairs, &self.travel, &self.horizons, &self.particles);
+            let use_horizons = self.options.horizons;
+            run(team, &|t| {
+                let mine = share(chunks, members, t, 1);
+                // SAFETY (every `range` below): the members' shares are disjoint.
+                let counts = unsafe { counts.range(mine.clone()) };
+                for (c, count) in mine.zip(counts) {
+                    let r = c * CHUNK..((c + 1) * CHUNK).min(len);
+                    let out = unsafe { awake.range(r.clone()) };
+                    *count = if use_horizons {
+                        horizon::wake_into(travel, &pairs.first[r.clone()], &pairs.second[r.clone()], &horizons[r.clone()], out)
+                    } else {
+                        r.len()
+                    };
+                    for (a, k) in out[..*count].iter_mut().zip(0u32..) {
+                        *a = if use_horizons { *a + r.start as u32 } else { r.start as u32 + k };
+                    }
                 }
-                let stage = SimdStage {
-                    pool,
-                    variant: self.variant,
-                    width: self.options.lanes,
-                    records: &self.records,
-                    laws: &self.laws,
-                    dt: spring_dt,
+                if simd_kernel {
+                    let r = share(n, members, t, CHUNK);
+                    let (pos, vel, spin, material) = unsafe { (records.0.range(r.clone()), records.1.range(r.clone()), records.2.range(r.clone()), records.3.range(r.clone())) };
+                    simd::load_slots(pos, vel, spin, material, p, r.start);
+                }
+            });
+        }
+        let mut n_awake = 0;
+        for (c, &count) in self.chunk_counts.iter().enumerate() {
+            self.awake.copy_within(c * CHUNK..c * CHUNK + count, n_awake);
+            n_awake += count;
+        }
+        self.stats.listed += len as u64;
+        self.stats.evaluated += n_awake as u64;
+        self.awake_first.resize(n_awake, 0);
+        self.awake_second.resize(n_awake, 0);
+        self.awake_springs.resize(n_awake, [0.0; 3]);
+        self.awake_forces.resize(n_awake);
+        let blocks = n_awake.div_ceil(KERNEL_BLOCK);
+        self.block_tallies.clear();
+        self.block_tallies.resize(blocks, StageTally::default());
+        if self.lane_scratch.len() < members {
+            self.lane_scratch.resize(members, LaneScratch::default());
+        }
+        // Each member: the awake candidates of its blocks gathered from the list (their
+        // entries lie in a range of the list of its own: the awake indices ascend), and their
+        // forces.
+        {
+            let awake = &self.awake[..n_awake];
+            let list_cut = |a: usize| if a == 0 { 0 } else if a >= n_awake { len } else { awake[a] as usize };
+            let ContactList { first: list_first, second: list_second, springs: list_springs, .. } = &mut self.pairs;
+            let (list_first, list_second) = (&*list_first, &*list_second);
+            let list_springs = Disjoint::new(&mut list_springs[..len]);
+            let gathered = (Disjoint::new(&mut self.awake_first[..]), Disjoint::new(&mut self.awake_second[..]), Disjoint::new(&mut self.awake_springs[..]));
+            let PairForces { in_contact, fx, fy, fz, cx, cy, cz } = &mut self.awake_forces;
+            let out = (Disjoint::new(&mut in_contact[..]), [fx, fy, fz, cx, cy, cz].map(|c| Disjoint::new(&mut c[..])));
+            let tallies = Disjoint::new(&mut self.block_tallies[..]);
+            let scratch = Disjoint::new(&mut self.lane_scratch[..]);
+            let (records, laws) = (&self.records, &self.laws);
+            let (variant, width) = (self.variant, self.options.lanes);
+            let stage = |t: usize| {
+                let (mine, a) = if simd_kernel {
+                    let mine = share(blocks, members, t, 1);
+                    let a = (mine.start * KERNEL_BLOCK).min(n_awake)..(mine.end * KERNEL_BLOCK).min(n_awake);
+                    (mine, a)
+                } else {
+                    (0..blocks, 0..n_awake)
                 };
-                stage.run(first, second, springs, &mut self.lane_scratch[..blocks], PairForcesMut::new(&mut self.awake_forces))
-            }
-            Kernel::Reference => {
-                reference::pair_forces(&self.particles, first, second, &self.laws, springs, spring_dt, &mut self.awake_forces)
-            }
-        };
-        // Back into the list: springs, and new horizons of the pairs found apart.
-        let (p, f) = (&self.particles, &self.awake_forces);
-        for (a, &k) in awake.iter().enumerate() {
-            let k = k as usize;
-            pairs.springs[k] = springs[a];
-            self.horizons[k] = if f.in_contact[a] {
-                horizon::ALWAYS
-            } else {
-                let (i, j) = (first[a], second[a]);
-                pair_horizon(p, i, j, self.travel[i as usize] + self.travel[j as usize])
+                let list = list_cut(a.start)..list_cut(a.end);
+                // SAFETY (every `range` below): the members' block ranges are disjoint, so
+                // are their awake ranges `a`, their list ranges `list`, and `t`.
+                let springs_l = unsafe { list_springs.range(list.clone()) };
+                let (first, second, springs) = unsafe { (gathered.0.range(a.clone()), gathered.1.range(a.clone()), gathered.2.range(a.clone())) };
+                for (q, &k) in awake[a.clone()].iter().enumerate() {
+                    let k = k as usize;
+                    first[q] = list_first[k];
+                    second[q] = list_second[k];
+                    springs[q] = springs_l[k - list.start];
+                }
+                let in_contact = unsafe { out.0.range(a.clone()) };
+                let [fx, fy, fz, cx, cy, cz] = out.1.each_ref().map(|c| unsafe { c.range(a.clone()) });
+                if simd_kernel {
+                    let tallies = unsafe { tallies.range(mine.clone()) };
+                    let scratch = &mut unsafe { scratch.range(t..t + 1) }[0];
+                    let mut forces = PairForcesMut::from_columns(in_contact, fx, fy, fz, cx, cy, cz);
+                    for (b, tally) in mine.zip(tallies) {
+                        let block = b * KERNEL_BLOCK - a.start..((b + 1) * KERNEL_BLOCK).min(n_awake) - a.start;
+                        let (these, rest) = forces.split_at(block.len());
+                        forces = rest;
+                        *tally = simd::pair_forces_variant(variant, width, records, &first[block.clone()], &second[block.clone()], laws, &mut springs[block], spring_dt, scratch, these);
+                    }
+                }
             };
+            match (simd_kernel, team) {
+                (true, Some(team)) => team.broadcast(&stage),
+                _ => stage(0),
+            }
+        }
+        self.pair_tally = if simd_kernel {
+            tree_sum(&self.block_tallies)
+        } else {
+            reference::pair_forces(&self.particles, &self.awake_first, &self.awake_second, &self.laws, &mut self.awake_springs, spring_dt, &mut self.awake_forces)
+        };
+        {
+            // Back into the list: springs, and new horizons of the pairs found apart.
+            let awake = &self.awake[..n_awake];
+            let list_cut = |a: usize| if a == 0 { 0 } else if a >= n_awake { len } else { awake[a] as usize };
+            let list_springs = Disjoint::new(&mut self.pairs.springs[..len]);
+            let horizons = Disjoint::new(&mut self.horizons[..len]);
+            let (p, travel, first, second, springs, f) = (&self.particles, &self.travel, &self.awake_first, &self.awake_second, &self.awake_springs, &self.awake_forces);
+            run(team, &|t| {
+                let a = share(n_awake, members, t, KERNEL_BLOCK);
+                let list = list_cut(a.start)..list_cut(a.end);
+                // SAFETY: the members' awake ranges are disjoint, so are their list ranges.
+                let (springs_l, horizons_l) = unsafe { (list_springs.range(list.clone()), horizons.range(list.clone())) };
+                for (q, &k) in a.clone().zip(&awake[a]) {
+                    let k = k as usize - list.start;
+                    springs_l[k] = springs[q];
+                    horizons_l[k] = if f.in_contact[q] {
+                        horizon::ALWAYS
+                    } else {
+                        let (i, j) = (first[q], second[q]);
+                        pair_horizon(p, i, j, travel[i as usize] + travel[j as usize])
+                    };
+                }
+            });
         }
         self.seconds.pair_forces += lap(clock);
-        accumulate_par(pool, &mut self.particles, &self.awake_first, &self.awake_second, &self.awake_forces, &mut self.range_starts);
+        self.accumulate(team);
         self.seconds.accumulate += lap(clock);
         let wc = &mut self.wall_contacts;
         self.wall_force.iter_mut().for_each(|f| *f = [0.0; 3]);
@@ -749,6 +879,46 @@ impl World {
         );
         self.ledger.tangential_damping += self.pair_tally.tangential_damping_loss + self.wall_tally.tangential_damping_loss;
         self.seconds.wall_forces += lap(clock);
+    }
+
+    /// [`reference::scatter_pairs`] of the awake pairs, with the particle slots split into
+    /// one range per member, each summed by [`reference::scatter_pairs_range`]: the same
+    /// bits as the serial pass for any split. A range starts where its member's share of
+    /// the awake pairs starts.
+    fn accumulate(&mut self, team: Option<&Team>) {
+        let (first, second, f) = (&self.awake_first, &self.awake_second, &self.awake_forces);
+        let Some(team) = team else {
+            reference::scatter_pairs(&mut self.particles, first, second, f);
+            return;
+        };
+        let members = team.threads();
+        let n = self.particles.len();
+        let starts = &mut self.range_starts;
+        starts.clear();
+        starts.push(0);
+        for t in 1..members {
+            if let Some(&slot) = first.get(first.len() * t / members) {
+                let slot = slot as usize;
+                if slot > *starts.last().unwrap_or(&0) && slot < n {
+                    starts.push(slot);
+                }
+            }
+        }
+        starts.push(n);
+        let starts = &*starts;
+        let Particles { fx, fy, fz, tx, ty, tz, radius, .. } = &mut self.particles;
+        let sums = [fx, fy, fz, tx, ty, tz].map(|c| Disjoint::new(&mut c[..n]));
+        let radius = &radius[..n];
+        team.broadcast(&|t| {
+            let Some(&lo) = starts.get(t).filter(|_| t + 1 < starts.len()) else {
+                return;
+            };
+            let r = lo..starts[t + 1];
+            // SAFETY: the ranges between consecutive starts are disjoint.
+            let [fx, fy, fz, tx, ty, tz] = sums.each_ref().map(|c| unsafe { c.range(r.clone()) });
+            let own = first.partition_point(|&i| (i as usize) < lo);
+            reference::scatter_pairs_range(lo, ForceSums { fx, fy, fz, tx, ty, tz }, &radius[r], first, second, f, own);
+        });
     }
 }
 
@@ -796,32 +966,14 @@ fn mean_velocity(scene: &Scene) -> Vec3 {
     }
 }
 
-/// Largest particle speed, m/s (a maximum: the same in any order).
-fn max_speed(pool: Option<&rayon::ThreadPool>, p: &Particles) -> f64 {
-    let v2 = |r: std::ops::Range<usize>| r.map(|k| p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]).fold(0.0f64, f64::max);
-    let n = p.len();
-    let v2 = match pool {
-        Some(pool) => pool.install(|| {
-            use rayon::prelude::*;
-            (0..n.div_ceil(CHUNK)).into_par_iter().map(|c| v2(c * CHUNK..((c + 1) * CHUNK).min(n))).reduce(|| 0.0, f64::max)
-        }),
-        None => v2(0..n),
-    };
-    v2.sqrt()
-}
-
 /// Particles (or candidates) per task of the parallel column passes. Sums over particles are
 /// taken chunk by chunk of this fixed size and the chunk sums added in order, so their bits
 /// do not depend on the thread count.
 const CHUNK: usize = 2048;
 
-/// Particles from which the integration's column passes and the horizon test run on the
-/// pool (the results are the same either way).
-const PARALLEL_COLUMNS: usize = 65_536;
-
 /// Awake candidates per block of the SIMD contact stage: the blocks are the tasks of the
 /// threads, and their tallies are added in a fixed tree over the blocks.
-const KERNEL_BLOCK: usize = 2048;
+const KERNEL_BLOCK: usize = 256;
 
 /// The thread count that [`WorldOptions::threads`] asks for: 0 means one per core.
 pub fn resolved_threads(threads: usize) -> usize {
@@ -832,180 +984,20 @@ pub fn resolved_threads(threads: usize) -> usize {
     }
 }
 
-/// A pool of `threads` workers (0: one per core), or `None` for one thread or if the
-/// operating system refuses threads (the world then runs serially, with the same results).
-fn thread_pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
-    let threads = resolved_threads(threads);
-    (threads > 1).then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok().map(Arc::new)).flatten()
-}
-
-/// `Σ_c part(chunk c)` over the chunks of [`CHUNK`] of `0..n`, added in chunk order.
-fn chunked_sum(pool: Option<&rayon::ThreadPool>, n: usize, part: &(dyn Fn(std::ops::Range<usize>) -> f64 + Sync)) -> f64 {
-    let chunk = |c: usize| part(c * CHUNK..((c + 1) * CHUNK).min(n));
-    match pool {
-        Some(pool) => pool.install(|| {
-            use rayon::prelude::*;
-            let parts: Vec<f64> = (0..n.div_ceil(CHUNK)).into_par_iter().map(chunk).collect();
-            parts.iter().fold(0.0, |a, b| a + b)
-        }),
-        None => (0..n.div_ceil(CHUNK)).map(chunk).fold(0.0, |a, b| a + b),
+/// `f(t)` for every member `t` of `team`, or `f(0)` without a team.
+fn run(team: Option<&Team>, f: &(dyn Fn(usize) + Sync)) {
+    match team {
+        Some(team) => team.broadcast(f),
+        None => f(0),
     }
 }
 
-/// `op(a, b)` over matching chunks of two columns (element-wise operations only: the result
-/// does not depend on the split).
-fn par_columns(pool: Option<&rayon::ThreadPool>, a: &mut [f64], b: &[f64], op: &(dyn Fn(&mut [f64], &[f64]) + Sync)) {
-    match pool {
-        Some(pool) => pool.install(|| {
-            use rayon::prelude::*;
-            a.par_chunks_mut(CHUNK).zip(b.par_chunks(CHUNK)).for_each(|(a, b)| op(a, b));
-        }),
-        None => op(a, b),
+/// The sum of block tallies in a fixed binary tree (halves of `⌊len/2⌋` and the rest), so
+/// that the energy sums do not depend on which thread computed which block.
+fn tree_sum(tallies: &[StageTally]) -> StageTally {
+    match tallies.len() {
+        0 => StageTally::default(),
+        1 => tallies[0],
+        len => tree_sum(&tallies[..len / 2]).plus(&tree_sum(&tallies[len / 2..])),
     }
-}
-
-/// [`half_kick`] with the columns split over the pool.
-fn half_kick_par(pool: Option<&rayon::ThreadPool>, p: &mut Particles, g: Vec3, h: f64) {
-    let Some(pool) = pool else {
-        half_kick(p, g, h);
-        return;
-    };
-    pool.install(|| {
-        use rayon::prelude::*;
-        let Particles { vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, .. } = p;
-        for (v, f, gd) in [(vx, &*fx, g[0]), (vy, &*fy, g[1]), (vz, &*fz, g[2])] {
-            v.par_chunks_mut(CHUNK)
-                .zip(f.par_chunks(CHUNK))
-                .zip(inv_mass.par_chunks(CHUNK))
-                .for_each(|((v, f), im)| kick(v, f, im, gd, h));
-        }
-        for (w, t) in [(wx, &*tx), (wy, &*ty), (wz, &*tz)] {
-            w.par_chunks_mut(CHUNK).zip(t.par_chunks(CHUNK)).zip(inv_inertia.par_chunks(CHUNK)).for_each(|((w, t), ii)| spin_kick(w, t, ii, h));
-        }
-    });
-}
-
-/// [`horizon::wake`] over chunks of [`CHUNK`] candidates in parallel: each chunk compacts
-/// its woken candidates at its own offset, then the pieces are moved together in order (the
-/// same list as the serial pass).
-fn wake_par(pool: Option<&rayon::ThreadPool>, travel: &[f64], first: &[u32], second: &[u32], horizons: &[f64], awake: &mut Vec<u32>) -> usize {
-    let Some(pool) = pool else {
-        return horizon::wake(travel, first, second, horizons, awake);
-    };
-    let n = horizons.len();
-    if awake.len() < n {
-        awake.resize(n, 0);
-    }
-    let counts: Vec<usize> = pool.install(|| {
-        use rayon::prelude::*;
-        awake[..n]
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .map(|(c, out)| {
-                let r = c * CHUNK..c * CHUNK + out.len();
-                let count = horizon::wake_into(travel, &first[r.clone()], &second[r.clone()], &horizons[r], out);
-                for k in &mut out[..count] {
-                    *k += (c * CHUNK) as u32;
-                }
-                count
-            })
-            .collect()
-    });
-    let mut total = 0;
-    for (c, &count) in counts.iter().enumerate() {
-        awake.copy_within(c * CHUNK..c * CHUNK + count, total);
-        total += count;
-    }
-    total
-}
-
-/// The SIMD contact stage over blocks of [`KERNEL_BLOCK`] awake candidates, run by the pool's
-/// threads; the tallies are added in a fixed binary tree over the blocks, so that neither
-/// the forces nor the sums depend on the thread count.
-struct SimdStage<'a> {
-    pool: Option<&'a rayon::ThreadPool>,
-    variant: Variant,
-    width: Width,
-    records: &'a Records,
-    laws: &'a LawTable,
-    dt: f64,
-}
-
-impl SimdStage<'_> {
-    fn run(&self, first: &[u32], second: &[u32], springs: &mut [Vec3], scratch: &mut [LaneScratch], out: PairForcesMut<'_>) -> StageTally {
-        match self.pool {
-            Some(pool) => pool.install(|| self.split(true, first, second, springs, scratch, out)),
-            None => self.split(false, first, second, springs, scratch, out),
-        }
-    }
-
-    fn split(&self, parallel: bool, first: &[u32], second: &[u32], springs: &mut [Vec3], scratch: &mut [LaneScratch], out: PairForcesMut<'_>) -> StageTally {
-        let blocks = first.len().div_ceil(KERNEL_BLOCK);
-        if blocks <= 1 {
-            return simd::pair_forces_variant(
-                self.variant,
-                self.width,
-                self.records,
-                first,
-                second,
-                self.laws,
-                springs,
-                self.dt,
-                &mut scratch[0],
-                out,
-            );
-        }
-        let mid = blocks / 2 * KERNEL_BLOCK;
-        let (f0, f1) = first.split_at(mid);
-        let (s0, s1) = second.split_at(mid);
-        let (sp0, sp1) = springs.split_at_mut(mid);
-        let (sc0, sc1) = scratch.split_at_mut(blocks / 2);
-        let (o0, o1) = out.split_at(mid);
-        let (a, b) = if parallel {
-            rayon::join(|| self.split(true, f0, s0, sp0, sc0, o0), || self.split(true, f1, s1, sp1, sc1, o1))
-        } else {
-            (self.split(false, f0, s0, sp0, sc0, o0), self.split(false, f1, s1, sp1, sc1, o1))
-        };
-        a.plus(&b)
-    }
-}
-
-/// [`reference::scatter_pairs`] with the particle slots split into one range per thread,
-/// each summed by [`reference::scatter_pairs_range`]: the same bits as the serial pass for
-/// any split. The ranges start where the thread's share of the awake pairs starts.
-fn accumulate_par(pool: Option<&rayon::ThreadPool>, p: &mut Particles, first: &[u32], second: &[u32], f: &PairForces, starts: &mut Vec<usize>) {
-    let Some(pool) = pool else {
-        reference::scatter_pairs(p, first, second, f);
-        return;
-    };
-    let threads = pool.current_num_threads();
-    let n = p.len();
-    starts.clear();
-    starts.push(0);
-    for t in 1..threads {
-        if let Some(&slot) = first.get(first.len() * t / threads) {
-            let slot = slot as usize;
-            if slot > *starts.last().unwrap_or(&0) && slot < n {
-                starts.push(slot);
-            }
-        }
-    }
-    let Particles { fx, fy, fz, tx, ty, tz, radius, .. } = p;
-    let sums = ForceSums { fx: &mut fx[..n], fy: &mut fy[..n], fz: &mut fz[..n], tx: &mut tx[..n], ty: &mut ty[..n], tz: &mut tz[..n] };
-    pool.install(|| scatter_ranges(starts, n, sums, &radius[..n], first, second, f));
-}
-
-/// Sums the slots `starts[0]..end` split at `starts[1..]`, the halves in parallel.
-fn scatter_ranges(starts: &[usize], end: usize, sums: ForceSums<'_>, radius: &[f64], first: &[u32], second: &[u32], f: &PairForces) {
-    let lo = starts[0];
-    if starts.len() == 1 {
-        let own = first.partition_point(|&i| (i as usize) < lo);
-        reference::scatter_pairs_range(lo, sums, radius, first, second, f, own);
-        return;
-    }
-    let half = starts.len() / 2;
-    let mid = starts[half];
-    let (a, b) = sums.split_at(mid - lo);
-    let (ra, rb) = radius.split_at(mid - lo);
-    rayon::join(|| scatter_ranges(&starts[..half], mid, a, ra, first, second, f), || scatter_ranges(&starts[half..], end, b, rb, first, second, f));
 }

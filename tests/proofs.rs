@@ -1296,7 +1296,7 @@ fn smt_condition(code: &str) -> String {
 }
 
 /// The conditions of `scatter_pairs_range`, as written and as SMT-LIB terms: skip in the loop
-/// over the pairs below `own` (after `!in_contact[k] || `), break of the loop from `own`, and
+/// over the pairs below `own` (beside `!in_contact[k]`), break of the loop from `own`, and
 /// whether that loop adds to the second slot.
 fn scatter_conditions() -> [(String, String); 3] {
     let body = reference_body("scatter_pairs_range");
@@ -1315,8 +1315,8 @@ fn scatter_conditions() -> [(String, String); 3] {
     let condition = |line: &str| line.strip_prefix("if ").and_then(|l| l.strip_suffix(" {")).map(str::to_string);
     let skip = body[incoming..own_loop]
         .iter()
-        .find_map(|l| condition(l).and_then(|c| c.strip_prefix("!in_contact[k] || ").map(str::to_string)))
-        .expect("reference.rs scatter_pairs_range: the skip test of the incoming loop (`if !in_contact[k] || ... {`) is missing");
+        .find_map(|l| condition(l).and_then(|c| c.strip_prefix("!in_contact[k] || ").or_else(|| c.strip_suffix(" || !in_contact[k]")).map(str::to_string)))
+        .expect("reference.rs scatter_pairs_range: the skip test of the incoming loop (`if !in_contact[k] || ... {` or `if ... || !in_contact[k] {`) is missing");
     let rest = &body[own_loop..];
     let stop = rest
         .windows(2)

@@ -270,9 +270,10 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
     let n = pair_i.len();
     let (pair_j, in_contact) = (&pair_j[..n], &f.in_contact[..n]);
     // Pairs whose first slot lies below the range: only their second sphere can be ours.
+    // (The slot test first: it is false for most of them and predictable, `in_contact` is not.)
     for k in 0..own.min(n) {
         let j = pair_j[k] as usize;
-        if !in_contact[k] || j < lo || j >= hi {
+        if j < lo || j >= hi || !in_contact[k] {
             continue;
         }
         let j = j - lo;

@@ -120,7 +120,7 @@ use crate::hertz_mindlin::PairLaw;
 use crate::particles::Particles;
 use crate::reference::{LawTable, PairForces, StageTally};
 use crate::vec3::Vec3;
-use lanes::Quad;
+pub use lanes::Quad;
 
 /// The particles as the SIMD kernel reads them: one 32-byte aligned record of four `f64`
 /// per particle and quantity, `[x, y, z, R]`, `[v_x, v_y, v_z, m]`, `[ω_x, ω_y, ω_z, 0]`, and
@@ -140,15 +140,18 @@ impl Records {
     /// `p.len()`). Call it whenever `p` has changed (every step, after the drift), before
     /// the contact stage.
     pub fn load(&mut self, p: &Particles) {
-        let n = p.len();
-        let (x, y, z, radius) = (&p.x[..n], &p.y[..n], &p.z[..n], &p.radius[..n]);
-        let (vx, vy, vz, mass) = (&p.vx[..n], &p.vy[..n], &p.vz[..n], &p.mass[..n]);
-        let (wx, wy, wz) = (&p.wx[..n], &p.wy[..n], &p.wz[..n]);
-        fill(&mut self.pos, (0..n).map(|k| [x[k], y[k], z[k], radius[k]]));
-        fill(&mut self.vel, (0..n).map(|k| [vx[k], vy[k], vz[k], mass[k]]));
-        fill(&mut self.spin, (0..n).map(|k| [wx[k], wy[k], wz[k], 0.0]));
-        self.material.clear();
-        self.material.extend_from_slice(&p.material[..n]);
+        let RecordColumns { pos, vel, spin, material } = self.columns_mut(p.len());
+        load_slots(pos, vel, spin, material, p, 0);
+    }
+
+    /// The record columns sized for `n` particles (entries not yet loaded are stale), to be
+    /// filled by [`load_slots`] over slot ranges, e.g. one range per thread.
+    pub fn columns_mut(&mut self, n: usize) -> RecordColumns<'_> {
+        self.pos.resize(n, Quad::default());
+        self.vel.resize(n, Quad::default());
+        self.spin.resize(n, Quad::default());
+        self.material.resize(n, 0);
+        RecordColumns { pos: &mut self.pos, vel: &mut self.vel, spin: &mut self.spin, material: &mut self.material }
     }
 
     /// Number of particles loaded.
@@ -162,11 +165,37 @@ impl Records {
     }
 }
 
-/// Fills `out` with the records `it` (one per particle slot).
-#[inline]
-fn fill(out: &mut Vec<Quad>, it: impl ExactSizeIterator<Item = [f64; 4]>) {
-    out.clear();
-    out.extend(it.map(Quad));
+/// The columns of [`Records`], borrowed for writing ([`Records::columns_mut`]).
+#[derive(Debug)]
+pub struct RecordColumns<'a> {
+    /// `[x, y, z, R]` per slot, m.
+    pub pos: &'a mut [Quad],
+    /// `[v_x, v_y, v_z, m]` per slot, m/s and kg.
+    pub vel: &'a mut [Quad],
+    /// `[ω_x, ω_y, ω_z, 0]` per slot, rad/s.
+    pub spin: &'a mut [Quad],
+    /// Material index per slot.
+    pub material: &'a mut [u16],
+}
+
+/// Loads the records of the slots `lo .. lo + pos.len()` of `p` into the given parts of the
+/// record columns (all four the same length).
+pub fn load_slots(pos: &mut [Quad], vel: &mut [Quad], spin: &mut [Quad], material: &mut [u16], p: &Particles, lo: usize) {
+    let r = lo..lo + pos.len();
+    let (x, y, z, radius) = (&p.x[r.clone()], &p.y[r.clone()], &p.z[r.clone()], &p.radius[r.clone()]);
+    let (vx, vy, vz, mass) = (&p.vx[r.clone()], &p.vy[r.clone()], &p.vz[r.clone()], &p.mass[r.clone()]);
+    let (wx, wy, wz) = (&p.wx[r.clone()], &p.wy[r.clone()], &p.wz[r.clone()]);
+    let (vel, spin, material) = (&mut vel[..r.len()], &mut spin[..r.len()], &mut material[..r.len()]);
+    for (k, q) in pos.iter_mut().enumerate() {
+        *q = Quad([x[k], y[k], z[k], radius[k]]);
+    }
+    for (k, q) in vel.iter_mut().enumerate() {
+        *q = Quad([vx[k], vy[k], vz[k], mass[k]]);
+    }
+    for (k, q) in spin.iter_mut().enumerate() {
+        *q = Quad([wx[k], wy[k], wz[k], 0.0]);
+    }
+    material.copy_from_slice(&p.material[r]);
 }
 
 /// Reusable buffers of one [`pair_forces_with_records`] call (one per thread); nothing is
@@ -203,6 +232,22 @@ impl<'a> PairForcesMut<'a> {
     /// panics if its columns differ in length.
     pub fn new(out: &'a mut PairForces) -> Self {
         let PairForces { in_contact, fx, fy, fz, cx, cy, cz } = out;
+        let n = in_contact.len();
+        assert!([&*fx, &*fy, &*fz, &*cx, &*cy, &*cz].iter().all(|c| c.len() == n), "PairForces columns differ in length");
+        PairForcesMut { in_contact, fx, fy, fz, cx, cy, cz }
+    }
+
+    /// The output columns of a range of candidates, given one by one; panics if they differ
+    /// in length.
+    pub fn from_columns(
+        in_contact: &'a mut [bool],
+        fx: &'a mut [f64],
+        fy: &'a mut [f64],
+        fz: &'a mut [f64],
+        cx: &'a mut [f64],
+        cy: &'a mut [f64],
+        cz: &'a mut [f64],
+    ) -> Self {
         let n = in_contact.len();
         assert!([&*fx, &*fy, &*fz, &*cx, &*cy, &*cz].iter().all(|c| c.len() == n), "PairForces columns differ in length");
         PairForcesMut { in_contact, fx, fy, fz, cx, cy, cz }

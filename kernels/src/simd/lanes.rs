@@ -7,7 +7,7 @@ use wide::{f64x4, f64x8};
 /// Four `f64` of one particle, aligned so that one aligned 256-bit load fetches them.
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(32))]
-pub(super) struct Quad(pub(super) [f64; 4]);
+pub struct Quad(pub [f64; 4]);
 
 /// The `wide` operations the kernel needs, for `N` lanes of `f64`.
 pub(super) trait Lanes<const N: usize>:
