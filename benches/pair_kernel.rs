@@ -1,12 +1,13 @@
 //! Pair-stage benchmarks (issue 4): the contact kernel plus the deterministic accumulation
-//! into particles (`reference::accumulate_pairs` over the CSR index, as `World` does), on the
+//! into particles (`reference::scatter_pairs` in list order, as `World` does), on the
 //! real pair list of a 12 250-ball FCC packing of 2 mm steel balls (skin 0.1 mm, about 5.6
 //! candidates per ball), for the scalar reference and each SIMD lane width:
 //! * `pair_stage_compressed`: lattice gap −0.01 %, jitter 0.001 % of R: every candidate
 //!   touches (overlap ≈ 2·10⁻⁴ R);
 //! * `pair_stage_mixed`: gap 0, jitter 0.01 %: about half of the candidates touch;
 //! * `pair_stage_separated`: gap 0.5 %, jitter 0.2 %: no candidate touches (the rejection
-//!   cost).
+//!   cost); `horizon_wake` is how the world rejects them: the contact-horizon test
+//!   (`granula_kernels::horizon::wake`) of every candidate, none of which wakes.
 //!
 //! `variants_*`: the kernel alone on the compressed packing of steel (`steel`), of steel with
 //! μ = 0 (`frictionless`), with e = 1 (`elastic`) and with both (`frictionless_elastic`): the
@@ -35,10 +36,10 @@ use std::time::Duration;
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use granula::kernels::particles::Particles;
+use granula::kernels::horizon;
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
 use granula::kernels::simd::{self, LaneScratch, PairForcesMut, Records, Variant, Width};
 use granula::kernels::vec3::Vec3;
-use granula::neighbour::Csr;
 use granula::packing::{fcc_block, rng, uniform};
 use granula::scene::Material;
 use granula::world::pair_law;
@@ -96,7 +97,6 @@ struct Stage {
     first: Vec<u32>,
     second: Vec<u32>,
     laws: LawTable,
-    csr: Csr,
     springs: Vec<Vec3>,
     dt: f64,
 }
@@ -118,8 +118,6 @@ fn stage(count: usize, gap: f64, jitter: f64, material: Material) -> Stage {
     let (first, second) = world.candidate_pairs();
     let (first, second) = (first.to_vec(), second.to_vec());
     let particles = world.particles.clone();
-    let mut csr = Csr::default();
-    csr.build(particles.len(), &first, &second);
     let laws = LawTable { materials: 1, laws: vec![pair_law(&scene, 0, 0)] };
     let mut springs = vec![[0.0; 3]; first.len()];
     let mut out = PairForces::default();
@@ -135,7 +133,7 @@ fn stage(count: usize, gap: f64, jitter: f64, material: Material) -> Stage {
         first.len() as f64 / particles.len() as f64,
         100.0 * contacts as f64 / first.len() as f64
     );
-    Stage { particles, first, second, laws, csr, springs, dt: scene.dt }
+    Stage { particles, first, second, laws, springs, dt: scene.dt }
 }
 
 /// The SIMD stage as the world runs it: the records loaded, then the kernel over the list.
@@ -164,7 +162,7 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
         group.bench_function("reference", |b| {
             b.iter(|| {
                 reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out);
-                reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out);
+                reference::scatter_pairs(&mut s.particles, &s.first, &s.second, &out);
             })
         });
         let widths = [("simd_x4", Width::X4), ("simd_x8", Width::X8)];
@@ -172,7 +170,7 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
             group.bench_function(kname, |b| {
                 b.iter(|| {
                     simd.run(&mut s, narrowest, width, &mut out);
-                    reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out);
+                    reference::scatter_pairs(&mut s.particles, &s.first, &s.second, &out);
                 })
             });
         }
@@ -183,10 +181,28 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
             group.bench_function(format!("{kname}_kernel"), |b| b.iter(|| simd.run(&mut s, narrowest, width, &mut out)));
         }
         group.bench_function("accumulate", |b| {
-            b.iter(|| reference::accumulate_pairs(&mut s.particles, &s.csr.offsets, &s.csr.entries, &out))
+            b.iter(|| reference::scatter_pairs(&mut s.particles, &s.first, &s.second, &out))
         });
         if name == "compressed" {
             group.bench_function("records_load", |b| b.iter(|| simd.records.load(&s.particles)));
+        }
+        if name == "separated" {
+            let p = &s.particles;
+            let horizons: Vec<f64> = s
+                .first
+                .iter()
+                .zip(&s.second)
+                .map(|(&i, &j)| {
+                    let (i, j) = (i as usize, j as usize);
+                    let r = [p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]];
+                    horizon::horizon(r[0] * r[0] + r[1] * r[1] + r[2] * r[2], p.radius[i] + p.radius[j], 0.0)
+                })
+                .collect();
+            let travel = vec![0.0; p.len()];
+            let mut awake = Vec::new();
+            group.bench_function("horizon_wake", |b| {
+                b.iter(|| assert_eq!(horizon::wake(&travel, &s.first, &s.second, &horizons, &mut awake), 0))
+            });
         }
         group.finish();
     }

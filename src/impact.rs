@@ -97,10 +97,14 @@ pub enum ImpactError {
     },
 }
 
-/// Default skin for the impact: 5 % of the ball diameter, as for any scene (README,
-/// "Neighbour list"); the convergence study measures other choices.
+/// Default skin for the impact: half the largest radius, five times the default of other
+/// scenes. With the contact horizons a listed candidate that does not touch costs one test
+/// per step, so a wider skin trades few such tests for many fewer rebuilds; measured with
+/// `granula impact --threads 1 --skin S` (README, "Skin"): 0.1 R 9.4 s (1235 rebuilds),
+/// 0.2 R 9.2 s, 0.3 R 9.1 s, 0.5 R 8.0–8.4 s (247), 0.7 R 8.3 s, 1.0 R 8.9 s. The trajectory
+/// does not depend on the skin (only the Morton re-sort times do).
 pub fn default_skin(max_radius: f64) -> f64 {
-    0.1 * max_radius
+    0.5 * max_radius
 }
 
 /// Builds the impact scene from the packing: the rod on the container axis (`x = y = 0`,
