@@ -1,11 +1,13 @@
 //! The dense-packing impact, shortened: steps of the benchmark scene (`granula impact`'s
 //! scene from the committed packing) after the first 2 µs, so that the head is in contact.
-//! Throughput is in particle-steps. Groups: general vs narrowest kernel variant, 1 vs 2
+//! Throughput is in particle-steps. Cases: general vs narrowest kernel variant, 1 vs 2
 //! threads, and contact horizons on vs off (what skipping candidates that cannot touch buys).
+//! Every iteration runs the same [`STEPS`] steps from the same state (a clone of the world
+//! taken after [`WARM_STEPS`], not timed), so every case does the same work.
 //!
 //! `cargo bench --bench impact -- --warm-up-time 1 --measurement-time 3`
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 
 use granula::impact::{scene, ImpactOptions};
 use granula::kernels::simd::Variant;
@@ -13,6 +15,9 @@ use granula::world::{World, WorldOptions};
 
 /// Steps taken before measuring: the head is 0.3 mm deep, with contacts.
 const WARM_STEPS: usize = 100;
+
+/// Steps per timed iteration.
+const STEPS: u64 = 20;
 
 fn bench(c: &mut Criterion) {
     let options = ImpactOptions { t_end: 20e-6, ..ImpactOptions::default() };
@@ -22,7 +27,7 @@ fn bench(c: &mut Criterion) {
     };
     let n = scene.particles.len() as u64;
     let mut group = c.benchmark_group("impact_step");
-    group.throughput(Throughput::Elements(n));
+    group.throughput(Throughput::Elements(n * STEPS));
     group.sample_size(20);
     let base = WorldOptions { energy_ledger: false, ..WorldOptions::default() };
     let cases = [
@@ -36,11 +41,26 @@ fn bench(c: &mut Criterion) {
         for _ in 0..WARM_STEPS {
             world.step();
         }
-        // Each sample continues the same run: the packing evolves a little over the samples.
-        group.bench_function(name, |b| b.iter(|| world.step()));
+        group.bench_function(name, |b| {
+            b.iter_batched(
+                || world.clone(),
+                |mut w| {
+                    for _ in 0..STEPS {
+                        w.step();
+                    }
+                    w
+                },
+                BatchSize::LargeInput,
+            )
+        });
     }
     group.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's plotting backend needs a system font, which a fresh machine may lack.
+    config = Criterion::default().without_plots();
+    targets = bench
+}
 criterion_main!(benches);

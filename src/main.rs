@@ -55,7 +55,7 @@ enum Command {
         /// Friction coefficient.
         #[arg(long, default_value_t = 0.3)]
         friction: f64,
-        /// Verlet skin, m (default: 5 % of the ball diameter).
+        /// Verlet skin, m (default: half the largest radius, `impact::default_skin`).
         #[arg(long)]
         skin: Option<f64>,
         /// Output directory.
@@ -86,6 +86,31 @@ enum Command {
         /// two threads of a shared 2-core machine were slower than one).
         #[arg(long, default_value_t = 1)]
         threads: usize,
+    },
+    /// Accuracy against run time on the impact: runs it at several time steps and skins,
+    /// times each run, compares it with the run at the smallest step (head impulse to 105 µs,
+    /// peak and L2 norm of the window-averaged head force), fits the observed order, marks the
+    /// Pareto front; prints the table, writes convergence.csv and convergence.png/svg.
+    Convergence {
+        /// Packing CSV; default: the committed 400 g packing.
+        #[arg(long)]
+        packing: Option<PathBuf>,
+        /// Simulated time of every run, s.
+        #[arg(long, default_value_t = 200e-6)]
+        t_end: f64,
+        /// Time steps as multiples of the recommended step (comma-separated); the smallest is
+        /// the reference.
+        #[arg(long, value_delimiter = ',', default_values_t = granula::convergence::ConvergenceOptions::default().dt_factors)]
+        dt_factors: Vec<f64>,
+        /// Skins as multiples of the default skin, each at the recommended step.
+        #[arg(long, value_delimiter = ',', default_values_t = granula::convergence::ConvergenceOptions::default().skin_factors)]
+        skin_factors: Vec<f64>,
+        /// Worker threads of every run (default 1: timings of one core).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Output directory.
+        #[arg(long, default_value = "out/convergence")]
+        out: PathBuf,
     },
     /// Validate a scene file and print its derived scales and a verdict on its time step.
     Check {
@@ -196,6 +221,25 @@ fn run() -> anyhow::Result<ExitCode> {
                 ..Default::default()
             };
             impact(&options, &out, threads)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Convergence { packing, t_end, dt_factors, skin_factors, threads, out } => {
+            let options = granula::convergence::ConvergenceOptions {
+                impact: granula::impact::ImpactOptions {
+                    packing: packing.unwrap_or_else(|| granula::impact::default_packing().to_path_buf()),
+                    t_end,
+                    ..Default::default()
+                },
+                dt_factors,
+                skin_factors,
+                threads,
+                out: out.clone(),
+            };
+            let started = std::time::Instant::now();
+            let report = granula::convergence::impact_sweep(&options, &mut |line| eprintln!("{line}"))?;
+            granula::convergence::write(&out, &report)?;
+            print!("{}", granula::convergence::table(&report));
+            println!("sweep took {:.0} s; outputs in {}", started.elapsed().as_secs_f64(), out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Liggghts(args) => {

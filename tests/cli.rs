@@ -592,3 +592,45 @@ fn error_overlap_in_packing_points_at_the_csv_line() {
         },
     );
 }
+
+/// `granula convergence` on a shortened impact (5 µs, Δt at 2, 1 and ½ of the recommended
+/// step, one wider skin): the table has every run, the run at the smallest step has zero
+/// errors and the others small positive ones, the wider skin gives the head force of the
+/// default skin at the same step (the list never changes a force), and `convergence.csv`,
+/// `.png` and `.svg` are written.
+#[test]
+fn convergence_sweep_on_a_short_impact() {
+    let out = fresh_dir("convergence");
+    let o = granula(&["convergence", "--t-end", "5e-6", "--dt-factors", "2,1,0.5", "--skin-factors", "2", "--out"].map(std::ffi::OsStr::new).iter().copied().chain([out.as_os_str()]).collect::<Vec<_>>());
+    assert!(o.status.success(), "convergence failed: {}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(stdout.contains("observed order in dt"), "no order fit in:\n{stdout}");
+    let csv = fs::read_to_string(out.join("convergence.csv")).expect("convergence.csv");
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().expect("a number")).collect()).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    assert!(csv.starts_with("dt_s,skin_m,steps,builds,wall_seconds,impulse_105us_Ns,peak_mean_N,peak_mean_time_us,error_impulse,error_peak_mean,error_curve_l2,pareto"));
+    let (coarse, recommended, reference, wide_skin) = (&rows[0], &rows[1], &rows[2], &rows[3]);
+    assert!(coarse[0] > recommended[0] && recommended[0] > reference[0], "runs not in descending dt: {csv}");
+    assert_eq!(&reference[8..11], &[0.0, 0.0, 0.0], "the reference has nonzero errors: {csv}");
+    assert!(coarse[8..11].iter().all(|&e| e > 0.0 && e < 0.05), "coarse-step errors should be small and positive: {csv}");
+    assert_eq!(wide_skin[0], recommended[0]);
+    assert!(wide_skin[1] > recommended[1]);
+    // Equal up to the order of the force sums: the skin moves the Morton re-sort times (the
+    // cell width is 2 R_max + s), which reorder the particles and so the sums.
+    for k in 5..8 {
+        assert!((wide_skin[k] - recommended[k]).abs() <= 1e-9 * recommended[k].abs(), "the skin changed the head force: {csv}");
+    }
+    for f in ["convergence.png", "convergence.svg"] {
+        assert!(fs::metadata(out.join(f)).map(|m| m.len() > 1000).unwrap_or(false), "{f} missing or empty");
+    }
+}
+
+#[test]
+fn convergence_refuses_a_single_time_step() {
+    let out = fresh_dir("convergence-bad");
+    let o = granula(&["convergence", "--t-end", "1e-6", "--dt-factors", "1", "--out"].map(std::ffi::OsStr::new).iter().copied().chain([out.as_os_str()]).collect::<Vec<_>>());
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(err.contains("dt_factors") && err.contains("at least two"), "unclear message: {err}");
+    assert!(!out.join("convergence.csv").exists());
+}
