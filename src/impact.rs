@@ -87,6 +87,20 @@ pub enum ImpactError {
     /// A slice picture could not be made.
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
+    /// The stability watch stopped the run; the state at the last passed check is in
+    /// `last_good` (`state_last_good.csv` in the output directory), no `summary.json` is written.
+    #[error("{instability}; the state at step {last_good_step}, the last that passed the watch, is in {}", last_good.display())]
+    Unstable {
+        /// What was violated.
+        instability: crate::watch::Instability,
+        /// Step of the state written to `last_good`.
+        last_good_step: u64,
+        /// The file.
+        last_good: PathBuf,
+    },
+    /// The stability watch stopped a run whose state is not written (a sweep).
+    #[error(transparent)]
+    Stopped(#[from] crate::watch::Instability),
     /// An option is out of range.
     #[error("impact option `{field}`: {message}")]
     Option {
@@ -191,14 +205,16 @@ pub struct ImpactSummary {
 
 /// Runs the impact scene to its end with `options`, calling `progress(step, steps)` after
 /// every step and `observe(&world)` after every step (read-only). The axial force on a
-/// part is the force the balls exert on it projected on the rod axis.
+/// part is the force the balls exert on it projected on the rod axis. The stability watch
+/// ([`crate::watch::Guardian`]) checks the world every [`crate::watch::WATCH_EVERY`] steps and
+/// at the end (its time is part of `wall_seconds`; the observers' is not).
 pub fn run(
     scene: &Scene,
     rod: &Rod,
     options: crate::world::WorldOptions,
     progress: &mut dyn FnMut(u64, u64),
     observe: &mut dyn FnMut(&crate::world::World),
-) -> ImpactSummary {
+) -> Result<ImpactSummary, Box<crate::watch::Stopped>> {
     let setup = std::time::Instant::now();
     let mut world = crate::world::World::with_options(scene, options);
     let setup_seconds = setup.elapsed().as_secs_f64();
@@ -208,6 +224,7 @@ pub fn run(
     let mut shaft_force = Vec::with_capacity(steps as usize);
     let mut first_contact_time = None;
     let mut observer_seconds = 0.0;
+    let mut guardian = crate::watch::Guardian::new(&world, scene);
     let start = std::time::Instant::now();
     for s in 0..steps {
         world.step();
@@ -218,13 +235,14 @@ pub fn run(
         }
         head_force.push((world.time(), head));
         shaft_force.push(shaft);
+        if s + 1 == steps { guardian.finish(&world) } else { guardian.after_step(&world) }?;
         let watch = std::time::Instant::now();
         observe(&world);
         progress(s + 1, steps);
         observer_seconds += watch.elapsed().as_secs_f64();
     }
     let wall_seconds = start.elapsed().as_secs_f64() - observer_seconds;
-    ImpactSummary {
+    Ok(ImpactSummary {
         particles: world.particles.len(),
         steps,
         dt: scene.dt,
@@ -236,7 +254,7 @@ pub fn run(
         list: world.list_stats(),
         head_force,
         shaft_force,
-    }
+    })
 }
 
 /// The per-step head force relative to the first contact: `(µs since the step before the
@@ -351,7 +369,14 @@ pub fn benchmark(
         _ => {}
     }
     let mut snapshots = Snapshots::new(out, rod, options.velocity, snapshot_times.to_vec());
-    let s = run(&scene, &rod, world, progress, &mut |w| snapshots.observe(w));
+    let s = match run(&scene, &rod, world, progress, &mut |w| snapshots.observe(w)) {
+        Ok(s) => s,
+        Err(stopped) => {
+            let last_good = out.join("state_last_good.csv");
+            crate::output::write_particles(&last_good, &stopped.last_good)?;
+            return Err(ImpactError::Unstable { instability: stopped.instability, last_good_step: stopped.last_good_step, last_good });
+        }
+    };
     let snapshots = snapshots.finish()?;
     let output_clock = std::time::Instant::now();
     let curve = write_force_csvs(out, &s)?;

@@ -23,6 +23,7 @@ pub mod stl;
 pub mod team;
 pub mod vtk;
 pub mod walls;
+pub mod watch;
 pub mod world;
 
 pub use granula_kernels as kernels;

@@ -33,6 +33,9 @@ enum Command {
         /// Worker threads (default: all available cores; results do not depend on it).
         #[arg(long)]
         threads: Option<usize>,
+        /// Run even if the time step is above the safe limit (4× the recommended step).
+        #[arg(long)]
+        force_dt: bool,
     },
     /// The bundled benchmark: the packing thrown at 160 m/s onto the fixed rod (MODEL.md);
     /// writes the head force every step and averaged over 100 steps, and summary.json.
@@ -64,6 +67,9 @@ enum Command {
         /// Worker threads (default: all available cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Run even if the time step is above the safe limit (4× the recommended step).
+        #[arg(long)]
+        force_dt: bool,
     },
     /// LIGGGHTS 3.8 side by side: writes an equivalent deck for a `granula impact` run (head
     /// as a 0.2 mm STL mesh), runs it serially and compares the head-force curves and timings;
@@ -187,8 +193,9 @@ fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     granula::cpu::check().map_err(anyhow::Error::msg)?;
     match cli.command {
-        Command::Run { scene, out, neighbours, threads } => {
+        Command::Run { scene, out, neighbours, threads, force_dt } => {
             let s = Scene::from_file(&scene)?;
+            granula::watch::guard_time_step(&s, force_dt).with_context(|| format!("{}", scene.display()))?;
             let out = out.unwrap_or_else(|| s.output.dir.clone());
             let options = WorldOptions {
                 neighbours: match neighbours {
@@ -209,7 +216,7 @@ fn run() -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Impact { packing, dt, t_end, velocity, restitution, friction, skin, out, threads } => {
+        Command::Impact { packing, dt, t_end, velocity, restitution, friction, skin, out, threads, force_dt } => {
             let options = granula::impact::ImpactOptions {
                 packing: packing.unwrap_or_else(|| granula::impact::default_packing().to_path_buf()),
                 dt,
@@ -220,6 +227,8 @@ fn run() -> anyhow::Result<ExitCode> {
                 skin,
                 ..Default::default()
             };
+            let (scene, _) = granula::impact::scene(&options).with_context(|| format!("impact from {}", options.packing.display()))?;
+            granula::watch::guard_time_step(&scene, force_dt).context("impact")?;
             impact(&options, &out, threads)?;
             Ok(ExitCode::SUCCESS)
         }

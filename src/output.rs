@@ -87,7 +87,11 @@ pub fn energy_row(t: f64, e: &Energy) -> [f64; 7] {
 
 /// Writes the particle state by stable id: `id,x,y,z,vx,vy,vz,wx,wy,wz,radius`.
 pub fn write_state(path: &Path, world: &World) -> Result<(), OutputError> {
-    let p = &world.particles;
+    write_particles(path, &world.particles)
+}
+
+/// [`write_state`] for particle columns.
+pub fn write_particles(path: &Path, p: &granula_kernels::particles::Particles) -> Result<(), OutputError> {
     let mut order: Vec<usize> = (0..p.len()).collect();
     order.sort_unstable_by_key(|&k| p.id[k]);
     let mut w = BufWriter::new(File::create(path).at(path)?);

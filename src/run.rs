@@ -5,10 +5,33 @@ use std::time::Instant;
 
 use serde_json::json;
 
-use crate::output::{energy_row, walls_header, write_json_atomic, write_state, AtPath, Csv, OutputError, ENERGY_HEADER};
+use crate::output::{energy_row, walls_header, write_json_atomic, write_particles, write_state, AtPath, Csv, OutputError, ENERGY_HEADER};
 use crate::scales::Scales;
 use crate::scene::Scene;
+use crate::watch::{Guardian, Instability};
 use crate::world::{World, WorldOptions};
+
+/// Why [`run`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The stability watch stopped the run (`crate::watch`). The CSV files hold every row up
+    /// to the stop, complete; the state at the last passed check is in `last_good`; no
+    /// `summary.json` is written.
+    #[error("{instability}; the state at step {last_good_step} (t = {last_good_time:.4e} s), the last that passed the watch, is in {}", last_good.display())]
+    Unstable {
+        /// What was violated.
+        instability: Instability,
+        /// Step of the state written to `last_good`.
+        last_good_step: u64,
+        /// Its time, s.
+        last_good_time: f64,
+        /// `state_last_good.csv` in the output directory.
+        last_good: std::path::PathBuf,
+    },
+}
 
 /// What a finished run reports (also written to `summary.json`).
 #[derive(Debug, Clone)]
@@ -26,13 +49,15 @@ pub struct RunSummary {
 }
 
 /// Runs `scene` and writes `walls.csv`, `energy.csv`, `state.csv` (and intermediate states
-/// if asked) and finally `summary.json` into `out`.
-pub fn run(scene: &Scene, out: &Path, options: WorldOptions) -> Result<RunSummary, OutputError> {
+/// if asked) and finally `summary.json` into `out`. The stability watch
+/// ([`crate::watch::Guardian`]) checks the world every [`crate::watch::WATCH_EVERY`] steps and
+/// at the end; see [`RunError::Unstable`].
+pub fn run(scene: &Scene, out: &Path, options: WorldOptions) -> Result<RunSummary, RunError> {
     std::fs::create_dir_all(out).at(out)?;
     // A summary from an earlier run must not make this directory look complete.
     let summary_path = out.join("summary.json");
     match std::fs::remove_file(&summary_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).at(&summary_path),
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).at(&summary_path).map_err(RunError::from),
         _ => {}
     }
     let scales = Scales::of(scene);
@@ -54,11 +79,25 @@ pub fn run(scene: &Scene, out: &Path, options: WorldOptions) -> Result<RunSummar
         energy_csv.row(&energy_row(world.time(), &world.energy()))
     };
     write_rows(&world, &mut walls_csv, &mut energy_csv)?;
-    for _ in 0..steps {
+    let mut guardian = Guardian::new(&world, scene);
+    for k in 0..steps {
         world.step();
         let s = world.steps();
         if s % every == 0 {
             write_rows(&world, &mut walls_csv, &mut energy_csv)?;
+        }
+        let watched = if k + 1 == steps { guardian.finish(&world) } else { guardian.after_step(&world) };
+        if let Err(stopped) = watched {
+            walls_csv.finish()?;
+            energy_csv.finish()?;
+            let last_good = out.join("state_last_good.csv");
+            write_particles(&last_good, &stopped.last_good)?;
+            return Err(RunError::Unstable {
+                instability: stopped.instability,
+                last_good_step: stopped.last_good_step,
+                last_good_time: stopped.last_good_time,
+                last_good,
+            });
         }
         if scene.output.state_every > 0 && s % scene.output.state_every == 0 {
             write_state(&out.join(format!("state_{s:08}.csv")), &world)?;

@@ -188,6 +188,19 @@ pub struct ListStats {
     pub evaluated: u64,
 }
 
+/// An overlap found by [`World::max_overlap`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overlap {
+    /// Overlap `δ` over the smaller radius of the contact.
+    pub fraction: f64,
+    /// Stable id of the (first) particle.
+    pub first: u32,
+    /// Stable id of the second particle of a pair contact.
+    pub second: Option<u32>,
+    /// Index of the wall of a wall contact (in the scene's order).
+    pub wall: Option<usize>,
+}
+
 /// A world ready to step.
 #[derive(Clone, Debug)]
 pub struct World {
@@ -516,6 +529,56 @@ impl World {
             dissipated_damping: l.normal_damping.value() + l.tangential_damping,
             dissipated_friction: tangential_loss - l.tangential_damping,
         }
+    }
+
+    /// The first particle (stable id, and which of position, velocity, angular velocity)
+    /// with a non-finite component, if any.
+    pub fn first_non_finite(&self) -> Option<(u32, &'static str)> {
+        let p = &self.particles;
+        let groups: [(&'static str, [&[f64]; 3]); 3] =
+            [("position", [&p.x, &p.y, &p.z]), ("velocity", [&p.vx, &p.vy, &p.vz]), ("angular velocity", [&p.wx, &p.wy, &p.wz])];
+        for (what, columns) in groups {
+            for c in columns {
+                // One pass without branches per column; the slot only for a failing column.
+                if !c.iter().fold(true, |ok, x| ok & x.is_finite()) {
+                    let k = c.iter().position(|x| !x.is_finite()).unwrap_or(0);
+                    return Some((p.id[k], what));
+                }
+            }
+        }
+        None
+    }
+
+    /// The largest overlap of the last force evaluation relative to the smaller radius
+    /// (a wall counts as infinitely large), with the stable ids of the two particles (the
+    /// second `None` for a wall, with the wall's index); `None` without contacts.
+    pub fn max_overlap(&self) -> Option<Overlap> {
+        let p = &self.particles;
+        let mut worst: Option<Overlap> = None;
+        let mut consider = |o: Overlap| {
+            if worst.is_none_or(|w| o.fraction > w.fraction) {
+                worst = Some(o);
+            }
+        };
+        for (a, (&i, &j)) in self.awake_first.iter().zip(&self.awake_second).enumerate() {
+            if !self.awake_forces.in_contact[a] {
+                continue;
+            }
+            let (i, j) = (i as usize, j as usize);
+            let d = ((p.x[i] - p.x[j]).powi(2) + (p.y[i] - p.y[j]).powi(2) + (p.z[i] - p.z[j]).powi(2)).sqrt();
+            let fraction = (p.radius[i] + p.radius[j] - d) / p.radius[i].min(p.radius[j]);
+            consider(Overlap { fraction, first: p.id[i], second: Some(p.id[j]), wall: None });
+        }
+        for (&k, &w) in self.wall_contacts.first.iter().zip(&self.wall_contacts.second) {
+            let k = k as usize;
+            if let Some(sp) = self.walls[w as usize].shape.surface(p.position(k)) {
+                let fraction = sp.overlap(p.radius[k]) / p.radius[k];
+                if fraction > 0.0 {
+                    consider(Overlap { fraction, first: p.id[k], second: None, wall: Some(w as usize) });
+                }
+            }
+        }
+        worst
     }
 
     /// One velocity-Verlet step: half kick, drift, forces at the new positions (with the

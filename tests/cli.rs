@@ -634,3 +634,89 @@ fn convergence_refuses_a_single_time_step() {
     assert!(err.contains("dt_factors") && err.contains("at least two"), "unclear message: {err}");
     assert!(!out.join("convergence.csv").exists());
 }
+
+/// Two balls closing at 400 m/s with a time step of 1 µs (over 100× the recommended step).
+fn exploding_scene(dir: &Path) -> PathBuf {
+    let scene = r#"
+[simulation]
+dt = 1e-6
+t_end = 1e-3
+skin = 1e-4
+
+[[material]]
+name = "steel"
+youngs_modulus = 200e9
+poisson_ratio = 0.3
+density = 7800.0
+restitution = 0.9
+friction = 0.3
+
+[[particle]]
+material = "steel"
+radius = 1e-3
+position = [0.0, 0.0, -1.001e-3]
+velocity = [0.0, 0.0, 200.0]
+
+[[particle]]
+material = "steel"
+radius = 1e-3
+position = [0.0, 0.0, 1.001e-3]
+velocity = [0.0, 0.0, -200.0]
+
+[output]
+wall_every = 1
+"#;
+    let path = dir.join("exploding.toml");
+    fs::write(&path, scene).expect("write the scene");
+    path
+}
+
+/// The start-up guard refuses a time step above 4× the recommended one, naming the scales
+/// and the recommended step, and writes nothing.
+#[test]
+fn guard_refuses_a_too_large_time_step() {
+    let dir = fresh_dir("guard");
+    let scene = exploding_scene(&dir);
+    let out = dir.join("out");
+    let o = granula(&[std::ffi::OsStr::new("run"), scene.as_os_str(), std::ffi::OsStr::new("--out"), out.as_os_str()]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    for needle in ["exploding.toml", "time step 1.0000e-6 s", "too large", "Rayleigh time", "recommended dt", "--force-dt"] {
+        assert!(err.contains(needle), "`{needle}` missing from: {err}");
+    }
+    assert!(!out.exists(), "the refused run wrote {}", out.display());
+}
+
+/// Forced past the guard, the run blows up; the watch stops it with a message naming the
+/// step, what was violated and the fix, exits non-zero, leaves complete CSV files (every row
+/// whole, every value a number), the last good state, and no summary.json.
+#[test]
+fn watch_stops_a_run_that_blows_up() {
+    let dir = fresh_dir("watch");
+    let scene = exploding_scene(&dir);
+    let out = dir.join("out");
+    let o = granula(&[std::ffi::OsStr::new("run"), scene.as_os_str(), std::ffi::OsStr::new("--force-dt"), std::ffi::OsStr::new("--out"), out.as_os_str()]);
+    assert!(!o.status.success(), "the exploding run succeeded: {}", text(&o.stdout));
+    let err = text(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "expected one error line: {err}");
+    assert!(err.contains("step ") && err.contains("use a smaller dt (recommended"), "unclear message: {err}");
+    assert!(err.contains("overlap") || err.contains("energy rose") || err.contains("non-finite"), "which check fired? {err}");
+    assert!(err.contains("state_last_good.csv"), "no pointer to the last good state: {err}");
+    assert!(!out.join("summary.json").exists());
+    for (file, columns) in [("walls.csv", 1), ("energy.csv", 7)] {
+        let t = fs::read_to_string(out.join(file)).expect(file);
+        assert!(t.ends_with('\n'), "{file} ends mid-line");
+        let rows: Vec<&str> = t.lines().skip(1).collect();
+        // A row per step from step 0 to the check that fired (the first, at WATCH_EVERY),
+        // of the 1000 steps the scene asks for.
+        assert_eq!(rows.len() as u64, granula::watch::WATCH_EVERY + 1, "{file}: rows of a run stopped at the first check");
+        for r in rows {
+            let values: Vec<&str> = r.split(',').collect();
+            assert!(values.len() >= columns && values.iter().all(|v| v.parse::<f64>().is_ok()), "{file}: bad row `{r}`");
+        }
+    }
+    let state = fs::read_to_string(out.join("state_last_good.csv")).expect("state_last_good.csv");
+    assert_eq!(state.lines().next(), Some(STATE_HEADER));
+    assert_eq!(state.lines().count(), 3, "{state}");
+    assert!(state.lines().skip(1).all(|l| l.split(',').all(|v| v.parse::<f64>().is_ok_and(f64::is_finite))), "{state}");
+}
