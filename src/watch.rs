@@ -6,15 +6,20 @@
 //! * **Watch**: every [`WATCH_EVERY`] steps (and after the last step) a run checks that every
 //!   position, velocity and angular velocity is finite, that no contact overlaps more than
 //!   [`MAX_OVERLAP_FRACTION`] of the smaller radius, and that the mechanical energy
-//!   `E_kin + E_elastic − W_gravity` has not risen more than [`ENERGY_GAIN_TOLERANCE`] of the
+//!   `E_kin + E_normal − W_gravity` has not risen more than [`ENERGY_GAIN_TOLERANCE`] of the
 //!   larger of its initial value and the gravity work above it (the scenes have no energy
 //!   input but gravity: fixed walls, passive contacts). A violation stops the run with a
 //!   [`Instability`] naming the step, the time, the particles and the fix.
 //!
-//! The energy tolerance is wide on purpose: the contact law of MODEL.md can itself create up
-//! to about 6 % of the collision energy in a sliding contact at low restitution (the spring
-//! reset `ξ = −(F_t + c_t v_t)/k_t`, README "Energy bookkeeping"), and Verlet's energy
-//! oscillates by O(Δt²) within a contact; an unstable run gains orders of magnitude more.
+//! `E_normal = Σ 2/5 k_n δ²` is the Hertz potential. The tangential springs' `½ k_t |ξ|²` is
+//! left out: after MODEL.md's sliding reset `ξ = −(F_t + c_t v_t)/k_t` a spring holds
+//! `½ (c_t v_t)²/k_t` even with μ = 0, where it never acts (the cap keeps `F_t = 0`); with
+//! `c_t² ∝ γ_t² k_t m*` that is up to `γ_t²` times the tangential kinetic energy, 40 times the
+//! impact energy for a ball hitting a wall at 45° with e = 0.01 (`tests/extremes.rs`). What a
+//! spring does give back shows up as kinetic energy. The tolerance is wide on purpose: the
+//! reset can itself create a few percent of the collision energy in a sliding contact at low
+//! restitution (README "Energy bookkeeping"), and Verlet's energy oscillates by O(Δt²) within
+//! a contact; an unstable run gains orders of magnitude more.
 
 use crate::scales::Scales;
 use crate::scene::Scene;
@@ -29,8 +34,8 @@ pub const WATCH_EVERY: u64 = 100;
 /// Largest overlap the watch accepts, as a fraction of the smaller radius of the contact.
 pub const MAX_OVERLAP_FRACTION: f64 = 0.3;
 
-/// Largest rise of the mechanical energy the watch accepts, relative to the larger of its
-/// initial value and the gravity work.
+/// Largest rise of the mechanical energy `E_kin + E_normal − W_gravity` the watch accepts,
+/// relative to the larger of its initial value and the gravity work.
 pub const ENERGY_GAIN_TOLERANCE: f64 = 0.1;
 
 /// Why a run was stopped.
@@ -87,7 +92,7 @@ pub enum Instability {
         step: u64,
         /// Time of the check, s.
         time: f64,
-        /// `E_kin + E_elastic − W_gravity` at the start, J.
+        /// `E_kin + E_normal − W_gravity` at the start, J.
         initial: f64,
         /// The same now, J.
         now: f64,
@@ -128,10 +133,10 @@ pub struct Watch {
     recommended_dt: f64,
 }
 
-/// `E_kin + E_elastic − W_gravity`, J.
+/// `E_kin + E_normal − W_gravity`, J (see the module documentation).
 fn mechanical_energy(world: &World) -> f64 {
     let e = world.energy();
-    e.kinetic_translational + e.kinetic_rotational + e.elastic - e.gravity_work
+    e.kinetic_translational + e.kinetic_rotational + (e.elastic - world.spring_energy()) - e.gravity_work
 }
 
 impl Watch {

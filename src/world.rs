@@ -449,6 +449,12 @@ impl World {
         (self.pairs.len(), self.wall_contacts.len())
     }
 
+    /// Energy held by the tangential springs after the last force evaluation, `Σ ½ k_t |ξ|²`
+    /// over pair and wall contacts, J (part of [`Energy::elastic`]).
+    pub fn spring_energy(&self) -> f64 {
+        self.pair_tally.spring_energy + self.wall_tally.spring_energy
+    }
+
     /// Number of particle–particle and particle–wall contacts (overlap > 0) in the last
     /// force evaluation.
     pub fn contacts(&self) -> (usize, usize) {
