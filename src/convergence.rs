@@ -22,7 +22,9 @@ use faer::Mat;
 use crate::force_curve::impulse;
 use crate::impact::{head_curve, ImpactError, ImpactOptions};
 use crate::output::{Csv, OutputError};
-use crate::world::WorldOptions;
+use crate::scales::Scales;
+use crate::scene::Scene;
+use crate::world::{World, WorldOptions};
 
 /// Window of the averaged head force, in recommended steps (the paper's curve 2).
 pub const WINDOW_STEPS: f64 = 100.0;
@@ -353,4 +355,248 @@ mod tests {
         mark_pareto(&mut runs);
         assert_eq!(runs.iter().map(|r| r.pareto).collect::<Vec<_>>(), vec![true, true, false, true]);
     }
+}
+
+/// One run of a two-body sweep ([`two_body_sweep`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoBodyRun {
+    /// Time step, s.
+    pub dt: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall-clock seconds of the time loop.
+    pub wall_seconds: f64,
+    /// Contact duration (first to last step with a force, plus one step), s.
+    pub duration: f64,
+    /// Largest contact force, N.
+    pub peak_force: f64,
+    /// Normal separation speed over approach speed.
+    pub restitution: f64,
+    /// Relative errors of the three against the reference values of the report.
+    pub error_duration: f64,
+    /// See `error_duration`.
+    pub error_peak_force: f64,
+    /// See `error_duration`.
+    pub error_restitution: f64,
+    /// Whether no other run is both faster and more accurate (largest of the three errors).
+    pub pareto: bool,
+}
+
+/// The result of a two-body sweep.
+#[derive(Clone, Debug)]
+pub struct TwoBodyReport {
+    /// The runs, in descending Δt.
+    pub runs: Vec<TwoBodyRun>,
+    /// Recommended time step, s.
+    pub recommended_dt: f64,
+    /// Reference duration, peak force and restitution, and where each comes from.
+    pub reference: [(f64, &'static str); 3],
+    /// Observed orders of the three errors in Δt.
+    pub orders: [Option<f64>; 3],
+}
+
+/// The first collision of a two-body scene (two particles, or one particle and walls) run at
+/// its time step until that contact has ended (at most to the scene's `t_end`). The duration
+/// runs from the first to the last step with a contact force, each end moved by the overlap
+/// there over the normal speed (the overlap is linear in time at both ends of a contact), so
+/// that it is resolved below one step; the restitution is the normal speed after over the
+/// normal speed the step before the contact, along the contact normal.
+fn collide(scene: &Scene) -> TwoBodyRun {
+    let mut world = World::new(scene);
+    let r_min = scene.particles.iter().map(|p| p.radius).fold(f64::INFINITY, f64::min);
+    let relative_velocity = |w: &World| -> [f64; 3] {
+        let p = &w.particles;
+        let a = w.slot_of(0).unwrap_or(0);
+        match w.slot_of(1) {
+            Some(b) => {
+                let (va, vb) = (p.velocity(a), p.velocity(b));
+                [va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]]
+            }
+            None => p.velocity(a),
+        }
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let max_steps = scene.steps();
+    let (mut before, mut normal) = (relative_velocity(&world), None);
+    let (mut first, mut last, mut peak) = (None::<(f64, f64)>, None::<(f64, f64)>, 0.0f64);
+    let start = std::time::Instant::now();
+    for _ in 0..max_steps {
+        world.step();
+        let slot = world.slot_of(0).unwrap_or(0);
+        let f = world.particles.force(slot);
+        let magnitude = dot(f, f).sqrt();
+        if magnitude > 0.0 {
+            let overlap = world.max_overlap().map_or(0.0, |o| o.fraction * r_min);
+            first.get_or_insert((world.time(), overlap));
+            last = Some((world.time(), overlap));
+            // The force on particle 0 is along the normal towards it (plus friction).
+            normal.get_or_insert(f.map(|x| x / magnitude));
+        } else if first.is_some() {
+            break;
+        } else {
+            before = relative_velocity(&world);
+        }
+        peak = peak.max(magnitude);
+    }
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let n = normal.unwrap_or([0.0; 3]);
+    let (v_in, v_out) = (dot(before, n), dot(relative_velocity(&world), n));
+    let duration = match (first, last) {
+        (Some((t0, d0)), Some((t1, d1))) => {
+            let lead = if v_in < 0.0 { d0 / -v_in } else { 0.0 };
+            let trail = if v_out > 0.0 { d1 / v_out } else { 0.0 };
+            (t1 + trail) - (t0 - lead)
+        }
+        _ => 0.0,
+    };
+    TwoBodyRun {
+        dt: scene.dt,
+        steps: world.steps(),
+        wall_seconds,
+        duration,
+        peak_force: peak,
+        restitution: if v_in < 0.0 { v_out / -v_in } else { 0.0 },
+        error_duration: 0.0,
+        error_peak_force: 0.0,
+        error_restitution: 0.0,
+        pareto: false,
+    }
+}
+
+/// Δt sweep of a two-body scene (two particles, or one particle and walls): contact duration,
+/// peak force and restitution of each run against Hertz (duration and peak force of an
+/// elastic collision, e = 1 everywhere) and the prescribed e (exact damping), else against the
+/// run at the smallest step.
+pub fn two_body_sweep(scene: &Scene, dt_factors: &[f64], progress: &mut dyn FnMut(&str)) -> Result<TwoBodyReport, ConvergenceError> {
+    let two_body = (scene.particles.len() == 2 && scene.walls.is_empty()) || (scene.particles.len() == 1 && !scene.walls.is_empty());
+    if !two_body {
+        return Err(ConvergenceError::Option {
+            field: "scene",
+            message: format!("{} particles and {} walls: the two-body study needs two particles, or one particle and walls", scene.particles.len(), scene.walls.len()),
+        });
+    }
+    if dt_factors.len() < 2 || !dt_factors.iter().all(|&f| f.is_finite() && f > 0.0) {
+        return Err(ConvergenceError::Option { field: "dt_factors", message: format!("{dt_factors:?}: need at least two factors, each finite and > 0") });
+    }
+    let scales = Scales::of(scene);
+    let Some(hertz) = scales.collision else {
+        return Err(ConvergenceError::Option { field: "scene", message: "the bodies do not approach: no collision to study".into() });
+    };
+    let mut factors = dt_factors.to_vec();
+    factors.sort_by(|a, b| b.total_cmp(a));
+    factors.dedup();
+    let mut runs = Vec::new();
+    for (k, &f) in factors.iter().enumerate() {
+        let mut s = scene.clone();
+        s.dt = f * scales.recommended_dt;
+        progress(&format!("run {}/{}: dt {:.4e} s", k + 1, factors.len(), s.dt));
+        runs.push(collide(&s));
+    }
+    let finest = runs.last().cloned().expect("at least two runs");
+    let elastic = scene.materials.iter().all(|m| m.restitution == 1.0) && scene.pairs.iter().all(|p| p.restitution == 1.0);
+    let (e_prescribed, _) = if scene.particles.len() == 2 {
+        scene.pair_values(scene.particles[0].material, scene.particles[1].material)
+    } else {
+        scene.pair_values(scene.particles[0].material, scene.walls[0].material)
+    };
+    let exact_damping = scene.damping == granula_kernels::damping::DampingMode::Exact;
+    let reference = [
+        if elastic { (hertz.exact_duration(), "Hertz") } else { (finest.duration, "finest run") },
+        if elastic { (hertz.peak_force, "Hertz") } else { (finest.peak_force, "finest run") },
+        if exact_damping { (e_prescribed, "prescribed e") } else { (finest.restitution, "finest run") },
+    ];
+    let relative = |a: f64, b: f64| if b != 0.0 { (a - b).abs() / b.abs() } else { (a - b).abs() };
+    for r in &mut runs {
+        r.error_duration = relative(r.duration, reference[0].0);
+        r.error_peak_force = relative(r.peak_force, reference[1].0);
+        r.error_restitution = relative(r.restitution, reference[2].0);
+    }
+    let worst = |r: &TwoBodyRun| r.error_duration.max(r.error_peak_force).max(r.error_restitution);
+    let keys: Vec<(f64, f64)> = runs.iter().map(|r| (r.wall_seconds, worst(r))).collect();
+    for (k, r) in runs.iter_mut().enumerate() {
+        let (t, e) = keys[k];
+        r.pareto = !keys.iter().enumerate().any(|(m, &(t2, e2))| m != k && t2 <= t && e2 <= e && (t2 < t || e2 < e));
+    }
+    let order_of = |e: fn(&TwoBodyRun) -> f64| observed_order(&runs.iter().map(|r| (r.dt, e(r))).collect::<Vec<_>>());
+    let orders = [order_of(|r| r.error_duration), order_of(|r| r.error_peak_force), order_of(|r| r.error_restitution)];
+    Ok(TwoBodyReport { runs, recommended_dt: scales.recommended_dt, reference, orders })
+}
+
+/// The two-body report as a text table.
+pub fn two_body_table(report: &TwoBodyReport) -> String {
+    let [(d, ds), (f, fs), (e, es)] = report.reference;
+    let mut s = format!(
+        "recommended dt {:.4e} s; references: duration {d:.4e} s ({ds}), peak force {f:.4e} N ({fs}), restitution {e:.6} ({es}); * = Pareto front\n",
+        report.recommended_dt
+    );
+    s.push_str(&format!(
+        "{:>11} {:>6} {:>7} {:>10} {:>11} {:>11} {:>9} {:>10} {:>10} {:>11}\n",
+        "dt (s)", "dt/rec", "steps", "wall (s)", "duration", "peak (N)", "e", "err dur", "err peak", "err e"
+    ));
+    for r in &report.runs {
+        s.push_str(&format!(
+            "{:>11.4e} {:>6.3} {:>7} {:>10.2e} {:>11.4e} {:>11.4e} {:>9.6} {:>10.2e} {:>10.2e} {:>11.2e}{}\n",
+            r.dt,
+            r.dt / report.recommended_dt,
+            r.steps,
+            r.wall_seconds,
+            r.duration,
+            r.peak_force,
+            r.restitution,
+            r.error_duration,
+            r.error_peak_force,
+            r.error_restitution,
+            if r.pareto { " *" } else { "" }
+        ));
+    }
+    let order = |o: Option<f64>| o.map_or("n/a".to_string(), |p| format!("{p:.2}"));
+    s.push_str(&format!(
+        "observed order in dt: duration {}, peak force {}, restitution {}\n",
+        order(report.orders[0]),
+        order(report.orders[1]),
+        order(report.orders[2])
+    ));
+    s
+}
+
+/// Writes `convergence.csv` and `convergence.png`/`.svg` of a two-body sweep into `out`.
+pub fn write_two_body(out: &Path, report: &TwoBodyReport) -> Result<(), ConvergenceError> {
+    std::fs::create_dir_all(out).map_err(|source| OutputError { path: out.to_path_buf(), source })?;
+    let mut csv = Csv::create(
+        out.join("convergence.csv"),
+        "dt_s,steps,wall_seconds,duration_s,peak_force_N,restitution,error_duration,error_peak_force,error_restitution,pareto",
+    )?;
+    for r in &report.runs {
+        csv.row(&[
+            r.dt,
+            r.steps as f64,
+            r.wall_seconds,
+            r.duration,
+            r.peak_force,
+            r.restitution,
+            r.error_duration,
+            r.error_peak_force,
+            r.error_restitution,
+            f64::from(u8::from(r.pareto)),
+        ])?;
+    }
+    csv.finish()?;
+    let points = |e: fn(&TwoBodyRun) -> f64| report.runs.iter().filter(|r| e(r) > 0.0 && r.wall_seconds > 0.0).map(|r| (r.wall_seconds, e(r))).collect::<Vec<_>>();
+    let (d, f, e) = (points(|r| r.error_duration), points(|r| r.error_peak_force), points(|r| r.error_restitution));
+    let series: Vec<crate::plot::Series<'_>> = [("contact duration", &d), ("peak force", &f), ("restitution", &e)]
+        .into_iter()
+        .filter(|(_, p)| !p.is_empty())
+        .map(|(label, points)| crate::plot::Series { label, points })
+        .collect();
+    if series.is_empty() {
+        return Ok(());
+    }
+    let marks: Vec<crate::plot::Mark<'_>> = report
+        .runs
+        .iter()
+        .filter(|r| r.dt == report.recommended_dt && r.error_peak_force > 0.0 && r.wall_seconds > 0.0)
+        .map(|r| crate::plot::Mark { label: "recommended dt", x: r.wall_seconds, y: r.error_peak_force })
+        .collect();
+    crate::plot::convergence(&out.join("convergence.png"), &out.join("convergence.svg"), "two bodies: error against run time (dt sweep)", &series, &marks)?;
+    Ok(())
 }

@@ -98,6 +98,10 @@ enum Command {
     /// peak and L2 norm of the window-averaged head force), fits the observed order, marks the
     /// Pareto front; prints the table, writes convergence.csv and convergence.png/svg.
     Convergence {
+        /// A two-body scene (two particles, or one particle and walls) instead of the impact:
+        /// contact duration, peak force and restitution against Hertz and the prescribed e.
+        #[arg(long)]
+        scene: Option<PathBuf>,
         /// Packing CSV; default: the committed 400 g packing.
         #[arg(long)]
         packing: Option<PathBuf>,
@@ -232,7 +236,16 @@ fn run() -> anyhow::Result<ExitCode> {
             impact(&options, &out, threads)?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Convergence { packing, t_end, dt_factors, skin_factors, threads, out } => {
+        Command::Convergence { scene: Some(scene), dt_factors, out, .. } => {
+            let s = Scene::from_file(&scene)?;
+            let started = std::time::Instant::now();
+            let report = granula::convergence::two_body_sweep(&s, &dt_factors, &mut |line| eprintln!("{line}")).with_context(|| format!("{}", scene.display()))?;
+            granula::convergence::write_two_body(&out, &report)?;
+            print!("{}", granula::convergence::two_body_table(&report));
+            println!("sweep took {:.1} s; outputs in {}", started.elapsed().as_secs_f64(), out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Convergence { scene: None, packing, t_end, dt_factors, skin_factors, threads, out } => {
             let options = granula::convergence::ConvergenceOptions {
                 impact: granula::impact::ImpactOptions {
                     packing: packing.unwrap_or_else(|| granula::impact::default_packing().to_path_buf()),

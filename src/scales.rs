@@ -25,7 +25,18 @@ pub struct HertzCollision {
     pub peak_force: f64,
 }
 
+/// `2 ∫₀¹ dx / sqrt(1 − x^(5/2))`: the Hertz contact duration in units of `δ_max / v`
+/// (`= 2 sqrt(π) Γ(7/5) / Γ(9/10)`); times `(15/16)^(2/5)` it is the coefficient 2.868 of
+/// MODEL.md to all digits, 2.8682657 (`tests/hertz.rs` checks both).
+pub const HERTZ_DURATION_INTEGRAL: f64 = 2.943_275_184_324_706;
+
 impl HertzCollision {
+    /// The contact duration to all digits, `HERTZ_DURATION_INTEGRAL · δ_max / v`, s
+    /// ([`HertzCollision::duration`] uses MODEL.md's rounded 2.868, 8e-5 short of it).
+    pub fn exact_duration(&self) -> f64 {
+        HERTZ_DURATION_INTEGRAL * self.peak_overlap / self.speed
+    }
+
     /// The collision of effective radius `r`, mass `m` and modulus `y` at speed `v`.
     pub fn new(r: f64, m: f64, y: f64, v: f64) -> Self {
         let peak_overlap = (15.0 * m * v * v / (16.0 * y * r.sqrt())).powf(0.4);

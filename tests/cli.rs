@@ -720,3 +720,27 @@ fn watch_stops_a_run_that_blows_up() {
     assert_eq!(state.lines().count(), 3, "{state}");
     assert!(state.lines().skip(1).all(|l| l.split(',').all(|v| v.parse::<f64>().is_ok_and(f64::is_finite))), "{state}");
 }
+
+/// `granula convergence --scene` on the elastic two-ball example: errors against Hertz (exact
+/// duration and peak force) and e = 1 fall with Δt, and the fitted order of the contact
+/// duration is second order (velocity Verlet), within the noise of a six-point fit.
+#[test]
+fn convergence_of_two_balls_against_hertz() {
+    let out = fresh_dir("convergence-two-balls");
+    let scene = example_path("two_balls.toml");
+    let o = granula(&[std::ffi::OsStr::new("convergence"), std::ffi::OsStr::new("--scene"), scene.as_os_str(), std::ffi::OsStr::new("--out"), out.as_os_str()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(stdout.contains("(Hertz)") && stdout.contains("(prescribed e)"), "{stdout}");
+    let order_line = stdout.lines().find(|l| l.starts_with("observed order")).expect("order line");
+    let duration_order: f64 = order_line.split("duration ").nth(1).and_then(|s| s.split(',').next()).and_then(|s| s.trim().parse().ok()).expect("duration order");
+    assert!((1.5..2.5).contains(&duration_order), "duration order {duration_order}: {order_line}");
+    let csv = fs::read_to_string(out.join("convergence.csv")).expect("convergence.csv");
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().expect("number")).collect()).collect();
+    assert_eq!(rows.len(), 6);
+    let (coarse, fine) = (&rows[0], &rows[5]);
+    for k in 6..9 {
+        assert!(fine[k] < coarse[k] && coarse[k] < 1e-2, "error column {k}: {} at the coarsest, {} at the finest", coarse[k], fine[k]);
+    }
+    assert!(out.join("convergence.png").exists());
+}

@@ -83,6 +83,10 @@ fn duration_constant_2_868_is_the_rounded_exact_coefficient() {
     let formula = HertzCollision::new(0.5e-3, 0.5 * m, y, 1.0).duration;
     let exact_tc = exact * ((0.25 * m * m) / (0.5e-3 * y * y)).powf(0.2);
     assert!((formula / exact_tc - 1.0).abs() < 1.8e-4, "HertzCollision duration {formula} vs exact {exact_tc}");
+    // The constant the convergence study compares with is the integral itself.
+    assert!((granula::scales::HERTZ_DURATION_INTEGRAL / (2.0 * integral) - 1.0).abs() < 1e-12, "HERTZ_DURATION_INTEGRAL vs 2 I = {}", 2.0 * integral);
+    let collision = HertzCollision::new(0.5e-3, 0.5 * m, y, 1.0);
+    assert!((collision.exact_duration() / exact_tc - 1.0).abs() < 1e-12, "exact_duration {} vs {exact_tc}", collision.exact_duration());
 }
 
 /// Runs `scene` in both damping modes (identical when e = 1) and checks it against `hertz`.
