@@ -136,6 +136,9 @@ pub struct Scene {
     pub gravity: [f64; 3],
     /// Verlet skin `s`, m.
     pub skin: f64,
+    /// Domain bounds `[min corner, max corner]`, m: a particle whose centre leaves them stops
+    /// the run (the stability watch, `crate::watch`). `None`: unbounded.
+    pub bounds: Option<[[f64; 3]; 2]>,
     /// How the damping follows from the restitution.
     pub damping: DampingMode,
     /// Materials.
@@ -220,6 +223,17 @@ impl Scene {
         finite3("simulation.gravity", self.gravity)?;
         if !(self.skin.is_finite() && self.skin >= 0.0) {
             return Err(SceneError::new("simulation.skin", format!("{} must be a finite length ≥ 0 m", self.skin)));
+        }
+        if let Some([lo, hi]) = self.bounds {
+            if !(0..3).all(|d| lo[d].is_finite() && hi[d].is_finite() && lo[d] < hi[d]) {
+                return Err(SceneError::new("simulation.bounds", format!("{lo:?} to {hi:?}: the corners must be finite with min < max on every axis")));
+            }
+            if let Some(k) = self.particles.iter().position(|p| !(0..3).all(|d| lo[d] <= p.position[d] && p.position[d] <= hi[d])) {
+                return Err(SceneError::new(
+                    "simulation.bounds",
+                    format!("particle {k} at {:?} starts outside the bounds {lo:?} to {hi:?}; widen them or move the particle", self.particles[k].position),
+                ));
+            }
         }
         if self.materials.is_empty() {
             return Err(SceneError::new("material", "the scene defines no [[material]]; add at least one"));
@@ -460,6 +474,8 @@ struct RawSimulation {
     #[serde(default)]
     skin: Option<S<f64>>,
     #[serde(default)]
+    bounds: Option<S<[[f64; 3]; 2]>>,
+    #[serde(default)]
     damping: Option<S<String>>,
 }
 
@@ -561,6 +577,7 @@ fn lower(
     let t_end = take(sim.t_end, "simulation.t_end".into(), lines, spans);
     let gravity = sim.gravity.map(|g| take(g, "simulation.gravity".into(), lines, spans)).unwrap_or([0.0; 3]);
     let skin_given = sim.skin.map(|s| take(s, "simulation.skin".into(), lines, spans));
+    let bounds = sim.bounds.map(|b| take(b, "simulation.bounds".into(), lines, spans));
     let damping = match sim.damping {
         None => DampingMode::Exact,
         Some(d) => {
@@ -684,7 +701,7 @@ fn lower(
 
     // Default skin: 5 % of the largest diameter (0.1 mm for the benchmark's 2 mm balls).
     let skin = skin_given.unwrap_or_else(|| 0.1 * particles.iter().map(|p| p.radius).fold(0.0, f64::max));
-    Ok(Scene { dt, t_end, gravity, skin, damping, materials, pairs, particles, walls, output })
+    Ok(Scene { dt, t_end, gravity, skin, bounds, damping, materials, pairs, particles, walls, output })
 }
 
 fn lower_wall(
@@ -802,6 +819,7 @@ impl Scene {
             t_end,
             gravity: [0.0; 3],
             skin: 0.0,
+            bounds: None,
             damping: DampingMode::Exact,
             materials,
             pairs: Vec::new(),

@@ -4,7 +4,8 @@
 //!   `min(0.1 t_Rayleigh, t_c/100)` ([`crate::scales::Scales::verdict`], "too large") is
 //!   refused before anything is written, unless the user forces it (`--force-dt`).
 //! * **Watch**: every [`WATCH_EVERY`] steps (and after the last step) a run checks that every
-//!   position, velocity and angular velocity is finite, that no contact overlaps more than
+//!   position, velocity and angular velocity is finite, that every centre is within the
+//!   scene's bounds if it sets them (`simulation.bounds`), that no contact overlaps more than
 //!   [`MAX_OVERLAP_FRACTION`] of the smaller radius, and that the mechanical energy
 //!   `E_kin + E_normal − W_gravity` has not risen more than [`ENERGY_GAIN_TOLERANCE`] of the
 //!   larger of its initial value and the gravity work above it (the scenes have no energy
@@ -66,6 +67,24 @@ pub enum Instability {
         id: u32,
         /// Which quantity.
         what: &'static str,
+        /// The recommended time step, s.
+        recommended_dt: f64,
+    },
+    /// A particle's centre left the scene's bounds (`simulation.bounds`).
+    #[error("step {step} (t = {time:.4e} s): particle {id} at {position:?} m left the bounds {lo:?} to {hi:?} m; if it was thrown out by an unresolved collision use a smaller dt (recommended {recommended_dt:.4e} s), otherwise widen simulation.bounds")]
+    OutOfBounds {
+        /// Step of the check.
+        step: u64,
+        /// Time of the check, s.
+        time: f64,
+        /// Stable id of the particle.
+        id: u32,
+        /// Its centre, m.
+        position: [f64; 3],
+        /// The bounds' min corner, m.
+        lo: [f64; 3],
+        /// The bounds' max corner, m.
+        hi: [f64; 3],
         /// The recommended time step, s.
         recommended_dt: f64,
     },
@@ -131,6 +150,7 @@ pub fn guard_time_step(scene: &Scene, force: bool) -> Result<(), Instability> {
 pub struct Watch {
     initial_energy: f64,
     recommended_dt: f64,
+    bounds: Option<[[f64; 3]; 2]>,
 }
 
 /// `E_kin + E_normal − W_gravity`, J (see the module documentation).
@@ -142,7 +162,7 @@ fn mechanical_energy(world: &World) -> f64 {
 impl Watch {
     /// The watch of `world` from its current state.
     pub fn new(world: &World, scene: &Scene) -> Watch {
-        Watch { initial_energy: mechanical_energy(world), recommended_dt: Scales::of(scene).recommended_dt }
+        Watch { initial_energy: mechanical_energy(world), recommended_dt: Scales::of(scene).recommended_dt, bounds: scene.bounds }
     }
 
     /// Checks the world now (call it every [`WATCH_EVERY`] steps and at the end).
@@ -150,6 +170,12 @@ impl Watch {
         let (step, time, recommended_dt) = (world.steps(), world.time(), self.recommended_dt);
         if let Some((id, what)) = world.first_non_finite() {
             return Err(Instability::NonFinite { step, time, id, what, recommended_dt });
+        }
+        if let Some([lo, hi]) = self.bounds {
+            let p = &world.particles;
+            if let Some(k) = (0..p.len()).find(|&k| !(0..3).all(|d| lo[d] <= p.position(k)[d] && p.position(k)[d] <= hi[d])) {
+                return Err(Instability::OutOfBounds { step, time, id: p.id[k], position: p.position(k), lo, hi, recommended_dt });
+            }
         }
         if let Some(o) = world.max_overlap().filter(|o| !(o.fraction <= MAX_OVERLAP_FRACTION)) {
             let contact = match (o.second, o.wall) {

@@ -248,3 +248,76 @@ fn coincident_centres_are_refused() {
     let err = scene.validate().expect_err("coincident centres must be refused").to_string();
     assert!(err.contains("particle") && err.contains('0') && err.contains('1'), "unclear message: {err}");
 }
+
+/// A ball leaving the scene's bounds stops the run with its id and position; a scene whose
+/// particle starts outside them is refused at validation, naming it.
+#[test]
+fn leaving_the_bounds_stops_the_run() {
+    let mut scene = Scene::new(1e-7, 1e-3, vec![Material::steel()]);
+    scene.add_particle(0, 1e-3, [0.0; 3], [0.0; 3]);
+    scene.add_particle(0, 1e-3, [5e-3, 0.0, 0.0], [100.0, 0.0, 0.0]);
+    scene.bounds = Some([[-1e-2; 3], [1e-2; 3]]);
+    scene.validate().expect("valid");
+    let mut world = World::new(&scene);
+    match watched_steps(&mut world, &scene, 10_000) {
+        Err(Instability::OutOfBounds { id, position, .. }) => {
+            assert_eq!(id, 1);
+            assert!(position[0] > 1e-2 && position[0] < 1e-2 + 100.0 * 2e-7, "stopped late: {position:?}");
+        }
+        other => panic!("expected the bounds to stop the run, got {other:?}"),
+    }
+    scene.particles[1].position = [2e-2, 0.0, 0.0];
+    let err = scene.validate().expect_err("a particle outside the bounds").to_string();
+    assert!(err.contains("simulation.bounds") && err.contains("particle 1"), "{err}");
+}
+
+/// A dense packing of 400 balls (jittered FCC, gaps 2 % of R) in a closed box (six planes)
+/// pressed into its floor by 10⁴ g for 0.5 ms: no check of the watch fires after any step,
+/// nothing is non-finite, every ball stays in the box, the largest overlap is of the order
+/// of a ball under the weight of the column above it and far below the watch's limit, and
+/// the kinetic energy has fallen below that of a 1 mm fall.
+#[test]
+fn packing_compressed_in_a_closed_box() {
+    use granula::packing::{fcc_block, rng, uniform};
+    let r = 1e-3;
+    let g = 9.81e4;
+    let mut scene = Scene::new(1.0, 1.0, vec![Material::steel()]);
+    scene.gravity = [0.0, 0.0, -g];
+    let mut random = rng(3);
+    for c in fcc_block(400, r, 0.02, 0.01, 5) {
+        let v = [0.0; 3].map(|_| 0.1 * (2.0 * uniform(&mut random) - 1.0));
+        scene.add_particle(0, r, c, v);
+    }
+    let lo = [0, 1, 2].map(|d| scene.particles.iter().map(|p| p.position[d]).fold(f64::INFINITY, f64::min) - r * 1.01);
+    let hi = [0, 1, 2].map(|d| scene.particles.iter().map(|p| p.position[d]).fold(f64::NEG_INFINITY, f64::max) + r * 1.01);
+    for d in 0..3 {
+        let mut n = [0.0; 3];
+        n[d] = 1.0;
+        scene.add_wall(&format!("low{d}"), WallKind::Plane { point: lo, normal: n }, 0);
+        n[d] = -1.0;
+        scene.add_wall(&format!("high{d}"), WallKind::Plane { point: hi, normal: n }, 0);
+    }
+    scene.bounds = Some([lo, hi]);
+    scene.skin = 0.1 * r;
+    // The scales bound the speeds by free fall over t_end.
+    scene.t_end = 5e-4;
+    scene.dt = Scales::of(&scene).recommended_dt;
+    scene.validate().expect("valid");
+    let mut world = World::new(&scene);
+    // 0.5 ms: free fall would be 12 mm, twice the box height; the packing is pressed into
+    // the floor and its kinetic energy mostly damped out.
+    let steps = scene.steps();
+    watched_steps(&mut world, &scene, steps).expect("watch");
+    let worst = world.max_overlap().map_or(0.0, |o| o.fraction);
+    let static_overlap = {
+        // A ball under the weight of the column above it: order of magnitude of the overlap.
+        let m = world.particles.mass[0];
+        let y = 200e9 / (2.0 * (1.0 - 0.09));
+        let column = 5.0 * m * g;
+        (column / (4.0 / 3.0 * y * (0.5 * r).sqrt())).powf(2.0 / 3.0) / r
+    };
+    eprintln!("dt {:.3e} s, {steps} steps, largest overlap {worst:.3e} R (a ball under five weights: {static_overlap:.3e} R)", scene.dt);
+    assert!(worst > 0.1 * static_overlap && worst < 0.05, "largest overlap {worst} of R under 1e4 g");
+    let e = world.energy();
+    assert!(e.kinetic_translational.is_finite() && e.kinetic_translational < 0.5 * world.particles.mass.iter().sum::<f64>() * (g * 1e-3), "not settling: kinetic energy {}", e.kinetic_translational);
+}
