@@ -5,16 +5,21 @@
 //! velocity-Verlet integration. The compute kernels live in the `granula-kernels` crate;
 //! this crate holds the scene format, the world and its time loop, outputs and the CLI.
 
+#[cfg(feature = "plots")]
 pub mod convergence;
 pub mod cpu;
 pub mod force_curve;
+#[cfg(feature = "plots")]
 pub mod impact;
 pub mod neighbour;
 pub mod output;
 pub mod pack;
 pub mod packing;
+#[cfg(feature = "cli")]
 pub mod peers;
+#[cfg(feature = "plots")]
 pub mod plot;
+#[cfg(feature = "plots")]
 pub mod render;
 pub mod run;
 pub mod scales;

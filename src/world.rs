@@ -591,8 +591,9 @@ impl World {
     /// half-step velocities), half kick.
     ///
     /// With several threads, each element-wise pass is split over the team by particle
-    /// (or candidate) ranges, and every sum is taken in fixed chunks of [`CHUNK`] or blocks
-    /// of [`KERNEL_BLOCK`] added in a fixed order, so no bit depends on the thread count.
+    /// (or candidate) ranges, and every sum is taken in fixed chunks (2048 particles) or
+    /// blocks (256 awake candidates) added in a fixed order, so no bit depends on the thread
+    /// count.
     pub fn step(&mut self) {
         let mut clock = Instant::now();
         let (h, g, dt, frame) = (0.5 * self.dt, self.gravity, self.dt, self.frame);
