@@ -26,6 +26,8 @@ pub mod scales;
 pub mod scene;
 pub mod stl;
 pub mod team;
+#[cfg(feature = "testing")]
+pub mod testing;
 pub mod vtk;
 pub mod walls;
 pub mod watch;

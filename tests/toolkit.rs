@@ -1,0 +1,90 @@
+//! `granula::testing` (issue 8, item 4): granula's own law passes the toolkit's checkers, a
+//! deliberately broken law (it pushes the sphere along its sliding direction at grazing
+//! incidence) is caught with a shrunk counterexample, and the toolkit's sphere–plane
+//! integrator agrees with the world on the same impact.
+
+use granula::kernels::hertz_mindlin::{ContactForce, ContactKinematics};
+use granula::kernels::vec3::{add, dot, norm, scale, sub, Vec3};
+use granula::scene::{Material, WallKind};
+use granula::testing::{check_coulomb_limit, check_no_energy_gain, check_restitution, impact_setups, plane_impact, ContactLaw, HertzMindlinLaw, ImpactSetup};
+use granula::{Scene, World};
+
+/// Cases per check.
+const CASES: u32 = 64;
+
+#[test]
+fn granula_law_passes_the_checkers() {
+    let law = |s: &ImpactSetup| HertzMindlinLaw::steel(s.restitution, s.friction);
+    check_no_energy_gain(&impact_setups(0.5..=1.0, 0.0..=1.0), CASES, 1e-3, law).expect("no energy gain");
+    // The rounded cap is proved within 5.6e-16 relative (proofs/coulomb_cap_rounding*).
+    check_coulomb_limit(&impact_setups(0.05..=1.0, 0.05..=1.0), CASES, 1e-15, law).expect("Coulomb limit");
+    // 200 steps per collision: the half-step damping's first-order error is below 2 %.
+    check_restitution(&impact_setups(0.1..=1.0, 0.0..=1.0), CASES, 0.02, law).expect("restitution");
+}
+
+/// Hertz–Mindlin plus a push of 5 % of the normal force along the sliding velocity whenever
+/// the contact slides three times faster than it closes: an energy source at grazing incidence.
+struct GrazingPush(HertzMindlinLaw);
+
+impl ContactLaw for GrazingPush {
+    fn force(&self, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce {
+        let mut out = self.0.force(c, spring, dt);
+        let v_n = dot(c.relative_velocity, c.normal);
+        let v_t = sub(c.relative_velocity, scale(c.normal, v_n));
+        if norm(v_t) > 3.0 * v_n.abs() && norm(v_t) > 0.0 {
+            let push = scale(v_t, 0.05 * out.normal / norm(v_t));
+            out.force = add(out.force, push);
+            out.tangential = add(out.tangential, push);
+        }
+        out
+    }
+    fn friction(&self) -> Option<f64> {
+        None
+    }
+}
+
+#[test]
+fn a_law_that_injects_energy_at_grazing_incidence_is_caught() {
+    let result = check_no_energy_gain(&impact_setups(0.5..=1.0, 0.0..=1.0), 256, 1e-3, |s| GrazingPush(HertzMindlinLaw::steel(s.restitution, s.friction)));
+    let err = result.expect_err("the broken law must fail");
+    let text = format!("{err}");
+    assert!(text.contains("kinetic energy"), "{text}");
+    // The shrunk case is a grazing one: at least the push's threshold, tan θ > 3.
+    if let proptest::test_runner::TestError::Fail(_, setup) = err {
+        assert!(setup.incidence.tan() > 3.0 * 0.9, "shrunk to incidence {}°", setup.incidence.to_degrees());
+    } else {
+        panic!("expected a failing case: {text}");
+    }
+}
+
+#[test]
+fn toolkit_impact_agrees_with_the_world() {
+    let setup = ImpactSetup { speed: 3.0, incidence: 40f64.to_radians(), spin: [0.0, 500.0, 0.0], restitution: 0.7, friction: 0.3, radius: 1e-3, density: 7800.0 };
+    let toolkit = plane_impact(&HertzMindlinLaw::steel(0.7, 0.3), &setup);
+    let mut scene = Scene::new(1.0, 1.0, vec![Material::new("steel", 200e9, 0.3, 7800.0, 0.7, 0.3)]);
+    let (s, c) = setup.incidence.sin_cos();
+    let id = scene.add_particle(0, 1e-3, [0.0; 3], [3.0 * s, 0.0, -3.0 * c]);
+    scene.particles[id].angular_velocity = setup.spin;
+    scene.add_wall("floor", WallKind::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] }, 0);
+    scene.dt = toolkit.dt;
+    // The toolkit's start: 1.5 normal steps above the plane.
+    scene.particles[id].position[2] = 1e-3 + 1.5 * 3.0 * c * scene.dt;
+    scene.validate().expect("valid");
+    let mut w = World::new(&scene);
+    let mut touched = false;
+    for _ in 0..100_000 {
+        w.step();
+        if w.contacts().1 > 0 {
+            touched = true;
+        } else if touched {
+            break;
+        }
+    }
+    let e = w.energy();
+    let world_after = e.kinetic_translational + e.kinetic_rotational;
+    let world_restitution = w.particles.vz[0] / (3.0 * c);
+    // The same steps of the same law: equal up to the rounding of the kicks (the world
+    // multiplies by a stored 1/m, the toolkit divides).
+    assert!((world_restitution / toolkit.normal_restitution - 1.0).abs() < 1e-9, "world {world_restitution}, toolkit {}", toolkit.normal_restitution);
+    assert!((world_after / toolkit.kinetic_after - 1.0).abs() < 1e-9, "world {world_after} J, toolkit {} J", toolkit.kinetic_after);
+}
