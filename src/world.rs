@@ -188,6 +188,35 @@ pub struct ListStats {
     pub evaluated: u64,
 }
 
+/// What a body force sees of a particle: its stable id and state when the forces are
+/// evaluated (positions at the new step, velocities at the half step, as the contacts see
+/// them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyState {
+    /// Stable id.
+    pub id: u32,
+    /// Centre, m.
+    pub position: Vec3,
+    /// Velocity, m/s.
+    pub velocity: Vec3,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Radius, m.
+    pub radius: f64,
+    /// Time at the start of the step being computed, s.
+    pub time: f64,
+}
+
+/// A user force on each particle, N, from its [`BodyState`].
+#[derive(Clone)]
+pub struct BodyForce(pub Arc<dyn Fn(BodyState) -> Vec3 + Send + Sync>);
+
+impl std::fmt::Debug for BodyForce {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("BodyForce(..)")
+    }
+}
+
 /// An overlap found by [`World::max_overlap`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Overlap {
@@ -226,6 +255,8 @@ pub struct World {
     lane_scratch: Vec<LaneScratch>,
     /// The narrowest exact kernel variant for the law table.
     variant: Variant,
+    /// A user force on every particle, added to the contact forces ([`World::set_body_force`]).
+    body_force: Option<BodyForce>,
     /// The threads of the parallel phases (`None`: one thread).
     team: Option<Arc<Team>>,
     /// Slot where each accumulation range starts (one range per thread).
@@ -378,6 +409,7 @@ impl World {
             records: Records::default(),
             lane_scratch: Vec::new(),
             variant: Variant::GENERAL,
+            body_force: None,
             team: (resolved_threads(options.threads) > 1).then(|| Arc::new(Team::new(resolved_threads(options.threads)))),
             range_starts: Vec::new(),
             chunk_sums: Vec::new(),
@@ -534,6 +566,30 @@ impl World {
             gravity_work: self.gravity_work,
             dissipated_damping: l.normal_damping.value() + l.tangential_damping,
             dissipated_friction: tangential_loss - l.tangential_damping,
+        }
+    }
+
+    /// Adds `force(state)` to every particle's force at every force evaluation from now on
+    /// (an external field, a drag, a trap; `None` removes it), and recomputes the current
+    /// forces so that the next half kick uses it. Its work is not booked in [`World::energy`]
+    /// (unlike gravity's). Deterministic: evaluated particle by particle in slot order.
+    pub fn set_body_force(&mut self, force: Option<BodyForce>) {
+        self.body_force = force;
+        let mut clock = Instant::now();
+        // Re-evaluating the same state: the springs must not advance (Δt = 0) and the
+        // ledger must not book this evaluation.
+        let (springs, wall_springs, ledger) = (self.pairs.springs.clone(), self.wall_contacts.springs.clone(), self.ledger);
+        self.compute_forces(0.0, &mut clock);
+        (self.pairs.springs, self.wall_contacts.springs, self.ledger) = (springs, wall_springs, ledger);
+    }
+
+    /// Steps for `duration` seconds (`round(duration / Δt)` steps), calling `observe` after
+    /// each step; `observe` reads the world and cannot change the trajectory.
+    pub fn run_for(&mut self, duration: f64, mut observe: impl FnMut(&World)) {
+        let steps = if duration > 0.0 { (duration / self.dt).round() as u64 } else { 0 };
+        for _ in 0..steps {
+            self.step();
+            observe(self);
         }
     }
 
@@ -948,6 +1004,15 @@ impl World {
             out,
         );
         self.ledger.tangential_damping += self.pair_tally.tangential_damping_loss + self.wall_tally.tangential_damping_loss;
+        if let Some(BodyForce(body)) = &self.body_force {
+            let p = &mut self.particles;
+            for k in 0..p.len() {
+                let f = body(BodyState { id: p.id[k], position: p.position(k), velocity: p.velocity(k), mass: p.mass[k], radius: p.radius[k], time: self.time });
+                p.fx[k] += f[0];
+                p.fy[k] += f[1];
+                p.fz[k] += f[2];
+            }
+        }
         self.seconds.wall_forces += lap(clock);
     }
 
