@@ -92,7 +92,7 @@ pub enum ImpactError {
     #[error("{instability}; the state at step {last_good_step}, the last that passed the watch, is in {}", last_good.display())]
     Unstable {
         /// What was violated.
-        instability: crate::watch::Instability,
+        instability: Box<crate::watch::Instability>,
         /// Step of the state written to `last_good`.
         last_good_step: u64,
         /// The file.
@@ -100,7 +100,7 @@ pub enum ImpactError {
     },
     /// The stability watch stopped a run whose state is not written (a sweep).
     #[error(transparent)]
-    Stopped(#[from] crate::watch::Instability),
+    Stopped(Box<crate::watch::Instability>),
     /// An option is out of range.
     #[error("impact option `{field}`: {message}")]
     Option {
@@ -374,7 +374,7 @@ pub fn benchmark(
         Err(stopped) => {
             let last_good = out.join("state_last_good.csv");
             crate::output::write_particles(&last_good, &stopped.last_good)?;
-            return Err(ImpactError::Unstable { instability: stopped.instability, last_good_step: stopped.last_good_step, last_good });
+            return Err(ImpactError::Unstable { instability: Box::new(stopped.instability), last_good_step: stopped.last_good_step, last_good });
         }
     };
     let snapshots = snapshots.finish()?;

@@ -90,7 +90,7 @@ pub struct ParticleSpec {
 }
 
 /// The shape of a wall. Directions need not be unit vectors: the world normalises them.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum WallKind {
     /// Infinite plane through `point` with `normal` towards the particles.
     Plane { point: [f64; 3], normal: [f64; 3] },
@@ -101,6 +101,21 @@ pub enum WallKind {
     Sphere { centre: [f64; 3], radius: f64, inside: bool },
     /// Cylinder ending in a hemisphere: `tip`, `axis` from the tip into the rod, total `length`.
     Rod { tip: [f64; 3], axis: [f64; 3], radius: f64, length: f64 },
+    /// A user's shape (library only; no TOML form): see
+    /// [`granula_kernels::walls::WallShape`]. Its parts are reported as `NAME.0`, `NAME.1`, …
+    /// when it has more than one.
+    Custom(CustomShape),
+}
+
+/// A user's wall shape, shared ([`WallKind::Custom`]); equal to another only if it is the same
+/// shape object.
+#[derive(Debug, Clone)]
+pub struct CustomShape(pub std::sync::Arc<dyn granula_kernels::walls::WallShape + Send + Sync>);
+
+impl PartialEq for CustomShape {
+    fn eq(&self, other: &CustomShape) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 /// One wall of a scene.
@@ -295,6 +310,11 @@ impl Scene {
                 return Err(SceneError::new(f("material"), format!("material index {} does not exist", w.material)));
             }
             match w.kind {
+                WallKind::Custom(CustomShape(ref shape)) => {
+                    if shape.parts() == 0 {
+                        return Err(SceneError::new(f("parts"), "a custom wall must report at least one part"));
+                    }
+                }
                 WallKind::Plane { point, normal } => {
                     finite3(&f("point"), point)?;
                     direction(&f("normal"), normal)?;

@@ -64,3 +64,39 @@ fn body_force_m_g_is_gravity() {
     }
     assert!(collisions > 0, "the balls should have collided");
 }
+
+/// A user's plane through the `WallShape` trait, written as the built-in plane computes it.
+struct UserPlane {
+    height: f64,
+}
+
+impl granula::kernels::walls::WallShape for UserPlane {
+    fn surface(&self, x: [f64; 3]) -> Option<granula::kernels::walls::SurfacePoint> {
+        Some(granula::kernels::walls::SurfacePoint { distance: x[2] - self.height, normal: [0.0, 0.0, 1.0], part: 0 })
+    }
+}
+
+/// A custom wall is searched and contacted like a built-in one: balls bouncing on a user's
+/// plane follow the trajectory they follow on the built-in plane, bit for bit.
+#[test]
+fn custom_wall_shape_matches_the_built_in_plane() {
+    use granula::scene::{CustomShape, WallKind};
+    let mut scene = Scene::new(2e-8, 2e-5, vec![Material::new("steel", 200e9, 0.3, 7800.0, 0.8, 0.4)]);
+    scene.add_particle(0, 1e-3, [0.0, 0.0, 1.0001e-3], [0.5, 0.0, -2.0]);
+    let spinning = scene.add_particle(0, 0.8e-3, [3e-3, 0.0, 0.8002e-3], [-0.2, 0.3, -1.0]);
+    scene.particles[spinning].angular_velocity = [300.0, -200.0, 0.0];
+    scene.skin = 1e-4;
+    let mut builtin = scene.clone();
+    builtin.add_wall("floor", WallKind::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] }, 0);
+    let mut custom = scene;
+    custom.add_wall("floor", WallKind::Custom(CustomShape(Arc::new(UserPlane { height: 0.0 }))), 0);
+    builtin.validate().expect("valid");
+    custom.validate().expect("valid");
+    let (mut a, mut b) = (World::new(&builtin), World::new(&custom));
+    let mut touched = 0;
+    a.run_for(2e-5, |w| touched += w.contacts().1);
+    b.run_for(2e-5, |_| {});
+    assert!(touched > 0, "the balls should have hit the floor");
+    assert_eq!(a.particles, b.particles, "the custom plane changed the trajectory");
+    assert_eq!(a.wall_forces(), b.wall_forces());
+}

@@ -320,7 +320,7 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
 }
 
 /// Per-wall material and state used by the wall stage.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct WallBody {
     /// The wall's shape.
     pub shape: Wall,

@@ -46,8 +46,8 @@ pub trait WallShape {
     }
 }
 
-/// Every built-in wall kind.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Every wall kind: the built-in shapes, and a user's shape through [`WallShape`].
+#[derive(Clone, Debug)]
 pub enum Wall {
     /// Infinite plane.
     Plane(Plane),
@@ -57,6 +57,30 @@ pub enum Wall {
     Sphere(Sphere),
     /// Cylinder ending in a hemisphere of the same radius (head and shaft reported apart).
     Rod(Rod),
+    /// A user's shape: the neighbour search and the wall stage ask it for the closest surface
+    /// point like any other wall. It must return a unit normal and a distance that is
+    /// continuous where spheres can be.
+    Custom(std::sync::Arc<dyn WallShape + Send + Sync>),
+}
+
+impl core::fmt::Debug for dyn WallShape + Send + Sync {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "custom wall shape ({} parts)", self.parts())
+    }
+}
+
+impl PartialEq for Wall {
+    /// Built-in shapes by value, custom ones by identity (the same shared shape).
+    fn eq(&self, other: &Wall) -> bool {
+        match (self, other) {
+            (Wall::Plane(a), Wall::Plane(b)) => a == b,
+            (Wall::Cylinder(a), Wall::Cylinder(b)) => a == b,
+            (Wall::Sphere(a), Wall::Sphere(b)) => a == b,
+            (Wall::Rod(a), Wall::Rod(b)) => a == b,
+            (Wall::Custom(a), Wall::Custom(b)) => std::sync::Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
 }
 
 impl WallShape for Wall {
@@ -67,6 +91,7 @@ impl WallShape for Wall {
             Wall::Cylinder(w) => w.surface(x),
             Wall::Sphere(w) => w.surface(x),
             Wall::Rod(w) => w.surface(x),
+            Wall::Custom(w) => w.surface(x),
         }
     }
 
@@ -76,6 +101,7 @@ impl WallShape for Wall {
             Wall::Cylinder(w) => w.parts(),
             Wall::Sphere(w) => w.parts(),
             Wall::Rod(w) => w.parts(),
+            Wall::Custom(w) => w.parts(),
         }
     }
 }
