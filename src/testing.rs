@@ -3,7 +3,10 @@
 //! integrated with velocity Verlet exactly as the world does it ([`plane_impact`]), proptest
 //! strategies of impacts ([`impact_setups`]) and invariant checkers that run a law over those
 //! strategies and return the shrunk counterexample when an invariant fails
-//! ([`check_no_energy_gain`], [`check_coulomb_limit`], [`check_restitution`]).
+//! ([`check_no_energy_gain`], [`check_coulomb_limit`], [`check_restitution`]); and for whole
+//! scenes run by the world, a strategy of small free clusters ([`small_clusters`]) and
+//! checkers applied after every step ([`check_momentum`], [`check_energy`],
+//! [`check_scene_coulomb`]), which take any strategy of scenes, e.g. the user's own.
 //!
 //! A user tests their own law by implementing [`ContactLaw`]:
 //!
@@ -159,6 +162,14 @@ pub fn plane_impact(law: &dyn ContactLaw, setup: &ImpactSetup) -> ImpactOutcome 
     ImpactOutcome { kinetic_before, kinetic_after: kinetic(v, w), normal_restitution: v[2] / -v_in, coulomb_excess, contact_steps: steps, dt }
 }
 
+/// A runner of `cases` cases drawn from a fixed seed: every run of a checker tests the same
+/// cases, so a failure in CI is reproduced by running the test again.
+fn runner(cases: u32) -> TestRunner {
+    let config = Config { cases, failure_persistence: None, ..Config::default() };
+    let rng = proptest::test_runner::TestRng::deterministic_rng(config.rng_algorithm);
+    TestRunner::new_with_rng(config, rng)
+}
+
 /// Runs `check` on `cases` impacts drawn from `setups` with the law `law_for(setup)`;
 /// returns the shrunk failing case.
 fn check<L: ContactLaw>(
@@ -167,7 +178,7 @@ fn check<L: ContactLaw>(
     law_for: impl Fn(&ImpactSetup) -> L,
     check: impl Fn(&ImpactSetup, &ImpactOutcome) -> Result<(), String>,
 ) -> Result<(), TestError<ImpactSetup>> {
-    let mut runner = TestRunner::new(Config { cases, failure_persistence: None, ..Config::default() });
+    let mut runner = runner(cases);
     runner.run(setups, |setup| {
         let outcome = plane_impact(&law_for(&setup), &setup);
         check(&setup, &outcome).map_err(TestCaseError::fail)
@@ -215,5 +226,118 @@ pub fn check_restitution<L: ContactLaw>(
         } else {
             Err(format!("normal restitution {} for e = {}", o.normal_restitution, s.restitution))
         }
+    })
+}
+
+/// Proptest strategy of small free clusters: 2 to `max_balls` steel balls of radius
+/// 0.8–1.2 mm on a jittered line along x with gaps of 5–50 µm, thrown together (each ball
+/// towards the cluster's centre at 0.2–5 m/s, plus up to ±0.5 m/s sideways), spinning at up
+/// to ±1000 rad/s per axis, with restitution and friction drawn from the ranges; no walls,
+/// no gravity; Δt the recommended step; long enough for the collisions (5 µs per ball).
+pub fn small_clusters(max_balls: usize, restitution: RangeInclusive<f64>, friction: RangeInclusive<f64>) -> impl Strategy<Value = crate::Scene> {
+    let ball = (0.8e-3..1.2e-3f64, 5e-6..50e-6f64, 0.2..5.0f64, [-0.5..0.5f64, -0.5..0.5f64], [-1000.0..1000.0f64, -1000.0..1000.0f64, -1000.0..1000.0f64]);
+    (proptest::collection::vec(ball, 2..=max_balls.max(2)), restitution, friction).prop_map(|(balls, e, mu)| {
+        let mut scene = crate::Scene::new(1.0, 1.0, vec![crate::scene::Material::new("steel", 200e9, 0.3, 7800.0, e, mu)]);
+        let mut x = 0.0;
+        let mut centres = Vec::new();
+        for (k, &(r, gap, _, _, _)) in balls.iter().enumerate() {
+            if k > 0 {
+                x += balls[k - 1].0 + gap + r;
+            }
+            centres.push(x);
+        }
+        let middle = 0.5 * x;
+        for (&(r, _, speed, side, spin), &cx) in balls.iter().zip(&centres) {
+            let towards = if cx < middle { speed } else { -speed };
+            let id = scene.add_particle(0, r, [cx, 0.0, 0.0], [towards, side[0], side[1]]);
+            scene.particles[id].angular_velocity = spin;
+        }
+        scene.skin = 0.1e-3;
+        scene.dt = crate::scales::Scales::of(&scene).recommended_dt;
+        scene.t_end = 5e-6 * balls.len() as f64;
+        scene
+    })
+}
+
+/// Runs `scenes` drawn from a strategy through `check(world)` after every step.
+fn check_scenes(
+    scenes: &impl Strategy<Value = crate::Scene>,
+    cases: u32,
+    check: impl Fn(&crate::World, &crate::World) -> Result<(), String>,
+) -> Result<(), TestError<crate::Scene>> {
+    let mut runner = runner(cases);
+    runner.run(scenes, |scene| {
+        scene.validate().map_err(|e| TestCaseError::reject(e.to_string()))?;
+        let initial = crate::World::new(&scene);
+        let mut world = initial.clone();
+        for _ in 0..scene.steps() {
+            world.step();
+            check(&initial, &world).map_err(|m| TestCaseError::fail(format!("step {}: {m}", world.steps())))?;
+        }
+        Ok(())
+    })
+}
+
+/// Linear momentum `Σ m v` of a free scene (no walls, no gravity) stays within `bound` times
+/// `Σ m |v|` of its initial value at every step.
+pub fn check_momentum(scenes: &impl Strategy<Value = crate::Scene>, cases: u32, bound: f64) -> Result<(), TestError<crate::Scene>> {
+    let momentum = |w: &crate::World| {
+        let p = &w.particles;
+        let mut total = [0.0; 3];
+        let mut scale_sum = 0.0;
+        for k in 0..p.len() {
+            let v = p.velocity(k);
+            total = add(total, scale(v, p.mass[k]));
+            scale_sum += p.mass[k] * norm(v);
+        }
+        (total, scale_sum)
+    };
+    check_scenes(scenes, cases, |initial, w| {
+        let ((p0, s0), (p1, _)) = (momentum(initial), momentum(w));
+        let drift = norm(sub(p1, p0));
+        if drift <= bound * s0 { Ok(()) } else { Err(format!("momentum moved by {drift:.3e} kg m/s ({:.3e} of Σ m|v|)", drift / s0)) }
+    })
+}
+
+/// Whenever no contact is active, the kinetic energy (translational and rotational) is not
+/// above the initial mechanical energy `E_kin + E_normal` by more than `bound` relative. (At
+/// contact-free steps no energy can hide in a spring, so nothing is left to interpretation:
+/// what a contact gave back is all kinetic.)
+pub fn check_energy(scenes: &impl Strategy<Value = crate::Scene>, cases: u32, bound: f64) -> Result<(), TestError<crate::Scene>> {
+    check_scenes(scenes, cases, |initial, w| {
+        let e0 = {
+            let e = initial.energy();
+            e.kinetic_translational + e.kinetic_rotational + (e.elastic - initial.spring_energy())
+        };
+        let (pairs, walls) = w.contacts();
+        if pairs + walls > 0 {
+            return Ok(());
+        }
+        let e = w.energy();
+        let kinetic = e.kinetic_translational + e.kinetic_rotational;
+        if kinetic <= e0 * (1.0 + bound) { Ok(()) } else { Err(format!("kinetic energy {kinetic:.6e} J after contacts, {e0:.6e} J at the start")) }
+    })
+}
+
+/// `|F_t| ≤ μ F_n (1 + bound)` for every pair contact at every step (`F_t` from the lever
+/// `c = −n × F_t`, `|c| = |F_t|`; `F_n = F·n`).
+pub fn check_scene_coulomb(scenes: &impl Strategy<Value = crate::Scene>, cases: u32, bound: f64) -> Result<(), TestError<crate::Scene>> {
+    check_scenes(scenes, cases, |_, w| {
+        let (first, second, f) = w.pair_contacts();
+        let p = &w.particles;
+        let mu = w.law_friction();
+        for (k, (&i, &j)) in first.iter().zip(second).enumerate() {
+            if !f.in_contact[k] {
+                continue;
+            }
+            let r = sub(p.position(i as usize), p.position(j as usize));
+            let n = scale(r, 1.0 / norm(r));
+            let f_n = dot([f.fx[k], f.fy[k], f.fz[k]], n);
+            let f_t = norm([f.cx[k], f.cy[k], f.cz[k]]);
+            if f_t > mu * f_n * (1.0 + bound) + f64::MIN_POSITIVE {
+                return Err(format!("pair ({}, {}): |F_t| = {f_t:.6e} N > μ F_n = {:.6e} N", p.id[i as usize], p.id[j as usize], mu * f_n));
+            }
+        }
+        Ok(())
     })
 }

@@ -481,6 +481,12 @@ impl World {
         (self.pairs.len(), self.wall_contacts.len())
     }
 
+    /// The largest friction coefficient of the pair laws (the Coulomb bound a contact of
+    /// this world respects).
+    pub fn law_friction(&self) -> f64 {
+        self.laws.laws.iter().map(|l| l.friction).fold(0.0, f64::max)
+    }
+
     /// Energy held by the tangential springs after the last force evaluation, `Σ ½ k_t |ξ|²`
     /// over pair and wall contacts, J (part of [`Energy::elastic`]).
     pub fn spring_energy(&self) -> f64 {

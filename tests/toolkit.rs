@@ -23,7 +23,8 @@ fn granula_law_passes_the_checkers() {
 }
 
 /// Hertz–Mindlin plus a push of 5 % of the normal force along the sliding velocity whenever
-/// the contact slides three times faster than it closes: an energy source at grazing incidence.
+/// the contact slides three times faster than it closes: an energy source at grazing
+/// incidence (or with fast spin).
 struct GrazingPush(HertzMindlinLaw);
 
 impl ContactLaw for GrazingPush {
@@ -49,9 +50,16 @@ fn a_law_that_injects_energy_at_grazing_incidence_is_caught() {
     let err = result.expect_err("the broken law must fail");
     let text = format!("{err}");
     assert!(text.contains("kinetic energy"), "{text}");
-    // The shrunk case is a grazing one: at least the push's threshold, tan θ > 3.
-    if let proptest::test_runner::TestError::Fail(_, setup) = err {
-        assert!(setup.incidence.tan() > 3.0 * 0.9, "shrunk to incidence {}°", setup.incidence.to_degrees());
+    // The shrunk case slides at least three times faster than it closes at first touch (by
+    // its incidence, its spin, or both): where the push acts.
+    if let proptest::test_runner::TestError::Fail(_, s) = err {
+        let (sin, cos) = s.incidence.sin_cos();
+        let v = [s.speed * sin, 0.0, -s.speed * cos];
+        // Contact-point velocity v − (R ω) × n with n = +z.
+        let w = s.spin;
+        let v_t = [v[0] - s.radius * w[1], v[1] + s.radius * w[0]];
+        let sliding = (v_t[0] * v_t[0] + v_t[1] * v_t[1]).sqrt();
+        assert!(sliding > 3.0 * s.speed * cos * 0.9, "shrunk to a case the push does not act on: {s:?}");
     } else {
         panic!("expected a failing case: {text}");
     }
@@ -87,4 +95,18 @@ fn toolkit_impact_agrees_with_the_world() {
     // multiplies by a stored 1/m, the toolkit divides).
     assert!((world_restitution / toolkit.normal_restitution - 1.0).abs() < 1e-9, "world {world_restitution}, toolkit {}", toolkit.normal_restitution);
     assert!((world_after / toolkit.kinetic_after - 1.0).abs() < 1e-9, "world {world_after} J, toolkit {} J", toolkit.kinetic_after);
+}
+
+/// The scene checkers on granula's own world: momentum of free clusters to rounding, no
+/// energy gain beyond Verlet's error at the recommended step, the Coulomb limit to rounding.
+#[test]
+fn granula_world_passes_the_scene_checkers() {
+    use granula::testing::{check_energy, check_momentum, check_scene_coulomb, small_clusters};
+    // Each step adds ± pair forces in a fixed order: the sum drifts by rounding only.
+    check_momentum(&small_clusters(5, 0.1..=1.0, 0.0..=1.0), 16, 1e-12).expect("momentum");
+    // Verlet's energy error left after a contact at the recommended step (about 100 steps per
+    // collision) is below 1e-4 of the collision energy (tests/impacts.rs bounds 200 steps at
+    // 1e-3 with room to spare).
+    check_energy(&small_clusters(5, 0.5..=1.0, 0.0..=1.0), 16, 1e-3).expect("energy");
+    check_scene_coulomb(&small_clusters(5, 0.1..=1.0, 0.05..=1.0), 16, 1e-12).expect("Coulomb");
 }
