@@ -3,11 +3,15 @@
 //! Throughput is in particle-steps. Cases: general vs narrowest kernel variant, 1 vs 2
 //! threads, and contact horizons on vs off (what skipping candidates that cannot touch buys).
 //! Every iteration runs the same [`STEPS`] steps from the same state (a clone of the world
-//! taken after [`WARM_STEPS`], not timed), so every case does the same work.
+//! taken after [`WARM_STEPS`], not timed), so every case does the same work; only the steps
+//! are timed (`iter_custom`). The window is long enough (100 steps, 0.13–0.2 s a sample)
+//! that the first steps after a clone (cold caches; the team's workers parked while the
+//! clone was made) weigh little: with 20 steps, 2 threads measured 1.26–1.37× against
+//! 1.6–1.7× in continuous stepping.
 //!
 //! `cargo bench --bench impact -- --warm-up-time 1 --measurement-time 3`
 
-use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 use granula::impact::{scene, ImpactOptions};
 use granula::kernels::simd::Variant;
@@ -17,7 +21,7 @@ use granula::world::{World, WorldOptions};
 const WARM_STEPS: usize = 100;
 
 /// Steps per timed iteration.
-const STEPS: u64 = 20;
+const STEPS: u64 = 100;
 
 fn bench(c: &mut Criterion) {
     let options = ImpactOptions { t_end: 20e-6, ..ImpactOptions::default() };
@@ -42,16 +46,18 @@ fn bench(c: &mut Criterion) {
             world.step();
         }
         group.bench_function(name, |b| {
-            b.iter_batched(
-                || world.clone(),
-                |mut w| {
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..iters {
+                    let mut w = world.clone();
+                    let start = std::time::Instant::now();
                     for _ in 0..STEPS {
                         w.step();
                     }
-                    w
-                },
-                BatchSize::LargeInput,
-            )
+                    total += start.elapsed();
+                }
+                total
+            })
         });
     }
     group.finish();
