@@ -5,6 +5,7 @@
 //! velocity-Verlet integration. The compute kernels live in the `granula-kernels` crate;
 //! this crate holds the scene format, the world and its time loop, outputs and the CLI.
 
+pub mod checkpoint;
 #[cfg(feature = "plots")]
 pub mod convergence;
 pub mod cpu;

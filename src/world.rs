@@ -1064,6 +1064,148 @@ impl World {
 }
 
 impl World {
+    /// Writes everything the next step depends on that the scene and options do not give
+    /// (see `crate::checkpoint`).
+    pub(crate) fn encode_state(&self, e: &mut crate::checkpoint::Encoder) {
+        let p = &self.particles;
+        for c in [&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia] {
+            e.f64s(c);
+        }
+        e.u16s(&p.material);
+        e.u32s(&p.id);
+        e.f64(self.time);
+        e.u64(self.step);
+        for list in [&self.pairs, &self.wall_contacts] {
+            e.u32s(&list.first);
+            e.u32s(&list.second);
+            e.u64s(&list.keys);
+            e.vec3s(&list.springs);
+        }
+        e.f64s(&self.horizons);
+        e.f64s(&self.travel);
+        let s = &self.stats;
+        for v in [s.builds, s.resorts, s.listed, s.evaluated] {
+            e.u64(v);
+        }
+        e.f64(s.displacement);
+        e.f64(s.displacement_since_sort);
+        let l = &self.ledger;
+        for tz in [&l.normal_damping, &l.tangential] {
+            e.f64(tz.sum);
+            e.u64(u64::from(tz.first.is_some()));
+            e.f64(tz.first.unwrap_or(0.0));
+            e.f64(tz.last);
+        }
+        e.f64(l.tangential_damping);
+        e.f64(l.initial_spring_energy);
+        e.f64(self.gravity_work);
+        for tally in [&self.pair_tally, &self.wall_tally] {
+            e.u64(tally.contacts as u64);
+            e.f64(tally.normal_energy);
+            e.f64(tally.spring_energy);
+            e.f64(tally.tangential_damping_loss);
+        }
+        e.vec3s(&self.wall_force);
+    }
+
+    /// Reads what [`World::encode_state`] wrote into this world (built from the same scene
+    /// and options); checks that every column has the particle count and every slot is in range.
+    pub(crate) fn decode_state(&mut self, d: &mut crate::checkpoint::Decoder<'_>) -> Result<(), String> {
+        let n = self.particles.len();
+        let column = |d: &mut crate::checkpoint::Decoder<'_>, name: &str| -> Result<Vec<f64>, String> {
+            let c = d.f64s()?;
+            if c.len() != n {
+                return Err(format!("particle column {name} has {} entries, the scene {n} particles", c.len()));
+            }
+            Ok(c)
+        };
+        let p = &mut self.particles;
+        for (name, c) in [
+            ("x", &mut p.x), ("y", &mut p.y), ("z", &mut p.z), ("vx", &mut p.vx), ("vy", &mut p.vy), ("vz", &mut p.vz),
+            ("wx", &mut p.wx), ("wy", &mut p.wy), ("wz", &mut p.wz), ("fx", &mut p.fx), ("fy", &mut p.fy), ("fz", &mut p.fz),
+            ("tx", &mut p.tx), ("ty", &mut p.ty), ("tz", &mut p.tz), ("radius", &mut p.radius), ("mass", &mut p.mass),
+            ("inv_mass", &mut p.inv_mass), ("inv_inertia", &mut p.inv_inertia),
+        ] {
+            *c = column(d, name)?;
+        }
+        p.material = d.u16s()?;
+        p.id = d.u32s()?;
+        if p.material.len() != n || p.id.len() != n {
+            return Err("particle ids or materials do not match the particle count".into());
+        }
+        let mut seen = vec![false; n];
+        for &id in &p.id {
+            match seen.get_mut(id as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err(format!("particle id {id} is out of range or repeated")),
+            }
+        }
+        self.time = d.f64()?;
+        self.step = d.u64()?;
+        let walls = self.walls.len() as u32;
+        for (k, list) in [&mut self.pairs, &mut self.wall_contacts].into_iter().enumerate() {
+            list.first = d.u32s()?;
+            list.second = d.u32s()?;
+            list.keys = d.u64s()?;
+            list.springs = d.vec3s()?;
+            let m = list.first.len();
+            if list.second.len() != m || list.keys.len() != m || list.springs.len() != m {
+                return Err("a contact list's columns differ in length".into());
+            }
+            let bad = list.first.iter().zip(&list.second).any(|(&a, &b)| {
+                (a as usize) >= n || if k == 0 { (b as usize) >= n || a >= b } else { b >= walls }
+            });
+            if bad {
+                return Err("a contact list refers to a particle or wall that does not exist".into());
+            }
+        }
+        self.horizons = d.f64s()?;
+        self.travel = d.f64s()?;
+        if self.horizons.len() != self.pairs.first.len() || self.travel.len() != n {
+            return Err("horizons or travels do not match the contact list or the particles".into());
+        }
+        let s = &mut self.stats;
+        s.builds = d.u64()?;
+        s.resorts = d.u64()?;
+        s.listed = d.u64()?;
+        s.evaluated = d.u64()?;
+        s.displacement = d.f64()?;
+        s.displacement_since_sort = d.f64()?;
+        for k in 0..2 {
+            let sum = d.f64()?;
+            let has_first = d.u64()? != 0;
+            let first = d.f64()?;
+            let last = d.f64()?;
+            let tz = Trapezoid { sum, first: has_first.then_some(first), last };
+            if k == 0 {
+                self.ledger.normal_damping = tz;
+            } else {
+                self.ledger.tangential = tz;
+            }
+        }
+        self.ledger.tangential_damping = d.f64()?;
+        self.ledger.initial_spring_energy = d.f64()?;
+        self.gravity_work = d.f64()?;
+        for k in 0..2 {
+            let tally = StageTally { contacts: d.u64()? as usize, normal_energy: d.f64()?, spring_energy: d.f64()?, tangential_damping_loss: d.f64()? };
+            if k == 0 {
+                self.pair_tally = tally;
+            } else {
+                self.wall_tally = tally;
+            }
+        }
+        let wall_force = d.vec3s()?;
+        if wall_force.len() != self.wall_force.len() {
+            return Err("wall force parts do not match the scene's walls".into());
+        }
+        self.wall_force = wall_force;
+        // Buffers of the last evaluation (pair_contacts): empty until the next step.
+        self.awake_first.clear();
+        self.awake_second.clear();
+        self.awake_forces.resize(0);
+        Ok(())
+    }
+
     /// Adds the work of the latest contact forces on the current (full-step) velocities to
     /// the energy ledger. Reads the state only.
     fn record_work(&mut self) {

@@ -1,0 +1,239 @@
+//! Checkpoints (issue 9, items 1 and 2, library part): everything the next step of a
+//! [`World`] depends on, in a versioned binary file with a checksum, written atomically, and
+//! read back into a world that continues bit for bit as the uninterrupted one would.
+//!
+//! Layout: the magic `GRANULA-CHECKPOINT\0`, the format [`VERSION`] (u32), a fingerprint of
+//! the scene (u64: FNV-1a of its `Debug` text, so a checkpoint is refused for another scene),
+//! the payload length (u64), the payload, and the FNV-1a 64 checksum of everything before it
+//! (u64); little-endian. The payload is the world's state (`World::encode_state`): particle
+//! columns in storage (Morton) order, time and step, the contact list with its keys and
+//! tangential springs, the wall contacts and their springs, horizons and travels, the list
+//! counters, the energy ledger and tallies. What a world derives from its scene and options
+//! (laws, walls, Δt, the kernel variant, the thread team) is rebuilt from them.
+//!
+//! Reading refuses, with a message naming what is wrong, a file that is not a checkpoint,
+//! of another version, of another scene, truncated, or corrupted (checksum); lengths are
+//! checked against the bytes present before anything is allocated.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::scene::Scene;
+use crate::world::{World, WorldOptions};
+
+/// Format version; a checkpoint of another version is refused.
+pub const VERSION: u32 = 1;
+
+const MAGIC: &[u8] = b"GRANULA-CHECKPOINT\0";
+
+/// Why a checkpoint could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// The file could not be written or read.
+    #[error("checkpoint {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The bytes are not a usable checkpoint.
+    #[error("checkpoint {}: {problem}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+/// FNV-1a, 64 bits.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+/// The scene's fingerprint: FNV-1a of its `Debug` text.
+pub fn scene_fingerprint(scene: &Scene) -> u64 {
+    fnv1a(format!("{scene:?}").as_bytes())
+}
+
+/// Little-endian writer of the payload.
+#[derive(Default)]
+pub struct Encoder(pub Vec<u8>);
+
+impl Encoder {
+    /// A `u64`.
+    pub fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    /// An `f64`, by its bits.
+    pub fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+    /// A column of `f64`.
+    pub fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        v.iter().for_each(|&x| self.f64(x));
+    }
+    /// A column of vectors.
+    pub fn vec3s(&mut self, v: &[[f64; 3]]) {
+        self.u64(v.len() as u64);
+        v.iter().flatten().for_each(|&x| self.f64(x));
+    }
+    /// A column of `u64`.
+    pub fn u64s(&mut self, v: &[u64]) {
+        self.u64(v.len() as u64);
+        v.iter().for_each(|&x| self.u64(x));
+    }
+    /// A column of `u32`.
+    pub fn u32s(&mut self, v: &[u32]) {
+        self.u64(v.len() as u64);
+        v.iter().for_each(|&x| self.0.extend_from_slice(&x.to_le_bytes()));
+    }
+    /// A column of `u16`.
+    pub fn u16s(&mut self, v: &[u16]) {
+        self.u64(v.len() as u64);
+        v.iter().for_each(|&x| self.0.extend_from_slice(&x.to_le_bytes()));
+    }
+}
+
+/// Reader of the payload; every read checks the bytes left, so a hostile length cannot make
+/// it allocate more than the file holds.
+pub struct Decoder<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Decoder<'a> {
+    /// Reads `bytes` from the start.
+    pub fn new(bytes: &'a [u8]) -> Self {
+        Decoder { bytes, at: 0 }
+    }
+
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        if self.bytes.len() - self.at < n {
+            return Err(format!("truncated: {n} bytes needed at offset {}, {} left", self.at, self.bytes.len() - self.at));
+        }
+        let s = &self.bytes[self.at..self.at + n];
+        self.at += n;
+        Ok(s)
+    }
+
+    /// A `u64`.
+    pub fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().map_err(|_| "short read".to_string())?))
+    }
+    /// An `f64`.
+    pub fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+    /// A length of items of `size` bytes, checked against the bytes left.
+    fn len(&mut self, size: usize) -> Result<usize, String> {
+        let n = self.u64()?;
+        let left = (self.bytes.len() - self.at) / size;
+        if n > left as u64 {
+            return Err(format!("a column of {n} entries at offset {}, but only {left} fit in the file", self.at));
+        }
+        Ok(n as usize)
+    }
+    /// A column of `f64`.
+    pub fn f64s(&mut self) -> Result<Vec<f64>, String> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.f64()).collect()
+    }
+    /// A column of vectors.
+    pub fn vec3s(&mut self) -> Result<Vec<[f64; 3]>, String> {
+        let n = self.len(24)?;
+        (0..n).map(|_| Ok([self.f64()?, self.f64()?, self.f64()?])).collect()
+    }
+    /// A column of `u64`.
+    pub fn u64s(&mut self) -> Result<Vec<u64>, String> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.u64()).collect()
+    }
+    /// A column of `u32`.
+    pub fn u32s(&mut self) -> Result<Vec<u32>, String> {
+        let n = self.len(4)?;
+        (0..n).map(|_| Ok(u32::from_le_bytes(self.take(4)?.try_into().map_err(|_| "short read".to_string())?))).collect()
+    }
+    /// A column of `u16`.
+    pub fn u16s(&mut self) -> Result<Vec<u16>, String> {
+        let n = self.len(2)?;
+        (0..n).map(|_| Ok(u16::from_le_bytes(self.take(2)?.try_into().map_err(|_| "short read".to_string())?))).collect()
+    }
+    /// Whether every byte was read.
+    pub fn finished(&self) -> bool {
+        self.at == self.bytes.len()
+    }
+}
+
+/// The checkpoint of `world` (built from `scene`) as bytes.
+pub fn to_bytes(world: &World, scene: &Scene) -> Vec<u8> {
+    let mut payload = Encoder::default();
+    world.encode_state(&mut payload);
+    let mut out = Vec::with_capacity(payload.0.len() + 64);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&scene_fingerprint(scene).to_le_bytes());
+    out.extend_from_slice(&(payload.0.len() as u64).to_le_bytes());
+    out.extend_from_slice(&payload.0);
+    let checksum = fnv1a(&out);
+    out.extend_from_slice(&checksum.to_le_bytes());
+    out
+}
+
+/// A world of `scene` with `options`, in the state of the checkpoint `bytes` (`path` names
+/// the source in errors).
+pub fn from_bytes(bytes: &[u8], scene: &Scene, options: WorldOptions, path: &Path) -> Result<World, CheckpointError> {
+    let invalid = |problem: String| CheckpointError::Invalid { path: path.to_path_buf(), problem };
+    let header = MAGIC.len() + 4 + 8 + 8;
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        return Err(invalid("not a granula checkpoint (no magic header)".into()));
+    }
+    if bytes.len() < header + 8 {
+        return Err(invalid(format!("truncated: {} bytes, a checkpoint has at least {}", bytes.len(), header + 8)));
+    }
+    let version = u32::from_le_bytes(bytes[MAGIC.len()..MAGIC.len() + 4].try_into().expect("4 bytes"));
+    if version != VERSION {
+        return Err(invalid(format!("format version {version}, this granula reads version {VERSION}")));
+    }
+    let fingerprint = u64::from_le_bytes(bytes[MAGIC.len() + 4..MAGIC.len() + 12].try_into().expect("8 bytes"));
+    let length = u64::from_le_bytes(bytes[MAGIC.len() + 12..header].try_into().expect("8 bytes"));
+    if length != (bytes.len() - header - 8) as u64 {
+        return Err(invalid(format!("truncated or padded: the header announces {length} payload bytes, the file holds {}", bytes.len() - header - 8)));
+    }
+    let (body, tail) = bytes.split_at(bytes.len() - 8);
+    let checksum = u64::from_le_bytes(tail.try_into().expect("8 bytes"));
+    if fnv1a(body) != checksum {
+        return Err(invalid(format!("corrupted: checksum {:016x}, stored {checksum:016x}", fnv1a(body))));
+    }
+    if fingerprint != scene_fingerprint(scene) {
+        return Err(invalid("written for another scene (fingerprint differs): resume it with the scene it came from".into()));
+    }
+    let mut world = World::with_options(scene, options);
+    let mut d = Decoder::new(&body[header..]);
+    world.decode_state(&mut d).map_err(invalid)?;
+    if !d.finished() {
+        return Err(invalid("bytes left after the state: not a checkpoint of this granula".into()));
+    }
+    Ok(world)
+}
+
+/// Writes the checkpoint of `world` to `path` atomically: to `path.tmp`, synced, then renamed
+/// over `path`, so that a crash while writing leaves any previous checkpoint intact.
+pub fn write(path: &Path, world: &World, scene: &Scene) -> Result<(), CheckpointError> {
+    let io = |source| CheckpointError::Io { path: path.to_path_buf(), source };
+    let tmp = path.with_extension("tmp");
+    let mut f = std::fs::File::create(&tmp).map_err(io)?;
+    f.write_all(&to_bytes(world, scene)).map_err(io)?;
+    f.sync_all().map_err(io)?;
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// Reads the checkpoint at `path` into a world of `scene` with `options`.
+pub fn read(path: &Path, scene: &Scene, options: WorldOptions) -> Result<World, CheckpointError> {
+    let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io { path: path.to_path_buf(), source })?;
+    from_bytes(&bytes, scene, options, path)
+}
