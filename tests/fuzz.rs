@@ -1,6 +1,6 @@
-//! Hostile inputs (issue 9, item 4, in part): the checkpoint reader, the scene parser and the
-//! packing CSV reader on mutated valid inputs and arbitrary bytes never panic, and refuse
-//! what is not valid with an error (proptest; each case is a fresh mutation).
+//! Hostile inputs (issue 9, item 4): the checkpoint reader, the scene parser, the packing CSV
+//! reader and the STL reader on mutated valid inputs and arbitrary bytes never panic, and
+//! refuse what is not valid with an error (proptest; each case is a fresh mutation).
 
 use granula::checkpoint;
 use granula::scene::Material;
@@ -105,6 +105,29 @@ proptest! {
         let text = lines.join("\n");
         let mut out = Vec::new();
         let _ = granula::packing::parse_csv(&text, 0, [0.0; 3], &mut out);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// Mutated ASCII STL (a facet written by granula's writer, then edited) never panics the
+    /// reader; what it accepts is whole triangles of finite numbers or an error.
+    #[test]
+    fn mutated_stl_never_panics(edits in proptest::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..6), case in 0u32..1_000_000) {
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-stl");
+        std::fs::create_dir_all(&dir).expect("dir");
+        let valid = dir.join(format!("valid_{case}.stl"));
+        let triangles = vec![[[0.0, 0.0, 0.0], [1e-3, 0.0, 0.0], [0.0, 1e-3, 0.0]], [[0.0, 0.0, 1e-3], [1e-3, 0.0, 1e-3], [0.0, 1e-3, 1e-3]]];
+        granula::stl::write_ascii(&valid, "fuzz", &triangles, 1e-3).expect("write");
+        let bytes = std::fs::read(&valid).expect("read");
+        let mutated = dir.join(format!("mutated_{case}.stl"));
+        std::fs::write(&mutated, mutate(&bytes, &edits)).expect("write mutated");
+        if let Ok(read) = granula::stl::read_ascii(&mutated, 1e-3) {
+            prop_assert!(read.iter().flatten().flatten().all(|x| x.is_finite()), "non-finite vertex accepted");
+        }
+        let _ = std::fs::remove_file(&valid);
+        let _ = std::fs::remove_file(&mutated);
     }
 }
 
