@@ -149,14 +149,35 @@ pub fn observed_order(points: &[(f64, f64)]) -> Option<f64> {
     Some(x[(1, 0)])
 }
 
+/// For each `(wall time, largest error)`, whether no other point is at least as good in both
+/// and better in one (the Pareto front).
+fn pareto_front(keys: &[(f64, f64)]) -> Vec<bool> {
+    keys.iter()
+        .enumerate()
+        .map(|(k, &(t, e))| !keys.iter().enumerate().any(|(m, &(t2, e2))| m != k && t2 <= t && e2 <= e && (t2 < t || e2 < e)))
+        .collect()
+}
+
 /// Marks the runs that no other run beats in both wall time and largest error.
 fn mark_pareto(runs: &mut [ConvergenceRun]) {
-    let worst = |r: &ConvergenceRun| r.error_impulse.max(r.error_peak_mean).max(r.error_curve_l2);
-    let keys: Vec<(f64, f64)> = runs.iter().map(|r| (r.wall_seconds, worst(r))).collect();
-    for (k, r) in runs.iter_mut().enumerate() {
-        let (t, e) = keys[k];
-        r.pareto = !keys.iter().enumerate().any(|(m, &(t2, e2))| m != k && t2 <= t && e2 <= e && (t2 < t || e2 < e));
+    let keys: Vec<(f64, f64)> = runs.iter().map(|r| (r.wall_seconds, r.error_impulse.max(r.error_peak_mean).max(r.error_curve_l2))).collect();
+    for (r, on_front) in runs.iter_mut().zip(pareto_front(&keys)) {
+        r.pareto = on_front;
     }
+}
+
+/// `|a − b| / |b|`, or `|a − b|` where the reference `b` is 0.
+fn relative_error(a: f64, b: f64) -> f64 {
+    if b != 0.0 {
+        (a - b).abs() / b.abs()
+    } else {
+        (a - b).abs()
+    }
+}
+
+/// A fitted order for the tables (`n/a` without a fit).
+fn order_text(o: Option<f64>) -> String {
+    o.map_or("n/a".to_string(), |p| format!("{p:.2}"))
 }
 
 /// Runs the sweep, calling `progress` with a line before each run.
@@ -217,7 +238,7 @@ pub fn impact_sweep(options: &ConvergenceOptions, progress: &mut dyn FnMut(&str)
     }
     let (reference, reference_means) = measured[reference_case].clone().expect("the reference ran first");
     let norm = reference_means.iter().map(|m| m * m).sum::<f64>().sqrt();
-    let relative = |a: f64, b: f64| if b != 0.0 { (a - b).abs() / b.abs() } else { (a - b).abs() };
+    let relative = relative_error;
     let mut runs: Vec<ConvergenceRun> = measured
         .into_iter()
         .flatten()
@@ -261,7 +282,7 @@ pub fn table(report: &ConvergenceReport) -> String {
             if r.pareto { " *" } else { "" }
         ));
     }
-    let order = |o: Option<f64>| o.map_or("n/a".to_string(), |p| format!("{p:.2}"));
+    let order = order_text;
     s.push_str(&format!(
         "observed order in dt (least squares of log error on log dt): impulse {}, peak mean {}, curve L2 {}\n",
         order(report.orders[0]),
@@ -505,17 +526,15 @@ pub fn two_body_sweep(scene: &Scene, dt_factors: &[f64], progress: &mut dyn FnMu
         if elastic { (hertz.peak_force, "Hertz") } else { (finest.peak_force, "finest run") },
         if exact_damping { (e_prescribed, "prescribed e") } else { (finest.restitution, "finest run") },
     ];
-    let relative = |a: f64, b: f64| if b != 0.0 { (a - b).abs() / b.abs() } else { (a - b).abs() };
+    let relative = relative_error;
     for r in &mut runs {
         r.error_duration = relative(r.duration, reference[0].0);
         r.error_peak_force = relative(r.peak_force, reference[1].0);
         r.error_restitution = relative(r.restitution, reference[2].0);
     }
-    let worst = |r: &TwoBodyRun| r.error_duration.max(r.error_peak_force).max(r.error_restitution);
-    let keys: Vec<(f64, f64)> = runs.iter().map(|r| (r.wall_seconds, worst(r))).collect();
-    for (k, r) in runs.iter_mut().enumerate() {
-        let (t, e) = keys[k];
-        r.pareto = !keys.iter().enumerate().any(|(m, &(t2, e2))| m != k && t2 <= t && e2 <= e && (t2 < t || e2 < e));
+    let keys: Vec<(f64, f64)> = runs.iter().map(|r| (r.wall_seconds, r.error_duration.max(r.error_peak_force).max(r.error_restitution))).collect();
+    for (r, on_front) in runs.iter_mut().zip(pareto_front(&keys)) {
+        r.pareto = on_front;
     }
     let order_of = |e: fn(&TwoBodyRun) -> f64| observed_order(&runs.iter().map(|r| (r.dt, e(r))).collect::<Vec<_>>());
     let orders = [order_of(|r| r.error_duration), order_of(|r| r.error_peak_force), order_of(|r| r.error_restitution)];
@@ -549,7 +568,7 @@ pub fn two_body_table(report: &TwoBodyReport) -> String {
             if r.pareto { " *" } else { "" }
         ));
     }
-    let order = |o: Option<f64>| o.map_or("n/a".to_string(), |p| format!("{p:.2}"));
+    let order = order_text;
     s.push_str(&format!(
         "observed order in dt: duration {}, peak force {}, restitution {}\n",
         order(report.orders[0]),

@@ -18,9 +18,9 @@
 
 use std::ops::RangeInclusive;
 
-use granula_kernels::damping::{damping_coefficients, DampingMode};
+use granula_kernels::damping::DampingMode;
 use granula_kernels::hertz_mindlin::{hertz_mindlin, ContactForce, ContactKinematics, PairLaw};
-use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_inertia, sphere_mass};
+use granula_kernels::material::{effective_youngs_modulus, sphere_inertia, sphere_mass};
 use granula_kernels::vec3::{add, cross, dot, norm, scale, sub, Vec3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestError, TestRunner};
@@ -42,14 +42,8 @@ impl HertzMindlinLaw {
     /// Steel on a steel plane (E = 200 GPa, ν = 0.3) with restitution `e` (exact damping) and
     /// friction `mu`.
     pub fn steel(e: f64, mu: f64) -> Self {
-        let (gamma_n, gamma_t) = damping_coefficients(DampingMode::Exact, e);
-        HertzMindlinLaw(PairLaw {
-            youngs_modulus: effective_youngs_modulus(200e9, 0.3, 200e9, 0.3),
-            shear_modulus: effective_shear_modulus(200e9, 0.3, 200e9, 0.3),
-            gamma_n,
-            gamma_t,
-            friction: mu,
-        })
+        let steel = crate::scene::Material::steel();
+        HertzMindlinLaw(crate::world::material_pair_law(&steel, &steel, e, mu, DampingMode::Exact))
     }
 }
 
@@ -117,7 +111,7 @@ pub fn plane_impact(law: &dyn ContactLaw, setup: &ImpactSetup) -> ImpactOutcome 
     let m = sphere_mass(r, setup.density);
     let inertia = sphere_inertia(m, r);
     let y = effective_youngs_modulus(200e9, 0.3, 200e9, 0.3);
-    let t_c = 2.868 * (m * m / (r * y * y * setup.speed)).powf(0.2);
+    let t_c = crate::scales::HertzCollision::new(r, m, y, setup.speed).duration;
     let dt = t_c / 200.0;
     let (s, c) = setup.incidence.sin_cos();
     let mut v = [setup.speed * s, 0.0, -setup.speed * c];

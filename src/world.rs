@@ -334,9 +334,14 @@ struct EnergyLedger {
 
 /// The pair law of two materials (or a material and a wall's material) in a scene.
 pub fn pair_law(scene: &Scene, a: usize, b: usize) -> PairLaw {
-    let (ma, mb) = (&scene.materials[a], &scene.materials[b]);
     let (e, mu) = scene.pair_values(a, b);
-    let (gamma_n, gamma_t) = damping_coefficients(scene.damping, e);
+    material_pair_law(&scene.materials[a], &scene.materials[b], e, mu, scene.damping)
+}
+
+/// The pair law of materials `ma`, `mb` with restitution `e` and friction `mu`: effective
+/// moduli (MODEL.md) and the damping of `damping` for `e`.
+pub fn material_pair_law(ma: &crate::scene::Material, mb: &crate::scene::Material, e: f64, mu: f64, damping: granula_kernels::damping::DampingMode) -> PairLaw {
+    let (gamma_n, gamma_t) = damping_coefficients(damping, e);
     PairLaw {
         youngs_modulus: effective_youngs_modulus(ma.youngs_modulus, ma.poisson_ratio, mb.youngs_modulus, mb.poisson_ratio),
         shear_modulus: effective_shear_modulus(ma.youngs_modulus, ma.poisson_ratio, mb.youngs_modulus, mb.poisson_ratio),
@@ -410,7 +415,7 @@ impl World {
             lane_scratch: Vec::new(),
             variant: Variant::GENERAL,
             body_force: None,
-            team: (resolved_threads(options.threads) > 1).then(|| Arc::new(Team::new(resolved_threads(options.threads)))),
+            team: Some(resolved_threads(options.threads)).filter(|&t| t > 1).map(|t| Arc::new(Team::new(t))),
             range_starts: Vec::new(),
             chunk_sums: Vec::new(),
             chunk_counts: Vec::new(),
@@ -913,7 +918,7 @@ impl World {
         // forces.
         {
             let awake = &self.awake[..n_awake];
-            let list_cut = |a: usize| if a == 0 { 0 } else if a >= n_awake { len } else { awake[a] as usize };
+            let list_cut = |a: usize| list_cut(awake, len, a);
             let ContactList { first: list_first, second: list_second, springs: list_springs, .. } = &mut self.pairs;
             let (list_first, list_second) = (&*list_first, &*list_second);
             let list_springs = Disjoint::new(&mut list_springs[..len]);
@@ -970,7 +975,7 @@ impl World {
         {
             // Back into the list: springs, and new horizons of the pairs found apart.
             let awake = &self.awake[..n_awake];
-            let list_cut = |a: usize| if a == 0 { 0 } else if a >= n_awake { len } else { awake[a] as usize };
+            let list_cut = |a: usize| list_cut(awake, len, a);
             let list_springs = Disjoint::new(&mut self.pairs.springs[..len]);
             let horizons = Disjoint::new(&mut self.horizons[..len]);
             let (p, travel, first, second, springs, f) = (&self.particles, &self.travel, &self.awake_first, &self.awake_second, &self.awake_springs, &self.awake_forces);
@@ -1264,6 +1269,19 @@ pub fn resolved_threads(threads: usize) -> usize {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
         threads
+    }
+}
+
+/// Where the list entries of the awake candidates from `awake[a]` on start, for splitting a
+/// list of `len` candidates into disjoint ranges along a split of the (ascending) awake
+/// indices: 0 at the first split, `len` past the last awake candidate.
+fn list_cut(awake: &[u32], len: usize, a: usize) -> usize {
+    if a == 0 {
+        0
+    } else if a >= awake.len() {
+        len
+    } else {
+        awake[a] as usize
     }
 }
 

@@ -232,9 +232,7 @@ impl<'a> PairForcesMut<'a> {
     /// panics if its columns differ in length.
     pub fn new(out: &'a mut PairForces) -> Self {
         let PairForces { in_contact, fx, fy, fz, cx, cy, cz } = out;
-        let n = in_contact.len();
-        assert!([&*fx, &*fy, &*fz, &*cx, &*cy, &*cz].iter().all(|c| c.len() == n), "PairForces columns differ in length");
-        PairForcesMut { in_contact, fx, fy, fz, cx, cy, cz }
+        PairForcesMut::from_columns(in_contact, fx, fy, fz, cx, cy, cz)
     }
 
     /// The output columns of a range of candidates, given one by one; panics if they differ
