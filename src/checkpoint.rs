@@ -5,7 +5,9 @@
 //! Layout: the magic `GRANULA-CHECKPOINT\0`, the format [`VERSION`] (u32), a fingerprint of
 //! the scene (u64: FNV-1a of its `Debug` text, so a checkpoint is refused for another scene),
 //! the payload length (u64), the payload, and the FNV-1a 64 checksum of everything before it
-//! (u64); little-endian. The payload is the world's state (`World::encode_state`): particle
+//! (u64); little-endian. The payload is a job section (a length-prefixed block: empty for a
+//! bare world, the scene and the outputs' bookkeeping of a `granula run` or `granula impact`
+//! job, see [`crate::job`]) and then the world's state (`World::encode_state`): particle
 //! columns in storage (Morton) order, time and step, the contact list with its keys and
 //! tangential springs, the wall contacts and their springs, horizons and travels, the list
 //! counters, the energy ledger and tallies. What a world derives from its scene and options
@@ -21,8 +23,9 @@ use std::path::{Path, PathBuf};
 use crate::scene::Scene;
 use crate::world::{World, WorldOptions};
 
-/// Format version; a checkpoint of another version is refused.
-pub const VERSION: u32 = 1;
+/// Format version; a checkpoint of another version is refused. Version 2 added the job
+/// section.
+pub const VERSION: u32 = 2;
 
 const MAGIC: &[u8] = b"GRANULA-CHECKPOINT\0";
 
@@ -48,9 +51,17 @@ pub enum CheckpointError {
     },
 }
 
+/// The FNV-1a hash of no bytes (its offset basis).
+pub const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
+
 /// FNV-1a, 64 bits.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+    fnv1a_continue(FNV_START, bytes)
+}
+
+/// FNV-1a of the bytes hashed into `hash` followed by `bytes` (a hash computed piecewise).
+pub fn fnv1a_continue(hash: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 /// The scene's fingerprint: FNV-1a of its `Debug` text.
@@ -96,6 +107,29 @@ impl Encoder {
         self.u64(v.len() as u64);
         v.iter().for_each(|&x| self.0.extend_from_slice(&x.to_le_bytes()));
     }
+    /// A block of bytes.
+    pub fn bytes(&mut self, v: &[u8]) {
+        self.u64(v.len() as u64);
+        self.0.extend_from_slice(v);
+    }
+    /// A UTF-8 string.
+    pub fn str(&mut self, v: &str) {
+        self.bytes(v.as_bytes());
+    }
+    /// A flag.
+    pub fn bool(&mut self, v: bool) {
+        self.u64(u64::from(v));
+    }
+    /// An optional `f64`.
+    pub fn option_f64(&mut self, v: Option<f64>) {
+        self.bool(v.is_some());
+        self.f64(v.unwrap_or(0.0));
+    }
+    /// An optional `u64`.
+    pub fn option_u64(&mut self, v: Option<u64>) {
+        self.bool(v.is_some());
+        self.u64(v.unwrap_or(0));
+    }
 }
 
 /// Reader of the payload; every read checks the bytes left, so a hostile length cannot make
@@ -128,8 +162,9 @@ impl<'a> Decoder<'a> {
     pub fn f64(&mut self) -> Result<f64, String> {
         Ok(f64::from_bits(self.u64()?))
     }
-    /// A length of items of `size` bytes, checked against the bytes left.
-    fn len(&mut self, size: usize) -> Result<usize, String> {
+    /// A count of items of at least `size` bytes each, checked against the bytes left (so a
+    /// hostile count cannot make a reader allocate more than the file holds).
+    pub fn count(&mut self, size: usize) -> Result<usize, String> {
         let n = self.u64()?;
         let left = (self.bytes.len() - self.at) / size;
         if n > left as u64 {
@@ -139,28 +174,58 @@ impl<'a> Decoder<'a> {
     }
     /// A column of `f64`.
     pub fn f64s(&mut self) -> Result<Vec<f64>, String> {
-        let n = self.len(8)?;
+        let n = self.count(8)?;
         (0..n).map(|_| self.f64()).collect()
     }
     /// A column of vectors.
     pub fn vec3s(&mut self) -> Result<Vec<[f64; 3]>, String> {
-        let n = self.len(24)?;
+        let n = self.count(24)?;
         (0..n).map(|_| Ok([self.f64()?, self.f64()?, self.f64()?])).collect()
     }
     /// A column of `u64`.
     pub fn u64s(&mut self) -> Result<Vec<u64>, String> {
-        let n = self.len(8)?;
+        let n = self.count(8)?;
         (0..n).map(|_| self.u64()).collect()
     }
     /// A column of `u32`.
     pub fn u32s(&mut self) -> Result<Vec<u32>, String> {
-        let n = self.len(4)?;
+        let n = self.count(4)?;
         (0..n).map(|_| Ok(u32::from_le_bytes(self.take(4)?.try_into().map_err(|_| "short read".to_string())?))).collect()
     }
     /// A column of `u16`.
     pub fn u16s(&mut self) -> Result<Vec<u16>, String> {
-        let n = self.len(2)?;
+        let n = self.count(2)?;
         (0..n).map(|_| Ok(u16::from_le_bytes(self.take(2)?.try_into().map_err(|_| "short read".to_string())?))).collect()
+    }
+    /// A block of bytes.
+    pub fn bytes(&mut self) -> Result<&'a [u8], String> {
+        let n = self.count(1)?;
+        self.take(n)
+    }
+    /// A UTF-8 string.
+    pub fn str(&mut self) -> Result<String, String> {
+        let at = self.at;
+        String::from_utf8(self.bytes()?.to_vec()).map_err(|_| format!("a string at offset {at} is not UTF-8"))
+    }
+    /// A flag (0 or 1).
+    pub fn bool(&mut self) -> Result<bool, String> {
+        match self.u64()? {
+            0 => Ok(false),
+            1 => Ok(true),
+            v => Err(format!("a flag of value {v} at offset {}", self.at - 8)),
+        }
+    }
+    /// An optional `f64`.
+    pub fn option_f64(&mut self) -> Result<Option<f64>, String> {
+        let some = self.bool()?;
+        let v = self.f64()?;
+        Ok(some.then_some(v))
+    }
+    /// An optional `u64`.
+    pub fn option_u64(&mut self) -> Result<Option<u64>, String> {
+        let some = self.bool()?;
+        let v = self.u64()?;
+        Ok(some.then_some(v))
     }
     /// Whether every byte was read.
     pub fn finished(&self) -> bool {
@@ -168,9 +233,15 @@ impl<'a> Decoder<'a> {
     }
 }
 
-/// The checkpoint of `world` (built from `scene`) as bytes.
+/// The checkpoint of `world` (built from `scene`) as bytes, with an empty job section.
 pub fn to_bytes(world: &World, scene: &Scene) -> Vec<u8> {
+    to_bytes_with(world, scene, &[])
+}
+
+/// The checkpoint of `world` (built from `scene`) with the job section `job`.
+pub fn to_bytes_with(world: &World, scene: &Scene, job: &[u8]) -> Vec<u8> {
     let mut payload = Encoder::default();
+    payload.bytes(job);
     world.encode_state(&mut payload);
     let mut out = Vec::with_capacity(payload.0.len() + 64);
     out.extend_from_slice(MAGIC);
@@ -183,9 +254,19 @@ pub fn to_bytes(world: &World, scene: &Scene) -> Vec<u8> {
     out
 }
 
-/// A world of `scene` with `options`, in the state of the checkpoint `bytes` (`path` names
+/// A checkpoint whose header, length and checksum were verified: its job section and the
+/// world state behind it, not yet decoded.
+pub struct Opened<'a> {
+    path: &'a Path,
+    fingerprint: u64,
+    /// The job section (empty for a bare world).
+    pub job: &'a [u8],
+    state: &'a [u8],
+}
+
+/// Verifies the header, the length and the checksum of the checkpoint `bytes` (`path` names
 /// the source in errors).
-pub fn from_bytes(bytes: &[u8], scene: &Scene, options: WorldOptions, path: &Path) -> Result<World, CheckpointError> {
+pub fn open<'a>(bytes: &'a [u8], path: &'a Path) -> Result<Opened<'a>, CheckpointError> {
     let invalid = |problem: String| CheckpointError::Invalid { path: path.to_path_buf(), problem };
     let header = MAGIC.len() + 4 + 8 + 8;
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
@@ -208,25 +289,47 @@ pub fn from_bytes(bytes: &[u8], scene: &Scene, options: WorldOptions, path: &Pat
     if fnv1a(body) != checksum {
         return Err(invalid(format!("corrupted: checksum {:016x}, stored {checksum:016x}", fnv1a(body))));
     }
-    if fingerprint != scene_fingerprint(scene) {
-        return Err(invalid("written for another scene (fingerprint differs): resume it with the scene it came from".into()));
-    }
-    let mut world = World::with_options(scene, options);
     let mut d = Decoder::new(&body[header..]);
-    world.decode_state(&mut d).map_err(invalid)?;
-    if !d.finished() {
-        return Err(invalid("bytes left after the state: not a checkpoint of this granula".into()));
+    let job = d.bytes().map_err(invalid)?;
+    Ok(Opened { path, fingerprint, job, state: &body[header + d.at..] })
+}
+
+impl Opened<'_> {
+    /// A world of `scene` with `options` in the checkpoint's state; refused if the checkpoint
+    /// was written for another scene.
+    pub fn world(&self, scene: &Scene, options: WorldOptions) -> Result<World, CheckpointError> {
+        let invalid = |problem: String| CheckpointError::Invalid { path: self.path.to_path_buf(), problem };
+        if self.fingerprint != scene_fingerprint(scene) {
+            return Err(invalid("written for another scene (fingerprint differs): resume it with the scene it came from".into()));
+        }
+        let mut world = World::with_options(scene, options);
+        let mut d = Decoder::new(self.state);
+        world.decode_state(&mut d).map_err(invalid)?;
+        if !d.finished() {
+            return Err(invalid("bytes left after the state: not a checkpoint of this granula".into()));
+        }
+        Ok(world)
     }
-    Ok(world)
+}
+
+/// A world of `scene` with `options`, in the state of the checkpoint `bytes` (`path` names
+/// the source in errors); its job section, if any, is skipped.
+pub fn from_bytes(bytes: &[u8], scene: &Scene, options: WorldOptions, path: &Path) -> Result<World, CheckpointError> {
+    open(bytes, path)?.world(scene, options)
 }
 
 /// Writes the checkpoint of `world` to `path` atomically: to `path.tmp`, synced, then renamed
 /// over `path`, so that a crash while writing leaves any previous checkpoint intact.
 pub fn write(path: &Path, world: &World, scene: &Scene) -> Result<(), CheckpointError> {
+    write_with(path, world, scene, &[])
+}
+
+/// [`write`] with the job section `job`.
+pub fn write_with(path: &Path, world: &World, scene: &Scene, job: &[u8]) -> Result<(), CheckpointError> {
     let io = |source| CheckpointError::Io { path: path.to_path_buf(), source };
     let tmp = path.with_extension("tmp");
     let mut f = std::fs::File::create(&tmp).map_err(io)?;
-    f.write_all(&to_bytes(world, scene)).map_err(io)?;
+    f.write_all(&to_bytes_with(world, scene, job)).map_err(io)?;
     f.sync_all().map_err(io)?;
     drop(f);
     std::fs::rename(&tmp, path).map_err(io)

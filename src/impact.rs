@@ -11,6 +11,8 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::checkpoint::{Decoder, Encoder};
+use crate::job::{After, Control};
 use crate::kernels::damping::DampingMode;
 use crate::scales::Scales;
 use crate::scene::{Material, ParticleSpec, Scene, SceneError, WallKind};
@@ -87,6 +89,15 @@ pub enum ImpactError {
     /// A slice picture could not be made.
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
+    /// The outputs of a checkpoint could not be restored for a resumed run.
+    #[error(transparent)]
+    Restore(#[from] crate::output::RestoreError),
+    /// The run stopped before its end as its [`Control`] asked, with its checkpoint written.
+    #[error(transparent)]
+    Halted(crate::job::Halted),
     /// The stability watch stopped the run; the state at the last passed check is in
     /// `last_good` (`state_last_good.csv` in the output directory), no `summary.json` is written.
     #[error("{instability}; the state at step {last_good_step}, the last that passed the watch, is in {}", last_good.display())]
@@ -215,46 +226,145 @@ pub fn run(
     progress: &mut dyn FnMut(u64, u64),
     observe: &mut dyn FnMut(&crate::world::World),
 ) -> Result<ImpactSummary, Box<crate::watch::Stopped>> {
-    let setup = std::time::Instant::now();
-    let mut world = crate::world::World::with_options(scene, options);
-    let setup_seconds = setup.elapsed().as_secs_f64();
-    let steps = scene.steps();
-    let axial = |f: &[f64; 3]| f[0] * rod.axis[0] + f[1] * rod.axis[1] + f[2] * rod.axis[2];
-    let mut head_force = Vec::with_capacity(steps as usize);
-    let mut shaft_force = Vec::with_capacity(steps as usize);
-    let mut first_contact_time = None;
-    let mut observer_seconds = 0.0;
-    let mut guardian = crate::watch::Guardian::new(&world, scene);
-    let start = std::time::Instant::now();
-    for s in 0..steps {
-        world.step();
-        let f = world.wall_forces();
-        let (head, shaft) = (axial(&f[granula_kernels::walls::ROD_HEAD as usize]), axial(&f[granula_kernels::walls::ROD_SHAFT as usize]));
-        if first_contact_time.is_none() && head != 0.0 {
-            first_contact_time = Some(world.time());
-        }
-        head_force.push((world.time(), head));
-        shaft_force.push(shaft);
-        if s + 1 == steps { guardian.finish(&world) } else { guardian.after_step(&world) }?;
-        let watch = std::time::Instant::now();
-        observe(&world);
-        progress(s + 1, steps);
-        observer_seconds += watch.elapsed().as_secs_f64();
+    let mut run = ImpactRun::new(scene, *rod, options);
+    while run.advance(&Control::default(), progress, observe)? != Event::Finished {}
+    Ok(run.summary())
+}
+
+/// Where [`ImpactRun::advance`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Event {
+    /// After the last step.
+    Finished,
+    /// At a step where the control asks for a checkpoint; call `advance` again to go on.
+    Checkpoint,
+    /// At a step where the control asks to stop.
+    Halt(crate::job::Halt),
+}
+
+/// An impact run in progress: the world and the head and shaft forces so far.
+pub struct ImpactRun<'a> {
+    scene: &'a Scene,
+    rod: Rod,
+    world: crate::world::World,
+    head_force: Vec<(f64, f64)>,
+    shaft_force: Vec<f64>,
+    first_contact_time: Option<f64>,
+    guardian: crate::watch::Guardian,
+    setup_seconds: f64,
+    /// Time-loop seconds so far, without the observers.
+    wall_seconds: f64,
+}
+
+impl<'a> ImpactRun<'a> {
+    /// The run of `scene` on `rod` with `options`, at step 0.
+    pub fn new(scene: &'a Scene, rod: Rod, options: crate::world::WorldOptions) -> Self {
+        let setup = std::time::Instant::now();
+        let world = crate::world::World::with_options(scene, options);
+        let setup_seconds = setup.elapsed().as_secs_f64();
+        let steps = scene.steps() as usize;
+        let guardian = crate::watch::Guardian::new(&world, scene);
+        ImpactRun { scene, rod, world, head_force: Vec::with_capacity(steps), shaft_force: Vec::with_capacity(steps), first_contact_time: None, guardian, setup_seconds, wall_seconds: 0.0 }
     }
-    let wall_seconds = start.elapsed().as_secs_f64() - observer_seconds;
-    Ok(ImpactSummary {
-        particles: world.particles.len(),
-        steps,
-        dt: scene.dt,
-        first_contact_time,
-        wall_seconds,
-        setup_seconds,
-        particle_steps_per_second: world.particles.len() as f64 * steps as f64 / wall_seconds.max(1e-12),
-        phases: world.phase_seconds(),
-        list: world.list_stats(),
-        head_force,
-        shaft_force,
-    })
+
+    /// The world.
+    pub fn world(&self) -> &crate::world::World {
+        &self.world
+    }
+
+    /// Steps until the end or until `control` asks for a checkpoint or a stop, calling
+    /// `progress(step, steps)` and `observe(&world)` after every step.
+    pub fn advance(
+        &mut self,
+        control: &Control<'_>,
+        progress: &mut dyn FnMut(u64, u64),
+        observe: &mut dyn FnMut(&crate::world::World),
+    ) -> Result<Event, Box<crate::watch::Stopped>> {
+        let steps = self.scene.steps();
+        let axis = self.rod.axis;
+        let axial = |f: &[f64; 3]| f[0] * axis[0] + f[1] * axis[1] + f[2] * axis[2];
+        let mut observer_seconds = 0.0;
+        let start = std::time::Instant::now();
+        let mut event = Event::Finished;
+        while self.world.steps() < steps {
+            let world = &mut self.world;
+            world.step();
+            let f = world.wall_forces();
+            let (head, shaft) = (axial(&f[granula_kernels::walls::ROD_HEAD as usize]), axial(&f[granula_kernels::walls::ROD_SHAFT as usize]));
+            if self.first_contact_time.is_none() && head != 0.0 {
+                self.first_contact_time = Some(world.time());
+            }
+            self.head_force.push((world.time(), head));
+            self.shaft_force.push(shaft);
+            let s = world.steps();
+            if s == steps { self.guardian.finish(world) } else { self.guardian.after_step(world) }?;
+            let watch = std::time::Instant::now();
+            observe(world);
+            progress(s, steps);
+            observer_seconds += watch.elapsed().as_secs_f64();
+            match control.after(s, steps) {
+                After::Continue => {}
+                After::Checkpoint => {
+                    event = Event::Checkpoint;
+                    break;
+                }
+                After::Halt(reason) => {
+                    event = Event::Halt(reason);
+                    break;
+                }
+            }
+        }
+        self.wall_seconds += start.elapsed().as_secs_f64() - observer_seconds;
+        Ok(event)
+    }
+
+    /// What the run measured so far.
+    pub fn summary(&self) -> ImpactSummary {
+        let world = &self.world;
+        let steps = world.steps();
+        ImpactSummary {
+            particles: world.particles.len(),
+            steps,
+            dt: self.scene.dt,
+            first_contact_time: self.first_contact_time,
+            wall_seconds: self.wall_seconds,
+            setup_seconds: self.setup_seconds,
+            particle_steps_per_second: world.particles.len() as f64 * steps as f64 / self.wall_seconds.max(1e-12),
+            phases: world.phase_seconds(),
+            list: world.list_stats(),
+            head_force: self.head_force.clone(),
+            shaft_force: self.shaft_force.clone(),
+        }
+    }
+
+    /// Writes what the run holds beside its world, for a checkpoint.
+    fn encode(&self, e: &mut Encoder) {
+        e.u64(self.head_force.len() as u64);
+        for &(t, f) in &self.head_force {
+            e.f64(t);
+            e.f64(f);
+        }
+        e.f64s(&self.shaft_force);
+        e.option_f64(self.first_contact_time);
+        e.f64(self.guardian.initial_energy());
+        e.f64(self.setup_seconds);
+        e.f64(self.wall_seconds);
+    }
+
+    /// The run of `scene` on `rod` in the state `world` read from a checkpoint, with the rest
+    /// of its state read from `d` (what [`ImpactRun::encode`] wrote).
+    fn decode(scene: &'a Scene, rod: Rod, world: crate::world::World, d: &mut Decoder<'_>) -> Result<Self, String> {
+        let head_force = (0..d.count(16)?).map(|_| Ok((d.f64()?, d.f64()?))).collect::<Result<Vec<_>, String>>()?;
+        let shaft_force = d.f64s()?;
+        let first_contact_time = d.option_f64()?;
+        let watch = crate::watch::Watch::with_initial_energy(scene, d.f64()?);
+        let (setup_seconds, wall_seconds) = (d.f64()?, d.f64()?);
+        if head_force.len() as u64 != world.steps() || shaft_force.len() != head_force.len() {
+            return Err(format!("{} head-force rows and {} shaft-force rows for a world at step {}", head_force.len(), shaft_force.len(), world.steps()));
+        }
+        let guardian = crate::watch::Guardian::with_watch(&world, watch);
+        Ok(ImpactRun { scene, rod, world, head_force, shaft_force, first_contact_time, guardian, setup_seconds, wall_seconds })
+    }
 }
 
 /// The per-step head force relative to the first contact: `(µs since the step before the
@@ -298,6 +408,8 @@ pub struct Snapshots<'a> {
     times: Vec<f64>,
     next: usize,
     written: Vec<(f64, String)>,
+    /// The files written, for a checkpoint.
+    records: Vec<crate::output::OutputRecord>,
     error: Option<ImpactError>,
 }
 
@@ -305,7 +417,32 @@ impl<'a> Snapshots<'a> {
     /// Snapshots at `times` (sorted, s) of an impact at `speed` m/s on `rod`.
     pub fn new(out: &'a Path, rod: Rod, speed: f64, mut times: Vec<f64>) -> Self {
         times.sort_by(f64::total_cmp);
-        Snapshots { out, rod, speed_max: 1.25 * speed, times, next: 0, written: Vec::new(), error: None }
+        Snapshots { out, rod, speed_max: 1.25 * speed, times, next: 0, written: Vec::new(), records: Vec::new(), error: None }
+    }
+
+    /// Writes the snapshots' progress, for a checkpoint.
+    fn encode(&self, e: &mut Encoder) {
+        e.f64s(&self.times);
+        e.u64(self.next as u64);
+        e.u64(self.written.len() as u64);
+        for (t, name) in &self.written {
+            e.f64(*t);
+            e.str(name);
+        }
+        crate::job::encode_records(e, &self.records);
+    }
+
+    /// The snapshots into `out` of a run on `rod` at `speed` m/s, in the progress `d` holds
+    /// (what [`Snapshots::encode`] wrote).
+    fn decode(out: &'a Path, rod: Rod, speed: f64, d: &mut Decoder<'_>) -> Result<Self, String> {
+        let times = d.f64s()?;
+        let next = d.u64()? as usize;
+        let written = (0..d.count(16)?).map(|_| Ok((d.f64()?, d.str()?))).collect::<Result<Vec<_>, String>>()?;
+        let records = crate::job::decode_records(d)?;
+        if next > times.len() || written.len() > next {
+            return Err(format!("{next} snapshots due of {} times, {} written", times.len(), written.len()));
+        }
+        Ok(Snapshots { out, rod, speed_max: 1.25 * speed, times, next, written, records, error: None })
     }
 
     /// Writes the snapshots that are due at the world's time (the first step at or after
@@ -328,7 +465,10 @@ impl<'a> Snapshots<'a> {
         let plane = crate::render::SlicePlane { point: r.tip, normal: [0.0, -1.0, 0.0], up: [0.0, 0.0, 1.0] };
         let outline = crate::render::RodOutline { tip: r.tip, axis: r.axis, radius: r.radius, length: r.length };
         let options = crate::render::SliceOptions { speed_max: Some(self.speed_max), ..Default::default() };
-        crate::render::slice_png(&self.out.join(format!("slice_{step:07}.png")), &columns, &plane, Some(&outline), world.time() * 1e6, &options)?;
+        let slice = format!("slice_{step:07}.png");
+        crate::render::slice_png(&self.out.join(&slice), &columns, &plane, Some(&outline), world.time() * 1e6, &options)?;
+        self.records.push(crate::output::OutputRecord::of_file(self.out, &name)?);
+        self.records.push(crate::output::OutputRecord::of_file(self.out, &slice)?);
         self.written.push((world.time(), name));
         Ok(())
     }
@@ -360,73 +500,203 @@ pub fn benchmark(
     snapshot_times: &[f64],
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<serde_json::Value, ImpactError> {
-    use crate::output::AtPath;
+    benchmark_with(options, out, world, snapshot_times, &Control::default(), progress)
+}
+
+/// [`benchmark`] with checkpoints and stops as `control` says ([`crate::job`]): the
+/// checkpoint is `out/checkpoint.bin`; a stopped run returns [`ImpactError::Halted`] after
+/// writing it, the force CSV files up to its step and a `summary.json` saying where it stopped.
+pub fn benchmark_with(
+    options: &ImpactOptions,
+    out: &Path,
+    world: crate::world::WorldOptions,
+    snapshot_times: &[f64],
+    control: &Control<'_>,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<serde_json::Value, ImpactError> {
     let (scene, rod) = scene(options)?;
+    prepare(out)?;
+    let snapshots = Snapshots::new(out, rod, options.velocity, snapshot_times.to_vec());
+    let run = ImpactRun::new(&scene, rod, world);
+    let job = BenchmarkJob { options, world, snapshots, run, checkpoint_every: control.checkpoint_every };
+    job.advance(out, control, progress)
+}
+
+/// Continues the `granula impact` job of the checkpoint at `checkpoint` into `out` (default:
+/// the checkpoint's directory) with `threads` worker threads, bit for bit as the uninterrupted
+/// run ([`crate::run::resume`] explains the outputs' restoration). `control.checkpoint_every`
+/// defaults to the interrupted run's.
+pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &Control<'_>, progress: &mut dyn FnMut(u64, u64)) -> Result<serde_json::Value, ImpactError> {
+    use crate::checkpoint::CheckpointError;
+    use crate::job::JobKind;
+    let bytes = std::fs::read(checkpoint).map_err(|source| CheckpointError::Io { path: checkpoint.to_path_buf(), source })?;
+    let opened = crate::checkpoint::open(&bytes, checkpoint)?;
+    let bad = |problem: String| ImpactError::from(crate::job::invalid(checkpoint, problem));
+    let mut d = Decoder::new(opened.job);
+    match JobKind::decode(&mut d).map_err(bad)? {
+        JobKind::Impact => {}
+        kind => return Err(bad(format!("a checkpoint of a {kind:?} job, not of `granula impact`"))),
+    }
+    let scene = crate::job::decode_scene(&mut d).map_err(bad)?;
+    let options = decode_options(&mut d).map_err(bad)?;
+    let rod = Rod { tip: [d.f64().map_err(bad)?, d.f64().map_err(bad)?, d.f64().map_err(bad)?], axis: [d.f64().map_err(bad)?, d.f64().map_err(bad)?, d.f64().map_err(bad)?], radius: d.f64().map_err(bad)?, length: d.f64().map_err(bad)? };
+    let world_options = crate::job::decode_options(&mut d, threads).map_err(bad)?;
+    let every = d.option_u64().map_err(bad)?;
+    let from = checkpoint.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let out = out.unwrap_or(from);
+    let snapshots = Snapshots::decode(out, rod, options.velocity, &mut d).map_err(bad)?;
+    let world = opened.world(&scene, world_options)?;
+    let run = ImpactRun::decode(&scene, rod, world, &mut d).map_err(bad)?;
+    if !d.finished() {
+        return Err(bad("bytes left after the impact's job section".into()));
+    }
+    crate::output::restore(&snapshots.records, from, out)?;
+    prepare(out)?;
+    let control = Control { checkpoint_every: control.checkpoint_every.or(every), ..*control };
+    let job = BenchmarkJob { options: &options, world: world_options, snapshots, run, checkpoint_every: control.checkpoint_every };
+    job.advance(out, &control, progress)
+}
+
+/// Creates `out` and removes a `summary.json` of an earlier run from it.
+fn prepare(out: &Path) -> Result<(), ImpactError> {
+    use crate::output::AtPath;
     std::fs::create_dir_all(out).at(out)?;
     let summary_path = out.join("summary.json");
     match std::fs::remove_file(&summary_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).at(&summary_path)?,
-        _ => {}
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e).at(&summary_path)?,
+        _ => Ok(()),
     }
-    let mut snapshots = Snapshots::new(out, rod, options.velocity, snapshot_times.to_vec());
-    let s = match run(&scene, &rod, world, progress, &mut |w| snapshots.observe(w)) {
-        Ok(s) => s,
-        Err(stopped) => {
-            let last_good = out.join("state_last_good.csv");
-            crate::output::write_particles(&last_good, &stopped.last_good)?;
-            return Err(ImpactError::Unstable { instability: Box::new(stopped.instability), last_good_step: stopped.last_good_step, last_good });
-        }
-    };
-    let snapshots = snapshots.finish()?;
-    let output_clock = std::time::Instant::now();
-    let curve = write_force_csvs(out, &s)?;
-    let averaged = crate::force_curve::block_average(&curve, crate::force_curve::AVERAGE_BLOCK);
-    let title = format!("Axial force on the hemispherical head ({} balls at {} m/s)", s.particles, options.velocity);
-    crate::plot::force_curves(&out.join("head_force.png"), &out.join("head_force.svg"), &curve, &averaged, &title)?;
-    let metrics = crate::force_curve::metrics(&curve);
-    // The head is a third of its diameter deep when the packing has moved 2R/3 past the tip.
-    let third_deep_us = 2.0 * rod.radius / 3.0 / options.velocity * 1e6;
-    let ph = s.phases;
-    let summary = serde_json::json!({
-        "granula_version": env!("CARGO_PKG_VERSION"),
-        "instruction_set": crate::cpu::compiled_level(),
-        "kernel": format!("{:?}", world.kernel).to_lowercase(),
-        "kernel_variant": granula_kernels::simd::Variant::for_laws(&crate::world::law_table(&scene)).to_string(),
-        "lanes": format!("{:?}", world.lanes).to_lowercase(),
-        "threads": crate::world::resolved_threads(world.threads),
-        "packing": std::fs::canonicalize(&options.packing).unwrap_or_else(|_| options.packing.clone()),
-        "particles": s.particles,
-        "steps": s.steps,
-        "dt": s.dt,
-        "t_end": scene.t_end,
-        "velocity": options.velocity,
-        "restitution": options.restitution,
-        "friction": options.friction,
-        "damping": format!("{:?}", options.damping).to_lowercase(),
-        "skin": scene.skin,
-        "material": { "youngs_modulus": scene.materials[0].youngs_modulus, "poisson_ratio": scene.materials[0].poisson_ratio, "density": scene.materials[0].density },
-        "rod": { "tip": rod.tip, "axis": rod.axis, "radius": rod.radius, "length": rod.length },
-        "first_contact_time_s": s.first_contact_time,
-        "head_force": metrics,
-        "peak_head_force_N": metrics.peak,
-        "peak_head_force_time_us": metrics.peak_time,
-        "impulse_105us_Ns": metrics.impulse_105us,
-        "impulse_200us_Ns": metrics.impulse_200us,
-        "head_third_deep_time_us": third_deep_us,
-        "wall_seconds": s.wall_seconds,
-        "setup_seconds": s.setup_seconds,
-        "output_seconds": output_clock.elapsed().as_secs_f64(),
-        "particle_steps_per_second": s.particle_steps_per_second,
-        "phase_seconds": { "integrate": ph.integrate, "neighbour": ph.neighbour, "pair_forces": ph.pair_forces, "accumulate": ph.accumulate, "wall_forces": ph.wall_forces, "energy": ph.energy },
-        "neighbour_list": {
-            "builds": s.list.builds,
-            "rebuilds": s.list.builds.saturating_sub(1),
-            "morton_resorts": s.list.resorts,
-            "candidates_per_step": s.list.listed as f64 / (s.steps + 1) as f64,
-            "evaluated_per_step": s.list.evaluated as f64 / (s.steps + 1) as f64,
-        },
-        "snapshots": snapshots.iter().map(|(t, n)| serde_json::json!({ "time_us": t * 1e6, "file": n })).collect::<Vec<_>>(),
-    });
-    crate::output::write_json_atomic(&summary_path, &summary)?;
-    Ok(summary)
 }
+
+fn encode_options(e: &mut Encoder, o: &ImpactOptions) {
+    e.str(&o.packing.to_string_lossy());
+    e.option_f64(o.dt);
+    [o.t_end, o.velocity, o.restitution, o.friction].into_iter().for_each(|x| e.f64(x));
+    e.option_f64(o.skin);
+    e.bool(o.damping == DampingMode::Exact);
+}
+
+fn decode_options(d: &mut Decoder<'_>) -> Result<ImpactOptions, String> {
+    Ok(ImpactOptions {
+        packing: PathBuf::from(d.str()?),
+        dt: d.option_f64()?,
+        t_end: d.f64()?,
+        velocity: d.f64()?,
+        restitution: d.f64()?,
+        friction: d.f64()?,
+        skin: d.option_f64()?,
+        damping: if d.bool()? { DampingMode::Exact } else { DampingMode::Paper },
+    })
+}
+
+/// The benchmark in progress: its run, its snapshots and what its checkpoints hold.
+struct BenchmarkJob<'a> {
+    options: &'a ImpactOptions,
+    world: crate::world::WorldOptions,
+    snapshots: Snapshots<'a>,
+    run: ImpactRun<'a>,
+    checkpoint_every: Option<u64>,
+}
+
+impl BenchmarkJob<'_> {
+    /// Writes `out/checkpoint.bin`.
+    fn checkpoint(&self, out: &Path) -> Result<PathBuf, ImpactError> {
+        let path = out.join(crate::job::CHECKPOINT_FILE);
+        let mut e = Encoder::default();
+        crate::job::JobKind::Impact.encode(&mut e);
+        crate::job::encode_scene(&mut e, self.run.scene).map_err(|problem| crate::job::invalid(&path, format!("cannot checkpoint this scene: {problem}")))?;
+        encode_options(&mut e, self.options);
+        let r = self.run.rod;
+        r.tip.iter().chain(&r.axis).chain([&r.radius, &r.length]).for_each(|&x| e.f64(x));
+        crate::job::encode_options(&mut e, &self.world);
+        e.option_u64(self.checkpoint_every);
+        self.snapshots.encode(&mut e);
+        self.run.encode(&mut e);
+        crate::checkpoint::write_with(&path, self.run.world(), self.run.scene, &e.0)?;
+        Ok(path)
+    }
+
+    fn advance(mut self, out: &Path, control: &Control<'_>, progress: &mut dyn FnMut(u64, u64)) -> Result<serde_json::Value, ImpactError> {
+        loop {
+            let snapshots = &mut self.snapshots;
+            let event = match self.run.advance(control, progress, &mut |w| snapshots.observe(w)) {
+                Ok(event) => event,
+                Err(stopped) => {
+                    let last_good = out.join("state_last_good.csv");
+                    crate::output::write_particles(&last_good, &stopped.last_good)?;
+                    return Err(ImpactError::Unstable { instability: Box::new(stopped.instability), last_good_step: stopped.last_good_step, last_good });
+                }
+            };
+            match event {
+                Event::Finished => break,
+                Event::Checkpoint => {
+                    self.checkpoint(out)?;
+                }
+                Event::Halt(reason) => {
+                    let checkpoint = self.checkpoint(out)?;
+                    write_force_csvs(out, &self.run.summary())?;
+                    let w = self.run.world();
+                    let halted = crate::job::Halted { reason, step: w.steps(), steps: self.run.scene.steps(), time: w.time(), checkpoint };
+                    crate::output::write_json_atomic(&out.join("summary.json"), &halted.summary())?;
+                    return Err(ImpactError::Halted(halted));
+                }
+            }
+        }
+        let (options, world, rod, scene) = (self.options, self.world, self.run.rod, self.run.scene);
+        let s = self.run.summary();
+        let snapshots = self.snapshots.finish()?;
+        let output_clock = std::time::Instant::now();
+        let curve = write_force_csvs(out, &s)?;
+        let averaged = crate::force_curve::block_average(&curve, crate::force_curve::AVERAGE_BLOCK);
+        let title = format!("Axial force on the hemispherical head ({} balls at {} m/s)", s.particles, options.velocity);
+        crate::plot::force_curves(&out.join("head_force.png"), &out.join("head_force.svg"), &curve, &averaged, &title)?;
+        let metrics = crate::force_curve::metrics(&curve);
+        // The head is a third of its diameter deep when the packing has moved 2R/3 past the tip.
+        let third_deep_us = 2.0 * rod.radius / 3.0 / options.velocity * 1e6;
+        let ph = s.phases;
+        let summary = serde_json::json!({
+            "granula_version": env!("CARGO_PKG_VERSION"),
+            "status": "finished",
+            "instruction_set": crate::cpu::compiled_level(),
+            "kernel": format!("{:?}", world.kernel).to_lowercase(),
+            "kernel_variant": granula_kernels::simd::Variant::for_laws(&crate::world::law_table(scene)).to_string(),
+            "lanes": format!("{:?}", world.lanes).to_lowercase(),
+            "threads": crate::world::resolved_threads(world.threads),
+            "packing": std::fs::canonicalize(&options.packing).unwrap_or_else(|_| options.packing.clone()),
+            "particles": s.particles,
+            "steps": s.steps,
+            "dt": s.dt,
+            "t_end": scene.t_end,
+            "velocity": options.velocity,
+            "restitution": options.restitution,
+            "friction": options.friction,
+            "damping": format!("{:?}", options.damping).to_lowercase(),
+            "skin": scene.skin,
+            "material": { "youngs_modulus": scene.materials[0].youngs_modulus, "poisson_ratio": scene.materials[0].poisson_ratio, "density": scene.materials[0].density },
+            "rod": { "tip": rod.tip, "axis": rod.axis, "radius": rod.radius, "length": rod.length },
+            "first_contact_time_s": s.first_contact_time,
+            "head_force": metrics,
+            "peak_head_force_N": metrics.peak,
+            "peak_head_force_time_us": metrics.peak_time,
+            "impulse_105us_Ns": metrics.impulse_105us,
+            "impulse_200us_Ns": metrics.impulse_200us,
+            "head_third_deep_time_us": third_deep_us,
+            "wall_seconds": s.wall_seconds,
+            "setup_seconds": s.setup_seconds,
+            "output_seconds": output_clock.elapsed().as_secs_f64(),
+            "particle_steps_per_second": s.particle_steps_per_second,
+            "phase_seconds": { "integrate": ph.integrate, "neighbour": ph.neighbour, "pair_forces": ph.pair_forces, "accumulate": ph.accumulate, "wall_forces": ph.wall_forces, "energy": ph.energy },
+            "neighbour_list": {
+                "builds": s.list.builds,
+                "rebuilds": s.list.builds.saturating_sub(1),
+                "morton_resorts": s.list.resorts,
+                "candidates_per_step": s.list.listed as f64 / (s.steps + 1) as f64,
+                "evaluated_per_step": s.list.evaluated as f64 / (s.steps + 1) as f64,
+            },
+            "snapshots": snapshots.iter().map(|(t, n)| serde_json::json!({ "time_us": t * 1e6, "file": n })).collect::<Vec<_>>(),
+        });
+        crate::output::write_json_atomic(&out.join("summary.json"), &summary)?;
+        Ok(summary)
+    }
+}
+

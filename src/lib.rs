@@ -12,6 +12,7 @@ pub mod cpu;
 pub mod force_curve;
 #[cfg(feature = "plots")]
 pub mod impact;
+pub mod job;
 pub mod neighbour;
 pub mod output;
 pub mod pack;

@@ -17,6 +17,58 @@ struct Cli {
     command: Command,
 }
 
+/// Checkpoints and stops of a run (`granula::job`).
+#[derive(clap::Args, Clone, Copy)]
+struct Checkpointing {
+    /// Write OUT/checkpoint.bin every T of simulated time, s (atomically: the previous one
+    /// stays intact until the new one is complete); `granula resume` continues from it.
+    #[arg(long, value_name = "T")]
+    checkpoint_every: Option<f64>,
+    /// Stop after the step reaching simulated time T, s, with a checkpoint (to run a long job
+    /// in pieces); `granula resume` continues it.
+    #[arg(long, value_name = "T")]
+    stop_at: Option<f64>,
+}
+
+/// Raised by SIGINT or SIGTERM: the run stops at the end of the current step.
+static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+impl Checkpointing {
+    /// The control of a run with time step `dt`, stopped by [`INTERRUPT`].
+    fn control(self, dt: f64) -> anyhow::Result<granula::job::Control<'static>> {
+        let steps = |flag: &str, t: Option<f64>| t.map(|t| granula::job::steps_for(flag, t, dt)).transpose().map_err(anyhow::Error::msg);
+        Ok(granula::job::Control {
+            checkpoint_every: steps("--checkpoint-every", self.checkpoint_every)?,
+            stop_at: steps("--stop-at", self.stop_at)?,
+            interrupt: Some(&INTERRUPT),
+        })
+    }
+}
+
+/// Installs the SIGINT/SIGTERM handler: the first signal raises [`INTERRUPT`] (the run
+/// writes a checkpoint and stops after the current step); a second one ends the process at
+/// once, as a user pressing Ctrl-C twice expects.
+fn install_interrupt_handler() -> anyhow::Result<()> {
+    ctrlc::set_handler(|| {
+        if INTERRUPT.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            eprintln!("second interrupt: stopping without a checkpoint");
+            std::process::exit(130);
+        }
+        eprintln!("interrupt: stopping after the current step and writing a checkpoint");
+    })
+    .context("installing the SIGINT/SIGTERM handler")
+}
+
+/// The exit of a run that stopped before its end: 0 if it stopped where it was asked to
+/// (`--stop-at`), 130 (128 + SIGINT) if it was interrupted; the message says how to resume.
+fn halted(h: &granula::job::Halted) -> ExitCode {
+    eprintln!("{h}");
+    match h.reason {
+        granula::job::Halt::StopAt => ExitCode::SUCCESS,
+        granula::job::Halt::Interrupted => ExitCode::from(130),
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene file and write its outputs.
@@ -36,6 +88,23 @@ enum Command {
         /// Run even if the time step is above the safe limit (4× the recommended step).
         #[arg(long)]
         force_dt: bool,
+        #[command(flatten)]
+        checkpointing: Checkpointing,
+    },
+    /// Continue a run or an impact from its checkpoint, bit for bit as if it had not stopped:
+    /// the outputs in the checkpoint's directory are checked and cut back to its step (or
+    /// copied to --out), then the run goes on.
+    Resume {
+        /// The checkpoint (OUT/checkpoint.bin of the stopped run).
+        checkpoint: PathBuf,
+        /// Output directory (default: the checkpoint's directory).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all available cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+        #[command(flatten)]
+        checkpointing: Checkpointing,
     },
     /// The bundled benchmark: the packing thrown at 160 m/s onto the fixed rod (MODEL.md);
     /// writes the head force every step and averaged over 100 steps, and summary.json.
@@ -70,6 +139,8 @@ enum Command {
         /// Run even if the time step is above the safe limit (4× the recommended step).
         #[arg(long)]
         force_dt: bool,
+        #[command(flatten)]
+        checkpointing: Checkpointing,
     },
     /// LIGGGHTS 3.8 side by side: writes an equivalent deck for a `granula impact` run (head
     /// as a 0.2 mm STL mesh), runs it serially and compares the head-force curves and timings;
@@ -197,7 +268,7 @@ fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     granula::cpu::check().map_err(anyhow::Error::msg)?;
     match cli.command {
-        Command::Run { scene, out, neighbours, threads, force_dt } => {
+        Command::Run { scene, out, neighbours, threads, force_dt, checkpointing } => {
             let s = Scene::from_file(&scene)?;
             granula::watch::guard_time_step(&s, force_dt).with_context(|| format!("{}", scene.display()))?;
             let out = out.unwrap_or_else(|| s.output.dir.clone());
@@ -209,7 +280,12 @@ fn run() -> anyhow::Result<ExitCode> {
                 threads: threads.unwrap_or(0),
                 ..WorldOptions::default()
             };
-            let summary = granula::run::run(&s, &out, options).with_context(|| format!("running {}", scene.display()))?;
+            let control = checkpointing.control(s.dt)?;
+            install_interrupt_handler()?;
+            let summary = match granula::run::run_with(&s, &out, options, &control) {
+                Err(granula::run::RunError::Halted(h)) => return Ok(halted(&h)),
+                r => r.with_context(|| format!("running {}", scene.display()))?,
+            };
             println!(
                 "{} particles, {} steps in {:.3} s ({:.3e} particle-steps/s); outputs in {}",
                 summary.world.particles.len(),
@@ -220,7 +296,7 @@ fn run() -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Impact { packing, dt, t_end, velocity, restitution, friction, skin, out, threads, force_dt } => {
+        Command::Impact { packing, dt, t_end, velocity, restitution, friction, skin, out, threads, force_dt, checkpointing } => {
             let options = granula::impact::ImpactOptions {
                 packing: packing.unwrap_or_else(|| granula::impact::default_packing().to_path_buf()),
                 dt,
@@ -233,9 +309,11 @@ fn run() -> anyhow::Result<ExitCode> {
             };
             let (scene, _) = granula::impact::scene(&options).with_context(|| format!("impact from {}", options.packing.display()))?;
             granula::watch::guard_time_step(&scene, force_dt).context("impact")?;
-            impact(&options, &out, threads)?;
-            Ok(ExitCode::SUCCESS)
+            let control = checkpointing.control(scene.dt)?;
+            install_interrupt_handler()?;
+            impact(&out, threads, |world, progress| granula::impact::benchmark_with(&options, &out, world, &granula::impact::SNAPSHOT_TIMES, &control, progress))
         }
+        Command::Resume { checkpoint, out, threads, checkpointing } => resume(&checkpoint, out.as_deref(), threads, checkpointing),
         Command::Convergence { scene: Some(scene), dt_factors, out, .. } => {
             let s = Scene::from_file(&scene)?;
             let started = std::time::Instant::now();
@@ -306,8 +384,37 @@ fn run() -> anyhow::Result<ExitCode> {
     }
 }
 
-/// The `impact` command: runs the benchmark with a progress bar and prints its figures.
-fn impact(options: &granula::impact::ImpactOptions, out: &std::path::Path, threads: Option<usize>) -> anyhow::Result<()> {
+/// `granula resume`: continues the job of the checkpoint, a run or an impact.
+fn resume(checkpoint: &std::path::Path, out: Option<&std::path::Path>, threads: Option<usize>, checkpointing: Checkpointing) -> anyhow::Result<ExitCode> {
+    // The flags' times are converted to steps with the time step of the checkpoint's scene.
+    let (kind, scene) = granula::job::peek(checkpoint)?;
+    let control = checkpointing.control(scene.dt)?;
+    install_interrupt_handler()?;
+    let threads = threads.unwrap_or(0);
+    match kind {
+        granula::job::JobKind::Run => {
+            let summary = match granula::run::resume(checkpoint, out, threads, &control) {
+                Err(granula::run::RunError::Halted(h)) => return Ok(halted(&h)),
+                r => r.with_context(|| format!("resuming {}", checkpoint.display()))?,
+            };
+            let dir = out.map_or_else(|| checkpoint.parent().unwrap_or(std::path::Path::new(".")).to_path_buf(), std::path::Path::to_path_buf);
+            println!("{} particles, {} steps (resumed) in {:.3} s of time loop in all pieces; outputs in {}", summary.world.particles.len(), summary.steps, summary.wall_seconds, dir.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        granula::job::JobKind::Impact => {
+            let dir = out.map_or_else(|| checkpoint.parent().unwrap_or(std::path::Path::new(".")).to_path_buf(), std::path::Path::to_path_buf);
+            impact(&dir, Some(threads), |world, progress| granula::impact::resume(checkpoint, out, world.threads, &control, progress))
+        }
+    }
+}
+
+/// The `impact` command (and the resumption of one): runs `job` with the world options and
+/// a progress bar and prints its figures.
+fn impact(
+    out: &std::path::Path,
+    threads: Option<usize>,
+    job: impl FnOnce(WorldOptions, &mut dyn FnMut(u64, u64)) -> Result<serde_json::Value, granula::impact::ImpactError>,
+) -> anyhow::Result<ExitCode> {
     // The impact writes no energy columns: the ledger's pass would be work the outputs never read.
     let world_options = WorldOptions { energy_ledger: false, threads: threads.unwrap_or(0), ..WorldOptions::default() };
     let bar = indicatif::ProgressBar::new(0);
@@ -321,8 +428,13 @@ fn impact(options: &granula::impact::ImpactOptions, out: &std::path::Path, threa
             bar.set_position(s);
         }
     };
-    let summary = granula::impact::benchmark(options, out, world_options, &granula::impact::SNAPSHOT_TIMES, &mut progress)
-        .with_context(|| format!("impact benchmark from {}", options.packing.display()))?;
+    let summary = match job(world_options, &mut progress) {
+        Err(granula::impact::ImpactError::Halted(h)) => {
+            bar.finish_and_clear();
+            return Ok(halted(&h));
+        }
+        r => r.context("impact benchmark")?,
+    };
     bar.finish_and_clear();
     let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
     println!(
@@ -339,5 +451,5 @@ fn impact(options: &granula::impact::ImpactOptions, out: &std::path::Path, threa
         f("impulse_200us_Ns")
     );
     println!("outputs in {}", out.display());
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }

@@ -2,7 +2,11 @@
 //!
 //! Rows are written whole through buffered writers; `summary.json` is written last, to a
 //! temporary file that is then renamed, so a directory holding a `summary.json` is always
-//! from a finished run.
+//! from a finished run (or from an interrupted one, and then it says so: `crate::job`).
+//!
+//! A CSV file keeps its length and FNV-1a hash as it grows, so that a checkpoint can record
+//! what the outputs held at its step ([`OutputRecord`]) and a resumed run can check them,
+//! cut them back to that point and append ([`restore`], [`Csv::append`]).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -37,15 +41,38 @@ impl<T> AtPath<T> for std::io::Result<T> {
 pub struct Csv {
     path: PathBuf,
     w: BufWriter<File>,
+    length: u64,
+    hash: u64,
 }
 
 impl Csv {
     /// Creates the file and writes its header.
     pub fn create(path: PathBuf, header: &str) -> Result<Csv, OutputError> {
         let f = File::create(&path).at(&path)?;
-        let mut csv = Csv { path, w: BufWriter::new(f) };
-        writeln!(csv.w, "{header}").at(&csv.path)?;
+        let mut csv = Csv { path, w: BufWriter::new(f), length: 0, hash: crate::checkpoint::FNV_START };
+        csv.write(format!("{header}\n").as_bytes())?;
         Ok(csv)
+    }
+
+    /// Continues the file `record` describes in `dir`, which [`restore`] has cut back to
+    /// the recorded length: rows are appended after it.
+    pub fn append(dir: &Path, record: &OutputRecord) -> Result<Csv, OutputError> {
+        let path = dir.join(&record.name);
+        let f = std::fs::OpenOptions::new().append(true).open(&path).at(&path)?;
+        Ok(Csv { path, w: BufWriter::new(f), length: record.length, hash: record.hash })
+    }
+
+    fn write(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+        self.length += bytes.len() as u64;
+        self.hash = crate::checkpoint::fnv1a_continue(self.hash, bytes);
+        self.w.write_all(bytes).at(&self.path)
+    }
+
+    /// Flushes the rows so far to the operating system and describes the file as it now is.
+    pub fn record(&mut self) -> Result<OutputRecord, OutputError> {
+        self.w.flush().at(&self.path)?;
+        let name = self.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        Ok(OutputRecord { name, length: self.length, hash: self.hash })
     }
 
     /// Writes one row of numbers (shortest round-trip representation).
@@ -58,13 +85,79 @@ impl Csv {
             line.push_str(&format!("{v:?}"));
         }
         line.push('\n');
-        self.w.write_all(line.as_bytes()).at(&self.path)
+        self.write(line.as_bytes())
     }
 
     /// Flushes the file to the operating system.
     pub fn finish(mut self) -> Result<(), OutputError> {
         self.w.flush().at(&self.path)
     }
+}
+
+/// An output file as it was at a checkpoint: its name in the output directory, its length
+/// then, and the FNV-1a hash of those bytes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputRecord {
+    /// File name in the output directory.
+    pub name: String,
+    /// Bytes it held.
+    pub length: u64,
+    /// FNV-1a of those bytes.
+    pub hash: u64,
+}
+
+impl OutputRecord {
+    /// The record of the finished file `name` in `dir`, as it is on disk.
+    pub fn of_file(dir: &Path, name: &str) -> Result<OutputRecord, OutputError> {
+        let path = dir.join(name);
+        let bytes = std::fs::read(&path).at(&path)?;
+        Ok(OutputRecord { name: name.to_string(), length: bytes.len() as u64, hash: crate::checkpoint::fnv1a(&bytes) })
+    }
+}
+
+/// Why the outputs of a checkpoint could not be restored.
+#[derive(Debug, thiserror::Error)]
+pub enum RestoreError {
+    /// A file could not be read or written.
+    #[error(transparent)]
+    Io(#[from] OutputError),
+    /// A file no longer holds what it held at the checkpoint.
+    #[error("{}: {problem}; the outputs of the interrupted run were changed since its checkpoint: resume from a checkpoint in the directory holding its original outputs", path.display())]
+    Changed {
+        /// The file.
+        path: PathBuf,
+        /// What differs.
+        problem: String,
+    },
+}
+
+/// Brings every file of `records` in `to` to what it held at the checkpoint, from the files
+/// in `from` (the directory the checkpoint was written in): checks that each still begins
+/// with the recorded bytes, then cuts it back to them (rows written after the checkpoint go)
+/// or, for another directory, copies them there.
+pub fn restore(records: &[OutputRecord], from: &Path, to: &Path) -> Result<(), RestoreError> {
+    std::fs::create_dir_all(to).at(to)?;
+    let same = std::fs::canonicalize(from).ok().is_some_and(|f| std::fs::canonicalize(to).ok() == Some(f));
+    for r in records {
+        let source = from.join(&r.name);
+        let bytes = std::fs::read(&source).at(&source)?;
+        let changed = |problem: String| RestoreError::Changed { path: source.clone(), problem };
+        let prefix = usize::try_from(r.length).ok().and_then(|n| bytes.get(..n)).ok_or_else(|| changed(format!("{} bytes, the checkpoint recorded {}", bytes.len(), r.length)))?;
+        if crate::checkpoint::fnv1a(prefix) != r.hash {
+            return Err(changed(format!("its first {} bytes differ from those at the checkpoint (hash)", r.length)));
+        }
+        let target = to.join(&r.name);
+        if same {
+            if bytes.len() as u64 != r.length {
+                let f = std::fs::OpenOptions::new().write(true).open(&target).at(&target)?;
+                f.set_len(r.length).at(&target)?;
+                f.sync_all().at(&target)?;
+            }
+        } else {
+            std::fs::write(&target, prefix).at(&target)?;
+        }
+    }
+    Ok(())
 }
 
 /// Header of `walls.csv`: `t`, then `PART.fx,PART.fy,PART.fz` per wall part.

@@ -1,14 +1,16 @@
 //! Running a scene to its end and writing its outputs.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde_json::json;
 
-use crate::output::{energy_row, walls_header, write_json_atomic, write_particles, write_state, AtPath, Csv, OutputError, ENERGY_HEADER};
+use crate::checkpoint::{CheckpointError, Decoder, Encoder};
+use crate::job::{self, After, Control, Halted, JobKind};
+use crate::output::{energy_row, walls_header, write_json_atomic, write_particles, write_state, AtPath, Csv, OutputError, OutputRecord, RestoreError, ENERGY_HEADER};
 use crate::scales::Scales;
 use crate::scene::Scene;
-use crate::watch::{Guardian, Instability};
+use crate::watch::{Guardian, Instability, Watch};
 use crate::world::{World, WorldOptions};
 
 /// Why [`run`] failed.
@@ -17,6 +19,15 @@ pub enum RunError {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The outputs of a checkpoint could not be restored for a resumed run.
+    #[error(transparent)]
+    Restore(#[from] RestoreError),
+    /// The run stopped before its end as its [`Control`] asked, with its checkpoint written.
+    #[error(transparent)]
+    Halted(Halted),
     /// The stability watch stopped the run (`crate::watch`). The CSV files hold every row up
     /// to the stop, complete; the state at the last passed check is in `last_good`; no
     /// `summary.json` is written.
@@ -53,93 +64,209 @@ pub struct RunSummary {
 /// ([`crate::watch::Guardian`]) checks the world every [`crate::watch::WATCH_EVERY`] steps and
 /// at the end; see [`RunError::Unstable`].
 pub fn run(scene: &Scene, out: &Path, options: WorldOptions) -> Result<RunSummary, RunError> {
-    std::fs::create_dir_all(out).at(out)?;
-    // A summary from an earlier run must not make this directory look complete.
-    let summary_path = out.join("summary.json");
-    match std::fs::remove_file(&summary_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).at(&summary_path).map_err(RunError::from),
-        _ => {}
-    }
-    let scales = Scales::of(scene);
-    let parts: Vec<String> = scene.walls.iter().flat_map(crate::walls::part_names).collect();
-    let mut walls_csv = Csv::create(out.join("walls.csv"), &walls_header(&parts))?;
-    let mut energy_csv = Csv::create(out.join("energy.csv"), ENERGY_HEADER)?;
+    run_with(scene, out, options, &Control::default())
+}
 
-    let start = Instant::now();
-    let mut world = World::with_options(scene, options);
-    let steps = scene.steps();
-    let every = scene.output.wall_every;
-    let write_rows = |world: &World, walls_csv: &mut Csv, energy_csv: &mut Csv| -> Result<(), OutputError> {
-        let mut row = Vec::with_capacity(1 + 3 * parts.len());
+/// [`run`] with checkpoints and stops as `control` says ([`crate::job`]): the checkpoint is
+/// `out/checkpoint.bin`; a stopped run returns [`RunError::Halted`] after writing it, the
+/// complete rows so far and a `summary.json` saying where it stopped.
+pub fn run_with(scene: &Scene, out: &Path, options: WorldOptions, control: &Control<'_>) -> Result<RunSummary, RunError> {
+    std::fs::create_dir_all(out).at(out)?;
+    remove_summary(out)?;
+    let parts = part_names(scene);
+    let walls_csv = Csv::create(out.join("walls.csv"), &walls_header(&parts))?;
+    let energy_csv = Csv::create(out.join("energy.csv"), ENERGY_HEADER)?;
+    let world = World::with_options(scene, options);
+    let guardian = Guardian::new(&world, scene);
+    let mut job = RunJob { scene, options, parts, walls_csv, energy_csv, finished: Vec::new(), guardian, seconds_before: 0.0, checkpoint_every: control.checkpoint_every };
+    job.write_rows(&world)?;
+    job.advance(out, world, control)
+}
+
+/// Continues the `granula run` job of the checkpoint at `checkpoint` into `out` (default:
+/// the checkpoint's directory) with `threads` worker threads: the outputs of the checkpoint's
+/// directory are checked against the checkpoint and cut back to its step (or copied into
+/// `out`), the world is restored, and the run goes on as [`run_with`] would have, bit for bit.
+/// `control.checkpoint_every` defaults to the interrupted run's.
+pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &Control<'_>) -> Result<RunSummary, RunError> {
+    let bytes = std::fs::read(checkpoint).map_err(|source| CheckpointError::Io { path: checkpoint.to_path_buf(), source })?;
+    let opened = crate::checkpoint::open(&bytes, checkpoint)?;
+    let bad = |problem: String| RunError::from(job::invalid(checkpoint, problem));
+    let mut d = Decoder::new(opened.job);
+    match JobKind::decode(&mut d).map_err(bad)? {
+        JobKind::Run => {}
+        kind => return Err(bad(format!("a checkpoint of a {kind:?} job, not of `granula run`"))),
+    }
+    let scene = job::decode_scene(&mut d).map_err(bad)?;
+    let options = job::decode_options(&mut d, threads).map_err(bad)?;
+    let every = d.option_u64().map_err(bad)?;
+    let csvs = job::decode_records(&mut d).map_err(bad)?;
+    let finished = job::decode_records(&mut d).map_err(bad)?;
+    let initial_energy = d.f64().map_err(bad)?;
+    let seconds_before = d.f64().map_err(bad)?;
+    if csvs.len() != 2 || !d.finished() {
+        return Err(bad("the job section does not hold a run's outputs".into()));
+    }
+    let world = opened.world(&scene, options)?;
+    let from = checkpoint.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let out = out.unwrap_or(from);
+    crate::output::restore(&[csvs.as_slice(), finished.as_slice()].concat(), from, out)?;
+    remove_summary(out)?;
+    let walls_csv = Csv::append(out, &csvs[0])?;
+    let energy_csv = Csv::append(out, &csvs[1])?;
+    let guardian = Guardian::with_watch(&world, Watch::with_initial_energy(&scene, initial_energy));
+    let control = Control { checkpoint_every: control.checkpoint_every.or(every), ..*control };
+    let job = RunJob { scene: &scene, options, parts: part_names(&scene), walls_csv, energy_csv, finished, guardian, seconds_before, checkpoint_every: control.checkpoint_every };
+    job.advance(out, world, &control)
+}
+
+/// A summary from an earlier run must not make the directory look complete.
+fn remove_summary(out: &Path) -> Result<(), OutputError> {
+    let path = out.join("summary.json");
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e).at(&path),
+        _ => Ok(()),
+    }
+}
+
+fn part_names(scene: &Scene) -> Vec<String> {
+    scene.walls.iter().flat_map(crate::walls::part_names).collect()
+}
+
+/// A run in progress: its outputs and what its checkpoints hold beside the world.
+struct RunJob<'a> {
+    scene: &'a Scene,
+    options: WorldOptions,
+    parts: Vec<String>,
+    walls_csv: Csv,
+    energy_csv: Csv,
+    /// Intermediate state files written so far.
+    finished: Vec<OutputRecord>,
+    guardian: Guardian,
+    /// Wall-clock seconds of the time loop before this piece of the run.
+    seconds_before: f64,
+    checkpoint_every: Option<u64>,
+}
+
+impl RunJob<'_> {
+    fn write_rows(&mut self, world: &World) -> Result<(), OutputError> {
+        let mut row = Vec::with_capacity(1 + 3 * self.parts.len());
         row.push(world.time());
         for f in world.wall_forces() {
             row.extend_from_slice(f);
         }
-        walls_csv.row(&row)?;
-        energy_csv.row(&energy_row(world.time(), &world.energy()))
-    };
-    write_rows(&world, &mut walls_csv, &mut energy_csv)?;
-    let mut guardian = Guardian::new(&world, scene);
-    for k in 0..steps {
-        world.step();
-        let s = world.steps();
-        if s % every == 0 {
-            write_rows(&world, &mut walls_csv, &mut energy_csv)?;
-        }
-        let watched = if k + 1 == steps { guardian.finish(&world) } else { guardian.after_step(&world) };
-        if let Err(stopped) = watched {
-            walls_csv.finish()?;
-            energy_csv.finish()?;
-            let last_good = out.join("state_last_good.csv");
-            write_particles(&last_good, &stopped.last_good)?;
-            return Err(RunError::Unstable {
-                instability: stopped.instability,
-                last_good_step: stopped.last_good_step,
-                last_good_time: stopped.last_good_time,
-                last_good,
-            });
-        }
-        if scene.output.state_every > 0 && s % scene.output.state_every == 0 {
-            write_state(&out.join(format!("state_{s:08}.csv")), &world)?;
-        }
+        self.walls_csv.row(&row)?;
+        self.energy_csv.row(&energy_row(world.time(), &world.energy()))
     }
-    let wall_seconds = start.elapsed().as_secs_f64();
-    walls_csv.finish()?;
-    energy_csv.finish()?;
-    write_state(&out.join("state.csv"), &world)?;
 
-    let n = world.particles.len();
-    let summary = RunSummary {
-        steps,
-        wall_seconds,
-        particle_steps_per_second: (n as f64 * steps as f64) / wall_seconds.max(1e-12),
-        contacts: world.contacts(),
-        world,
-    };
-    let stats = summary.world.list_stats();
-    write_json_atomic(
-        &summary_path,
-        &json!({
-            "granula_version": env!("CARGO_PKG_VERSION"),
-            "instruction_set": crate::cpu::compiled_level(),
-            "kernel": format!("{:?}", options.kernel).to_lowercase(),
-            "particles": n,
-            "steps": summary.steps,
-            "dt": scene.dt,
-            "t_end": summary.world.time(),
-            "wall_seconds": summary.wall_seconds,
-            "particle_steps_per_second": summary.particle_steps_per_second,
-            "contacts": { "particle_particle": summary.contacts.0, "particle_wall": summary.contacts.1 },
-            "neighbour_list": {
-                "mode": format!("{:?}", options.neighbours).to_lowercase(),
-                "skin": scene.skin,
-                "builds": stats.builds,
-                "rebuilds": stats.builds.saturating_sub(1),
-                "mean_steps_per_rebuild": summary.steps as f64 / stats.builds.saturating_sub(1).max(1) as f64,
-                "morton_resorts": stats.resorts,
-            },
-            "scales": scales,
-        }),
-    )?;
-    Ok(summary)
+    /// Flushes the CSV files and writes `out/checkpoint.bin` describing them.
+    fn checkpoint(&mut self, out: &Path, world: &World) -> Result<PathBuf, RunError> {
+        let path = out.join(job::CHECKPOINT_FILE);
+        let mut e = Encoder::default();
+        JobKind::Run.encode(&mut e);
+        job::encode_scene(&mut e, self.scene).map_err(|problem| job::invalid(&path, format!("cannot checkpoint this scene: {problem}")))?;
+        job::encode_options(&mut e, &self.options);
+        e.option_u64(self.checkpoint_every);
+        job::encode_records(&mut e, &[self.walls_csv.record()?, self.energy_csv.record()?]);
+        job::encode_records(&mut e, &self.finished);
+        e.f64(self.guardian.initial_energy());
+        e.f64(self.seconds_before);
+        crate::checkpoint::write_with(&path, world, self.scene, &e.0)?;
+        Ok(path)
+    }
+
+    fn advance(mut self, out: &Path, mut world: World, control: &Control<'_>) -> Result<RunSummary, RunError> {
+        let scene = self.scene;
+        let start = Instant::now();
+        let steps = scene.steps();
+        let every = scene.output.wall_every;
+        while world.steps() < steps {
+            world.step();
+            let s = world.steps();
+            if s % every == 0 {
+                self.write_rows(&world)?;
+            }
+            let watched = if s == steps { self.guardian.finish(&world) } else { self.guardian.after_step(&world) };
+            if let Err(stopped) = watched {
+                self.walls_csv.finish()?;
+                self.energy_csv.finish()?;
+                let last_good = out.join("state_last_good.csv");
+                write_particles(&last_good, &stopped.last_good)?;
+                return Err(RunError::Unstable {
+                    instability: stopped.instability,
+                    last_good_step: stopped.last_good_step,
+                    last_good_time: stopped.last_good_time,
+                    last_good,
+                });
+            }
+            if scene.output.state_every > 0 && s % scene.output.state_every == 0 {
+                let name = format!("state_{s:08}.csv");
+                write_state(&out.join(&name), &world)?;
+                self.finished.push(OutputRecord::of_file(out, &name)?);
+            }
+            match control.after(s, steps) {
+                After::Continue => {}
+                After::Checkpoint => {
+                    // The loop time stored is the time up to this step; the writing itself is
+                    // left out of `wall_seconds` (it is I/O, not simulation).
+                    self.seconds_before += start.elapsed().as_secs_f64();
+                    self.checkpoint(out, &world)?;
+                    self.seconds_before -= start.elapsed().as_secs_f64();
+                }
+                After::Halt(reason) => {
+                    self.seconds_before += start.elapsed().as_secs_f64();
+                    let checkpoint = self.checkpoint(out, &world)?;
+                    self.walls_csv.finish()?;
+                    self.energy_csv.finish()?;
+                    let halted = Halted { reason, step: s, steps, time: world.time(), checkpoint };
+                    write_json_atomic(&out.join("summary.json"), &halted.summary())?;
+                    return Err(RunError::Halted(halted));
+                }
+            }
+        }
+        let wall_seconds = self.seconds_before + start.elapsed().as_secs_f64();
+        self.walls_csv.finish()?;
+        self.energy_csv.finish()?;
+        write_state(&out.join("state.csv"), &world)?;
+        let summary_path = out.join("summary.json");
+        let options = self.options;
+        let scales = Scales::of(scene);
+
+        let n = world.particles.len();
+        let summary = RunSummary {
+            steps,
+            wall_seconds,
+            particle_steps_per_second: (n as f64 * steps as f64) / wall_seconds.max(1e-12),
+            contacts: world.contacts(),
+            world,
+        };
+        let stats = summary.world.list_stats();
+        write_json_atomic(
+            &summary_path,
+            &json!({
+                "granula_version": env!("CARGO_PKG_VERSION"),
+                "status": "finished",
+                "instruction_set": crate::cpu::compiled_level(),
+                "kernel": format!("{:?}", options.kernel).to_lowercase(),
+                "particles": n,
+                "steps": summary.steps,
+                "dt": scene.dt,
+                "t_end": summary.world.time(),
+                "wall_seconds": summary.wall_seconds,
+                "particle_steps_per_second": summary.particle_steps_per_second,
+                "contacts": { "particle_particle": summary.contacts.0, "particle_wall": summary.contacts.1 },
+                "neighbour_list": {
+                    "mode": format!("{:?}", options.neighbours).to_lowercase(),
+                    "skin": scene.skin,
+                    "builds": stats.builds,
+                    "rebuilds": stats.builds.saturating_sub(1),
+                    "mean_steps_per_rebuild": summary.steps as f64 / stats.builds.saturating_sub(1).max(1) as f64,
+                    "morton_resorts": stats.resorts,
+                },
+                "scales": scales,
+            }),
+        )?;
+        Ok(summary)
+    }
 }
+

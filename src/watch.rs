@@ -162,7 +162,18 @@ fn mechanical_energy(world: &World) -> f64 {
 impl Watch {
     /// The watch of `world` from its current state.
     pub fn new(world: &World, scene: &Scene) -> Watch {
-        Watch { initial_energy: mechanical_energy(world), recommended_dt: Scales::of(scene).recommended_dt, bounds: scene.bounds }
+        Watch::with_initial_energy(scene, mechanical_energy(world))
+    }
+
+    /// The watch of a run of `scene` whose mechanical energy was `initial_energy` at its
+    /// start (a resumed run: the reference is the start of the whole run, not the resumption).
+    pub fn with_initial_energy(scene: &Scene, initial_energy: f64) -> Watch {
+        Watch { initial_energy, recommended_dt: Scales::of(scene).recommended_dt, bounds: scene.bounds }
+    }
+
+    /// The mechanical energy the watch compares with, J.
+    pub fn initial_energy(&self) -> f64 {
+        self.initial_energy
     }
 
     /// Checks the world now (call it every [`WATCH_EVERY`] steps and at the end).
@@ -229,7 +240,18 @@ pub struct Guardian {
 impl Guardian {
     /// Watches `world` (built from `scene`) from its current state.
     pub fn new(world: &World, scene: &Scene) -> Guardian {
-        Guardian { watch: Watch::new(world, scene), last_good_step: world.steps(), last_good_time: world.time(), last_good: world.particles.clone() }
+        Guardian::with_watch(world, Watch::new(world, scene))
+    }
+
+    /// Watches `world` from its current state with `watch` (a resumed run's, see
+    /// [`Watch::with_initial_energy`]); the current state counts as good.
+    pub fn with_watch(world: &World, watch: Watch) -> Guardian {
+        Guardian { watch, last_good_step: world.steps(), last_good_time: world.time(), last_good: world.particles.clone() }
+    }
+
+    /// The watch's reference energy (for a checkpoint).
+    pub fn initial_energy(&self) -> f64 {
+        self.watch.initial_energy()
     }
 
     /// Checks the world every [`WATCH_EVERY`] steps.
