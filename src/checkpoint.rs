@@ -240,13 +240,21 @@ pub fn to_bytes(world: &World, scene: &Scene) -> Vec<u8> {
 
 /// The checkpoint of `world` (built from `scene`) with the job section `job`.
 pub fn to_bytes_with(world: &World, scene: &Scene, job: &[u8]) -> Vec<u8> {
+    let mut state = Encoder::default();
+    world.encode_state(&mut state);
+    seal(scene_fingerprint(scene), job, &state.0)
+}
+
+/// A checkpoint of the job section `job` and the encoded world state `state` (empty for a
+/// job between worlds), for the source of the fingerprint `fingerprint`.
+pub fn seal(fingerprint: u64, job: &[u8], state: &[u8]) -> Vec<u8> {
     let mut payload = Encoder::default();
     payload.bytes(job);
-    world.encode_state(&mut payload);
+    payload.0.extend_from_slice(state);
     let mut out = Vec::with_capacity(payload.0.len() + 64);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
-    out.extend_from_slice(&scene_fingerprint(scene).to_le_bytes());
+    out.extend_from_slice(&fingerprint.to_le_bytes());
     out.extend_from_slice(&(payload.0.len() as u64).to_le_bytes());
     out.extend_from_slice(&payload.0);
     let checksum = fnv1a(&out);
@@ -295,6 +303,11 @@ pub fn open<'a>(bytes: &'a [u8], path: &'a Path) -> Result<Opened<'a>, Checkpoin
 }
 
 impl Opened<'_> {
+    /// The fingerprint of what the checkpoint was written for.
+    pub fn fingerprint(&self) -> u64 {
+        self.fingerprint
+    }
+
     /// A world of `scene` with `options` in the checkpoint's state; refused if the checkpoint
     /// was written for another scene.
     pub fn world(&self, scene: &Scene, options: WorldOptions) -> Result<World, CheckpointError> {
@@ -324,12 +337,17 @@ pub fn write(path: &Path, world: &World, scene: &Scene) -> Result<(), Checkpoint
     write_with(path, world, scene, &[])
 }
 
-/// [`write`] with the job section `job`.
+/// [`write()`] with the job section `job`.
 pub fn write_with(path: &Path, world: &World, scene: &Scene, job: &[u8]) -> Result<(), CheckpointError> {
+    write_bytes(path, &to_bytes_with(world, scene, job))
+}
+
+/// Writes the checkpoint `bytes` to `path` atomically, as [`write()`].
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
     let io = |source| CheckpointError::Io { path: path.to_path_buf(), source };
     let tmp = path.with_extension("tmp");
     let mut f = std::fs::File::create(&tmp).map_err(io)?;
-    f.write_all(&to_bytes_with(world, scene, job)).map_err(io)?;
+    f.write_all(bytes).map_err(io)?;
     f.sync_all().map_err(io)?;
     drop(f);
     std::fs::rename(&tmp, path).map_err(io)

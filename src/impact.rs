@@ -539,7 +539,10 @@ pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &C
     }
     let scene = crate::job::decode_scene(&mut d).map_err(bad)?;
     let options = decode_options(&mut d).map_err(bad)?;
-    let rod = Rod { tip: [d.f64().map_err(bad)?, d.f64().map_err(bad)?, d.f64().map_err(bad)?], axis: [d.f64().map_err(bad)?, d.f64().map_err(bad)?, d.f64().map_err(bad)?], radius: d.f64().map_err(bad)?, length: d.f64().map_err(bad)? };
+    let rod = match scene.walls.as_slice() {
+        [crate::scene::WallSpec { kind: WallKind::Rod { tip, axis, radius, length }, .. }] => Rod { tip: *tip, axis: *axis, radius: *radius, length: *length },
+        _ => return Err(bad("the impact's scene does not hold exactly one rod".into())),
+    };
     let world_options = crate::job::decode_options(&mut d, threads).map_err(bad)?;
     let every = d.option_u64().map_err(bad)?;
     let from = checkpoint.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
@@ -606,8 +609,6 @@ impl BenchmarkJob<'_> {
         crate::job::JobKind::Impact.encode(&mut e);
         crate::job::encode_scene(&mut e, self.run.scene).map_err(|problem| crate::job::invalid(&path, format!("cannot checkpoint this scene: {problem}")))?;
         encode_options(&mut e, self.options);
-        let r = self.run.rod;
-        r.tip.iter().chain(&r.axis).chain([&r.radius, &r.length]).for_each(|&x| e.f64(x));
         crate::job::encode_options(&mut e, &self.world);
         e.option_u64(self.checkpoint_every);
         self.snapshots.encode(&mut e);

@@ -36,6 +36,8 @@ pub enum JobKind {
     Run,
     /// `granula impact`.
     Impact,
+    /// `granula pack`.
+    Pack,
 }
 
 impl JobKind {
@@ -43,6 +45,7 @@ impl JobKind {
         match self {
             JobKind::Run => 1,
             JobKind::Impact => 2,
+            JobKind::Pack => 3,
         }
     }
 
@@ -56,15 +59,17 @@ impl JobKind {
         match d.u64()? {
             1 => Ok(JobKind::Run),
             2 => Ok(JobKind::Impact),
+            3 => Ok(JobKind::Pack),
             0 => Err("a bare world's checkpoint (no job section): it was written by the library, read it with granula::checkpoint::read".into()),
             k => Err(format!("unknown job kind {k}")),
         }
     }
 }
 
-/// The kind of job the checkpoint at `path` belongs to and its scene (every job section
-/// begins with them), the header and checksum verified.
-pub fn peek(path: &Path) -> Result<(JobKind, Scene), crate::checkpoint::CheckpointError> {
+/// The kind of job the checkpoint at `path` belongs to and its scene (the job sections of
+/// runs and impacts begin with them; a pack has a scene per phase: `None`), the header and
+/// checksum verified.
+pub fn peek(path: &Path) -> Result<(JobKind, Option<Scene>), crate::checkpoint::CheckpointError> {
     let bytes = std::fs::read(path).map_err(|source| crate::checkpoint::CheckpointError::Io { path: path.to_path_buf(), source })?;
     let opened = crate::checkpoint::open(&bytes, path)?;
     if opened.job.is_empty() {
@@ -72,8 +77,11 @@ pub fn peek(path: &Path) -> Result<(JobKind, Scene), crate::checkpoint::Checkpoi
     }
     let mut d = Decoder::new(opened.job);
     let kind = JobKind::decode(&mut d).map_err(|problem| invalid(path, problem))?;
+    if kind == JobKind::Pack {
+        return Ok((kind, None));
+    }
     let scene = decode_scene(&mut d).map_err(|problem| invalid(path, problem))?;
-    Ok((kind, scene))
+    Ok((kind, Some(scene)))
 }
 
 /// The error for a checkpoint at `path` whose job section is unusable.

@@ -91,13 +91,15 @@ enum Command {
         #[command(flatten)]
         checkpointing: Checkpointing,
     },
-    /// Continue a run or an impact from its checkpoint, bit for bit as if it had not stopped:
-    /// the outputs in the checkpoint's directory are checked and cut back to its step (or
-    /// copied to --out), then the run goes on.
+    /// Continue a run, an impact or a pack from its checkpoint, bit for bit as if it had not
+    /// stopped: the outputs in the checkpoint's directory are checked and cut back to its step
+    /// (or copied to --out), then the run goes on.
     Resume {
-        /// The checkpoint (OUT/checkpoint.bin of the stopped run).
+        /// The checkpoint (OUT/checkpoint.bin of a stopped run or impact, PACKING.checkpoint.bin
+        /// of a stopped pack).
         checkpoint: PathBuf,
-        /// Output directory (default: the checkpoint's directory).
+        /// Output directory (default: the checkpoint's directory); for a pack, the packing
+        /// CSV to write (default: the one the stopped pack was to write).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads (default: all available cores; results do not depend on it).
@@ -163,6 +165,11 @@ enum Command {
         /// two threads of a shared 2-core machine were slower than one).
         #[arg(long, default_value_t = 1)]
         threads: usize,
+        /// Write a checkpoint (OUT with the extension `checkpoint.bin`) after every phase and
+        /// every T of simulated time within the dynamic phases, s; SIGINT/SIGTERM write one
+        /// in any case. `granula resume` continues from it to the same packing.
+        #[arg(long, value_name = "T")]
+        checkpoint_every: Option<f64>,
     },
     /// Accuracy against run time on the impact: runs it at several time steps and skins,
     /// times each run, compares it with the run at the smallest step (head impulse to 105 µs,
@@ -206,9 +213,14 @@ enum Neighbours {
     Reference,
 }
 
-/// `granula pack`: forms the packing with a progress bar per phase, writes it and prints
-/// its report.
-fn pack(options: &granula::pack::PackOptions, out: &std::path::Path) -> anyhow::Result<()> {
+/// `granula pack` (or its resumption): forms the packing by `job` with a progress bar per
+/// phase, writes it to `out` (default: where the job says), removes the job's `checkpoint`
+/// and prints the packing's report.
+fn pack(
+    out: Option<&std::path::Path>,
+    checkpoint: &std::path::Path,
+    job: impl FnOnce(&mut dyn FnMut(granula::pack::PackProgress)) -> Result<(granula::pack::Packing, PathBuf), granula::pack::PackError>,
+) -> anyhow::Result<ExitCode> {
     use granula::pack::{PackPhase, PackProgress};
     let bar = indicatif::ProgressBar::new(1);
     bar.set_style(
@@ -241,9 +253,23 @@ fn pack(options: &granula::pack::PackOptions, out: &std::path::Path) -> anyhow::
             }
         }
     };
-    let packing = granula::pack::pack(options, &mut progress)?;
+    let (packing, default_out) = match job(&mut progress) {
+        Err(h @ granula::pack::PackError::Halted { .. }) => {
+            bar.finish_and_clear();
+            eprintln!("{h}");
+            return Ok(ExitCode::from(130));
+        }
+        r => r?,
+    };
     bar.finish_and_clear();
+    let out = out.unwrap_or(&default_out);
     granula::pack::write_packing(out, &packing)?;
+    // The packing is written: its checkpoint has served (a stale one could be resumed by mistake).
+    match std::fs::remove_file(checkpoint) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => eprintln!("warning: cannot remove {}: {e}", checkpoint.display()),
+        _ => {}
+    }
+    let options = &packing.options;
     let r = &packing.report;
     println!("{} balls, {:.6} kg, in a cylinder of radius {} m; written to {}", r.count, r.mass, options.container_radius, out.display());
     println!("  largest overlap      {:.3e} R (ball-ball {:.3e} R, ball-wall {:.3e} R), {} contacts", r.max_overlap_over_radius, r.max_pair_overlap_over_radius, r.max_wall_overlap_over_radius, r.contacts);
@@ -251,14 +277,23 @@ fn pack(options: &granula::pack::PackOptions, out: &std::path::Path) -> anyhow::
     println!("  fill height          h = {:.3} mm (half-bulk point of the fraction profile; highest ball top {:.3} mm)", 1e3 * r.fill_height, 1e3 * r.top_height);
     println!("  volume fraction      M/(rho pi r^2 h) = {:.4} (bulk {:.4}, core {:.4})", r.volume_fraction, r.bulk_fraction, r.core_fraction);
     println!("  time                 {:.1} s ({})", r.seconds, r.phases.iter().map(|p| format!("{} {:.1} s", p.phase, p.seconds)).collect::<Vec<_>>().join(", "));
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
 fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // The chain of causes on one line; a cause whose text an error already quotes is
+            // not repeated (the library's I/O errors name their source in their message).
+            let mut text = e.to_string();
+            for cause in e.chain().skip(1).map(|c| c.to_string()) {
+                if !text.contains(&cause) {
+                    text.push_str(": ");
+                    text.push_str(&cause);
+                }
+            }
+            eprintln!("error: {text}");
             ExitCode::FAILURE
         }
     }
@@ -346,10 +381,15 @@ fn run() -> anyhow::Result<ExitCode> {
             granula::peers::liggghts::main(&args)?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Pack { seed, count, out, threads } => {
+        Command::Pack { seed, count, out, threads, checkpoint_every } => {
             let options = granula::pack::PackOptions { seed, count, threads, ..Default::default() };
-            pack(&options, &out)?;
-            Ok(ExitCode::SUCCESS)
+            if let Some(t) = checkpoint_every.filter(|t| !(t.is_finite() && *t > 0.0)) {
+                anyhow::bail!("--checkpoint-every {t}: must be a finite time > 0 s");
+            }
+            let checkpoint = out.with_extension("checkpoint.bin");
+            let control = granula::pack::PackControl { checkpoint: Some(&checkpoint), packing: Some(&out), checkpoint_every, interrupt: Some(&INTERRUPT) };
+            install_interrupt_handler()?;
+            pack(Some(&out), &checkpoint, |progress| Ok((granula::pack::pack_with(&options, &control, progress)?, out.clone())))
         }
         Command::Check { scene } => {
             let s = Scene::from_file(&scene)?;
@@ -386,25 +426,34 @@ fn run() -> anyhow::Result<ExitCode> {
 
 /// `granula resume`: continues the job of the checkpoint, a run or an impact.
 fn resume(checkpoint: &std::path::Path, out: Option<&std::path::Path>, threads: Option<usize>, checkpointing: Checkpointing) -> anyhow::Result<ExitCode> {
-    // The flags' times are converted to steps with the time step of the checkpoint's scene.
+    use granula::job::JobKind;
     let (kind, scene) = granula::job::peek(checkpoint)?;
-    let control = checkpointing.control(scene.dt)?;
     install_interrupt_handler()?;
-    let threads = threads.unwrap_or(0);
-    match kind {
-        granula::job::JobKind::Run => {
-            let summary = match granula::run::resume(checkpoint, out, threads, &control) {
+    let dir = || out.map_or_else(|| checkpoint.parent().unwrap_or(std::path::Path::new(".")).to_path_buf(), std::path::Path::to_path_buf);
+    match (kind, scene) {
+        (JobKind::Pack, _) => {
+            if checkpointing.stop_at.is_some() {
+                anyhow::bail!("--stop-at: a pack has no single time line (each phase has its own); interrupt it instead");
+            }
+            // Its checkpoints go where it was writing them; one thread by default, as `pack`.
+            let control = granula::pack::PackControl { checkpoint: Some(checkpoint), packing: None, checkpoint_every: checkpointing.checkpoint_every, interrupt: Some(&INTERRUPT) };
+            pack(out, checkpoint, |progress| granula::pack::resume(checkpoint, threads.unwrap_or(1), &control, progress))
+        }
+        (JobKind::Run, Some(scene)) => {
+            // The flags' times are converted to steps with the time step of the checkpoint's scene.
+            let control = checkpointing.control(scene.dt)?;
+            let summary = match granula::run::resume(checkpoint, out, threads.unwrap_or(0), &control) {
                 Err(granula::run::RunError::Halted(h)) => return Ok(halted(&h)),
                 r => r.with_context(|| format!("resuming {}", checkpoint.display()))?,
             };
-            let dir = out.map_or_else(|| checkpoint.parent().unwrap_or(std::path::Path::new(".")).to_path_buf(), std::path::Path::to_path_buf);
-            println!("{} particles, {} steps (resumed) in {:.3} s of time loop in all pieces; outputs in {}", summary.world.particles.len(), summary.steps, summary.wall_seconds, dir.display());
+            println!("{} particles, {} steps (resumed) in {:.3} s of time loop in all pieces; outputs in {}", summary.world.particles.len(), summary.steps, summary.wall_seconds, dir().display());
             Ok(ExitCode::SUCCESS)
         }
-        granula::job::JobKind::Impact => {
-            let dir = out.map_or_else(|| checkpoint.parent().unwrap_or(std::path::Path::new(".")).to_path_buf(), std::path::Path::to_path_buf);
-            impact(&dir, Some(threads), |world, progress| granula::impact::resume(checkpoint, out, world.threads, &control, progress))
+        (JobKind::Impact, Some(scene)) => {
+            let control = checkpointing.control(scene.dt)?;
+            impact(&dir(), threads, |world, progress| granula::impact::resume(checkpoint, out, world.threads, &control, progress))
         }
+        (kind, None) => anyhow::bail!("{}: a {kind:?} checkpoint without its scene", checkpoint.display()),
     }
 }
 

@@ -106,17 +106,20 @@ impl CellSearch {
         // Cells a hair wider than the largest listing distance: two centres closer than that
         // then land in neighbouring cells even after the rounding of `(x − lo)/h`.
         let mut h = (2.0 * r_max + margin) * (1.0 + 1e-9);
-        let dims = |h: f64| -> [usize; 3] {
+        // Counted in f64 until the grid is small enough: a sphere flung 1e20 m away by an
+        // unstable step must coarsen the grid, not overflow a cell count.
+        let dims = |h: f64| -> [f64; 3] {
             core::array::from_fn(|d| {
                 let c = ((hi[d] - lo[d]) / h).floor();
-                if c.is_finite() && c >= 0.0 { c as usize + 1 } else { 1 }
+                if c.is_finite() && c >= 0.0 { c + 1.0 } else { 1.0 }
             })
         };
-        let mut dim = dims(h);
-        while dim.iter().map(|&d| d as f64).product::<f64>() > (CELLS_PER_SPHERE * n) as f64 {
+        let mut dim_f = dims(h);
+        while dim_f.iter().product::<f64>() > (CELLS_PER_SPHERE * n) as f64 {
             h *= 2.0;
-            dim = dims(h);
+            dim_f = dims(h);
         }
+        let dim = dim_f.map(|c| c as usize);
         let cells = dim[0] * dim[1] * dim[2];
         let inv_h = 1.0 / h;
         let cell3 = |k: usize| -> [usize; 3] {

@@ -102,6 +102,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::checkpoint::{fnv1a, CheckpointError, Decoder, Encoder};
 use crate::kernels::material::{effective_youngs_modulus, sphere_mass};
 use crate::packing::{rng, uniform};
 use crate::scales::{rayleigh_time, HertzCollision};
@@ -292,6 +295,18 @@ pub enum PackError {
         /// The scene error.
         #[source]
         source: SceneError,
+    },
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The pack stopped before its end as its [`PackControl`] asked, with its checkpoint
+    /// written.
+    #[error("interrupted in the {at}; the state is saved in {}: continue with `granula resume {}`", checkpoint.display(), checkpoint.display())]
+    Halted {
+        /// Where: the phase and its step or sweep.
+        at: String,
+        /// The checkpoint written.
+        checkpoint: PathBuf,
     },
     /// A file could not be written.
     #[error("cannot write {}: {source}", path.display())]
@@ -567,6 +582,7 @@ impl PackOptions {
 }
 
 /// The state carried from one phase to the next, by ball index (stable id).
+#[derive(Default)]
 struct State {
     position: Vec<[f64; 3]>,
     velocity: Vec<[f64; 3]>,
@@ -575,116 +591,448 @@ struct State {
 
 /// Forms the packing described by `options`, reporting progress to `progress`.
 pub fn pack(options: &PackOptions, progress: &mut dyn FnMut(PackProgress)) -> Result<Packing, PackError> {
+    pack_with(options, &PackControl::default(), progress)
+}
+
+/// Checkpoints and stops of [`pack_with`] (`granula pack --checkpoint-every T`, SIGINT and
+/// SIGTERM in the CLI; see [`crate::job`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PackControl<'a> {
+    /// The checkpoint file; `None`: no checkpoints, and the pack does not stop early.
+    pub checkpoint: Option<&'a Path>,
+    /// The packing file the CLI writes at the end, recorded in the checkpoint so that
+    /// `granula resume` writes it there.
+    pub packing: Option<&'a Path>,
+    /// Simulated time between checkpoints within a dynamic phase, s (there is also one
+    /// after every phase); `None`: a checkpoint only when stopping.
+    pub checkpoint_every: Option<f64>,
+    /// Stop with a checkpoint at the next point where the pack can be continued exactly:
+    /// the end of a block of [`CHECK_EVERY`] steps of a dynamic phase, of a separation
+    /// sweep, or of the placement.
+    pub interrupt: Option<&'a AtomicBool>,
+}
+
+impl PackControl<'_> {
+    fn interrupted(&self) -> bool {
+        self.checkpoint.is_some() && self.interrupt.is_some_and(|f| f.load(Ordering::Relaxed))
+    }
+}
+
+/// [`pack`] with checkpoints and stops as `control` says: a stopped pack returns
+/// [`PackError::Halted`] after writing its checkpoint; [`resume`] continues it to the same
+/// packing, bit for bit.
+pub fn pack_with(options: &PackOptions, control: &PackControl<'_>, progress: &mut dyn FnMut(PackProgress)) -> Result<Packing, PackError> {
     options.validate()?;
-    let o = options;
-    let start = Instant::now();
-    let mut phases = Vec::new();
+    let packing = control.packing.map(Path::to_path_buf).unwrap_or_default();
+    PackJob { options: options.clone(), packing, phases: Vec::new(), state: State::default(), paused: None, seconds_before: 0.0 }.run(control, progress)
+}
 
-    // 1. Pre-placement.
-    let t = Instant::now();
-    let (position, tries) = place(o, progress)?;
-    phases.push(PhaseReport {
-        phase: PackPhase::Placement,
-        youngs_modulus: 0.0,
-        friction: 0.0,
-        restitution: 0.0,
-        steps: tries,
-        dt: 0.0,
-        simulated_time: 0.0,
-        seconds: t.elapsed().as_secs_f64(),
-        residual: 0.0,
-        target: 0.0,
-        max_unbalanced_force: f64::NAN,
-        max_speed: 0.0,
-    });
-    let n = position.len();
-    let mut state = State { position, velocity: vec![[0.0; 3]; n], spin: vec![[0.0; 3]; n] };
+/// Continues the pack of the checkpoint at `checkpoint` with `threads` worker threads (the
+/// packing does not depend on them); returns the packing and the file the interrupted pack
+/// was to write it to.
+pub fn resume(checkpoint: &Path, threads: usize, control: &PackControl<'_>, progress: &mut dyn FnMut(PackProgress)) -> Result<(Packing, PathBuf), PackError> {
+    let bytes = std::fs::read(checkpoint).map_err(|source| PackError::Checkpoint(CheckpointError::Io { path: checkpoint.to_path_buf(), source }))?;
+    let opened = crate::checkpoint::open(&bytes, checkpoint)?;
+    let bad = |problem: String| PackError::Checkpoint(crate::job::invalid(checkpoint, problem));
+    let mut d = Decoder::new(opened.job);
+    match crate::job::JobKind::decode(&mut d).map_err(bad)? {
+        crate::job::JobKind::Pack => {}
+        kind => return Err(bad(format!("a checkpoint of a {kind:?} job, not of `granula pack`"))),
+    }
+    let at = d.bytes().map_err(bad)?;
+    if fnv1a(at) != opened.fingerprint() {
+        return Err(bad("the options do not match the fingerprint".into()));
+    }
+    let options = PackOptions { threads, ..decode_options(&mut Decoder::new(at)).map_err(bad)? };
+    options.validate()?;
+    let job = PackJob::decode(options, &mut d).map_err(bad)?;
+    if !d.finished() {
+        return Err(bad("bytes left after the pack's job section".into()));
+    }
+    let packing = job.packing.clone();
+    let control = PackControl { packing: Some(&packing), ..*control };
+    Ok((job.run(&control, progress)?, packing.clone()))
+}
 
-    // 2. Pour: soft and frictionless, from rest, until landed and nearly at rest.
+/// A phase stopped before its end, to be continued.
+enum Paused {
+    /// A dynamic phase: its world (the phase's scene is rebuilt from the state at its start,
+    /// which the phase leaves untouched until it ends).
+    Settle(Box<World>),
+    /// A separation: its sweep bookkeeping (the positions are the state's).
+    Separation(Sweeps),
+}
+
+/// What a phase ended with.
+enum PhaseEnd {
+    Done(PhaseReport),
+    /// Stopped within the phase, with its wall-clock seconds so far; `true`: to halt the
+    /// pack, `false`: for a periodic checkpoint.
+    Paused(Paused, f64, bool),
+}
+
+/// The loop state of a separation between sweeps.
+struct Sweeps {
+    pairs: Vec<(u32, u32)>,
+    moved: Vec<f64>,
+    rebuild: bool,
+    sweeps: u64,
+}
+
+/// A pack in progress.
+struct PackJob {
+    options: PackOptions,
+    packing: PathBuf,
+    /// The phases done, in order.
+    phases: Vec<PhaseReport>,
+    /// The state after them (during a separation: its current positions).
+    state: State,
+    /// The phase in progress, if stopped within it, and its wall-clock seconds so far.
+    paused: Option<(Paused, f64)>,
+    /// Wall-clock seconds of the pieces before this one.
+    seconds_before: f64,
+}
+
+/// The phases of a pack of `o`, in order: placement, pour, freeze, then a separation and a
+/// settling per modulus of [`PackOptions::settle_moduli`].
+fn phases(o: &PackOptions) -> Vec<PackPhase> {
+    let mut v = vec![PackPhase::Placement, PackPhase::Pour, PackPhase::Freeze];
+    for k in 0..o.settle_moduli().len() {
+        v.push(PackPhase::Separation(k as u8 + 1));
+        v.push(PackPhase::Settle(k as u8 + 1));
+    }
+    v
+}
+
+/// The dynamic phase `phase` (pour, freeze or a settling) of a pack of `o`.
+fn settle_phase(o: &PackOptions, phase: PackPhase) -> Settle {
     let e_ref = o.reference_energy();
-    let soft = o.soft_youngs_modulus;
-    let pour = Settle {
-        phase: PackPhase::Pour,
-        youngs_modulus: soft,
-        friction: 0.0,
-        restitution: o.pour_restitution,
-        gravity: o.gravity,
-        speed: o.fall_speed(),
-        min_time: (2.0 * o.initial_height() / o.gravity).sqrt(),
-        max_time: o.max_pour_time,
-        field: "max_pour_time",
-        threshold: o.pour_kinetic_ratio * e_ref,
-        force_tolerance: f64::INFINITY,
-    };
-    phases.push(settle(o, &pour, &mut state, progress)?.0);
-
-    // 3. Freeze: friction on, same stiffness, to rest.
-    let freeze = Settle {
-        phase: PackPhase::Freeze,
-        youngs_modulus: soft,
-        friction: o.friction,
-        restitution: o.restitution,
-        gravity: o.gravity,
-        speed: o.fall_speed(),
-        min_time: 0.0,
-        max_time: o.max_freeze_time,
-        field: "max_freeze_time",
-        threshold: o.freeze_kinetic_ratio * e_ref,
-        force_tolerance: f64::INFINITY,
-    };
-    phases.push(settle(o, &freeze, &mut state, progress)?.0);
-
-    // 4., 5. Separation and settling with friction at each stiffness of the ladder, the last
-    // the real one with the final thresholds.
-    let threshold = o.kinetic_ratio * e_ref;
-    let moduli = o.settle_moduli();
-    let mut last = (0.0, 0.0, 0.0);
-    for (k, &e) in moduli.iter().enumerate() {
-        let stage = k as u8 + 1;
-        let final_step = k + 1 == moduli.len();
-        phases.push(separate(o, stage, &mut state, progress)?);
-        let s = Settle {
-            phase: PackPhase::Settle(stage),
-            youngs_modulus: e,
+    match phase {
+        // Soft and frictionless, from rest, until landed and nearly at rest.
+        PackPhase::Pour => Settle {
+            phase,
+            youngs_modulus: o.soft_youngs_modulus,
+            friction: 0.0,
+            restitution: o.pour_restitution,
+            gravity: o.gravity,
+            speed: o.fall_speed(),
+            min_time: (2.0 * o.initial_height() / o.gravity).sqrt(),
+            max_time: o.max_pour_time,
+            field: "max_pour_time",
+            threshold: o.pour_kinetic_ratio * e_ref,
+            force_tolerance: f64::INFINITY,
+        },
+        // Friction on, same stiffness, to rest.
+        PackPhase::Freeze => Settle {
+            phase,
+            youngs_modulus: o.soft_youngs_modulus,
             friction: o.friction,
             restitution: o.restitution,
             gravity: o.gravity,
-            speed: o.settle_speed,
+            speed: o.fall_speed(),
             min_time: 0.0,
-            max_time: o.max_settle_time,
-            field: "max_settle_time",
-            threshold: if final_step { threshold } else { o.stage_kinetic_ratio * e_ref },
-            force_tolerance: o.force_tolerance,
-        };
-        let (report, end) = settle(o, &s, &mut state, progress)?;
-        phases.push(report);
-        last = end;
+            max_time: o.max_freeze_time,
+            field: "max_freeze_time",
+            threshold: o.freeze_kinetic_ratio * e_ref,
+            force_tolerance: f64::INFINITY,
+        },
+        // Settling with friction at each stiffness of the ladder, the last the real one
+        // with the final thresholds.
+        _ => {
+            let moduli = o.settle_moduli();
+            let stage = match phase {
+                PackPhase::Settle(k) => usize::from(k).clamp(1, moduli.len()),
+                _ => 1,
+            };
+            Settle {
+                phase,
+                youngs_modulus: moduli[stage - 1],
+                friction: o.friction,
+                restitution: o.restitution,
+                gravity: o.gravity,
+                speed: o.settle_speed,
+                min_time: 0.0,
+                max_time: o.max_settle_time,
+                field: "max_settle_time",
+                threshold: if stage == moduli.len() { o.kinetic_ratio * e_ref } else { o.stage_kinetic_ratio * e_ref },
+                force_tolerance: o.force_tolerance,
+            }
+        }
     }
-    let (kinetic_energy, max_speed, unbalanced_force) = last;
+}
 
-    let radii = vec![o.radius; n];
-    let m = measure(&state.position, &radii, o.container_radius, o.density);
-    let report = PackReport {
-        count: n,
-        mass: m.mass,
-        max_overlap_over_radius: m.max_pair_overlap.max(m.max_wall_overlap) / o.radius,
-        max_pair_overlap_over_radius: m.max_pair_overlap / o.radius,
-        max_wall_overlap_over_radius: m.max_wall_overlap / o.radius,
-        contacts: m.contacts,
-        kinetic_energy,
-        kinetic_threshold: threshold,
-        reference_energy: e_ref,
-        max_speed,
-        max_unbalanced_force: unbalanced_force,
-        fill_height: m.fill_height,
-        top_height: m.top_height,
-        volume_fraction: m.volume_fraction,
-        bulk_fraction: m.bulk_fraction,
-        core_fraction: m.core_fraction,
-        phases,
-        seconds: start.elapsed().as_secs_f64(),
-    };
-    Ok(Packing { positions: state.position, radii, options: o.clone(), report })
+impl PackJob {
+    fn run(mut self, control: &PackControl<'_>, progress: &mut dyn FnMut(PackProgress)) -> Result<Packing, PackError> {
+        let start = Instant::now();
+        let o = self.options.clone();
+        let sequence = phases(&o);
+        while self.phases.len() < sequence.len() {
+            let phase = sequence[self.phases.len()];
+            let (paused, seconds) = match self.paused.take() {
+                Some((p, s)) => (Some(p), s),
+                None => (None, 0.0),
+            };
+            let end = match phase {
+                PackPhase::Placement => {
+                    let t = Instant::now();
+                    let (position, tries) = place(&o, progress)?;
+                    let n = position.len();
+                    self.state = State { position, velocity: vec![[0.0; 3]; n], spin: vec![[0.0; 3]; n] };
+                    PhaseEnd::Done(PhaseReport {
+                        phase,
+                        youngs_modulus: 0.0,
+                        friction: 0.0,
+                        restitution: 0.0,
+                        steps: tries,
+                        dt: 0.0,
+                        simulated_time: 0.0,
+                        seconds: t.elapsed().as_secs_f64(),
+                        residual: 0.0,
+                        target: 0.0,
+                        max_unbalanced_force: f64::NAN,
+                        max_speed: 0.0,
+                    })
+                }
+                PackPhase::Separation(stage) => {
+                    let sweeps = match paused {
+                        Some(Paused::Separation(s)) => Some(s),
+                        _ => None,
+                    };
+                    separate(&o, stage, &mut self.state, sweeps, seconds, control, progress)?
+                }
+                _ => {
+                    let world = match paused {
+                        Some(Paused::Settle(w)) => Some(w),
+                        _ => None,
+                    };
+                    settle(&o, &settle_phase(&o, phase), &mut self.state, world, seconds, control, progress)?
+                }
+            };
+            let halt = match end {
+                PhaseEnd::Done(report) => {
+                    self.phases.push(report);
+                    control.interrupted() && self.phases.len() < sequence.len()
+                }
+                PhaseEnd::Paused(p, seconds, halt) => {
+                    self.paused = Some((p, seconds));
+                    halt
+                }
+            };
+            if let Some(path) = control.checkpoint.filter(|_| halt || control.checkpoint_every.is_some()) {
+                if self.phases.len() < sequence.len() {
+                    let before = self.seconds_before;
+                    self.seconds_before += start.elapsed().as_secs_f64();
+                    crate::checkpoint::write_bytes(path, &self.to_bytes())?;
+                    self.seconds_before = before;
+                }
+                if halt {
+                    let at = match &self.paused {
+                        Some((Paused::Settle(w), _)) => format!("{phase} at step {}", w.steps()),
+                        Some((Paused::Separation(s), _)) => format!("{phase} at sweep {}", s.sweeps),
+                        None => format!("after the {phase}"),
+                    };
+                    return Err(PackError::Halted { at, checkpoint: path.to_path_buf() });
+                }
+            }
+        }
+        let o = &self.options;
+        let n = self.state.position.len();
+        // The last settling's end: kinetic energy, largest speed, largest unbalanced force.
+        let last = self.phases.last().map_or((0.0, 0.0, 0.0), |r| (r.residual, r.max_speed, r.max_unbalanced_force));
+        let (kinetic_energy, max_speed, unbalanced_force) = last;
+        let radii = vec![o.radius; n];
+        let m = measure(&self.state.position, &radii, o.container_radius, o.density);
+        let report = PackReport {
+            count: n,
+            mass: m.mass,
+            max_overlap_over_radius: m.max_pair_overlap.max(m.max_wall_overlap) / o.radius,
+            max_pair_overlap_over_radius: m.max_pair_overlap / o.radius,
+            max_wall_overlap_over_radius: m.max_wall_overlap / o.radius,
+            contacts: m.contacts,
+            kinetic_energy,
+            kinetic_threshold: o.kinetic_ratio * o.reference_energy(),
+            reference_energy: o.reference_energy(),
+            max_speed,
+            max_unbalanced_force: unbalanced_force,
+            fill_height: m.fill_height,
+            top_height: m.top_height,
+            volume_fraction: m.volume_fraction,
+            bulk_fraction: m.bulk_fraction,
+            core_fraction: m.core_fraction,
+            phases: self.phases,
+            seconds: self.seconds_before + start.elapsed().as_secs_f64(),
+        };
+        Ok(Packing { positions: self.state.position, radii, options: self.options, report })
+    }
+
+    /// The checkpoint of the pack: kind, options (their hash is the fingerprint), output,
+    /// phases done, state, the phase in progress.
+    fn to_bytes(&self) -> Vec<u8> {
+        let mut options = Encoder::default();
+        encode_options(&mut options, &self.options);
+        let mut e = Encoder::default();
+        crate::job::JobKind::Pack.encode(&mut e);
+        e.bytes(&options.0);
+        e.str(&self.packing.to_string_lossy());
+        e.u64(self.phases.len() as u64);
+        for r in &self.phases {
+            let (code, stage) = match r.phase {
+                PackPhase::Placement => (0, 0),
+                PackPhase::Pour => (1, 0),
+                PackPhase::Freeze => (2, 0),
+                PackPhase::Separation(k) => (3, k),
+                PackPhase::Settle(k) => (4, k),
+            };
+            e.u64(code);
+            e.u64(u64::from(stage));
+            e.u64(r.steps);
+            [r.youngs_modulus, r.friction, r.restitution, r.dt, r.simulated_time, r.seconds, r.residual, r.target, r.max_unbalanced_force, r.max_speed]
+                .into_iter()
+                .for_each(|x| e.f64(x));
+        }
+        for v in [&self.state.position, &self.state.velocity, &self.state.spin] {
+            e.vec3s(v);
+        }
+        match &self.paused {
+            None => e.u64(0),
+            Some((Paused::Settle(world), seconds)) => {
+                e.u64(1);
+                let phase = phases(&self.options)[self.phases.len()];
+                let scene = settle_scene(&self.options, &settle_phase(&self.options, phase), &self.state);
+                e.bytes(&crate::checkpoint::to_bytes(world, &scene));
+                e.f64(*seconds);
+            }
+            Some((Paused::Separation(s), seconds)) => {
+                e.u64(2);
+                e.u32s(&s.pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+                e.u32s(&s.pairs.iter().map(|p| p.1).collect::<Vec<_>>());
+                e.f64s(&s.moved);
+                e.bool(s.rebuild);
+                e.u64(s.sweeps);
+                e.f64(*seconds);
+            }
+        }
+        e.f64(self.seconds_before);
+        crate::checkpoint::seal(fnv1a(&options.0), &e.0, &[])
+    }
+
+    /// The pack of `options` in the progress `d` holds (what [`PackJob::to_bytes`] wrote
+    /// after the options).
+    fn decode(options: PackOptions, d: &mut Decoder<'_>) -> Result<PackJob, String> {
+        let packing = PathBuf::from(d.str()?);
+        let sequence = phases(&options);
+        let done = d.count(13 * 8)?;
+        if done >= sequence.len() {
+            return Err(format!("{done} phases done of {}: nothing to resume", sequence.len()));
+        }
+        let mut reports = Vec::with_capacity(done);
+        for expected in &sequence[..done] {
+            let (code, stage, steps) = (d.u64()?, d.u64()?, d.u64()?);
+            let phase = match (code, u8::try_from(stage)) {
+                (0, Ok(0)) => PackPhase::Placement,
+                (1, Ok(0)) => PackPhase::Pour,
+                (2, Ok(0)) => PackPhase::Freeze,
+                (3, Ok(k)) => PackPhase::Separation(k),
+                (4, Ok(k)) => PackPhase::Settle(k),
+                _ => return Err(format!("unknown phase {code}/{stage}")),
+            };
+            if phase != *expected {
+                return Err(format!("phase {phase} where {expected} was due"));
+            }
+            let [youngs_modulus, friction, restitution, dt, simulated_time, seconds, residual, target, max_unbalanced_force, max_speed] =
+                [d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?];
+            reports.push(PhaseReport { phase, youngs_modulus, friction, restitution, steps, dt, simulated_time, seconds, residual, target, max_unbalanced_force, max_speed });
+        }
+        let state = State { position: d.vec3s()?, velocity: d.vec3s()?, spin: d.vec3s()? };
+        let n = if done == 0 { 0 } else { options.count };
+        let finite = |v: &[[f64; 3]]| v.iter().flatten().all(|x| x.is_finite());
+        if state.position.len() != n || state.velocity.len() != n || state.spin.len() != n {
+            return Err(format!("the state holds {} balls, the pack has {n}", state.position.len()));
+        }
+        if !(finite(&state.position) && finite(&state.velocity) && finite(&state.spin)) {
+            return Err("the state holds a non-finite number".into());
+        }
+        let phase = sequence[done];
+        let paused = match d.u64()? {
+            0 => None,
+            1 if matches!(phase, PackPhase::Pour | PackPhase::Freeze | PackPhase::Settle(_)) => {
+                let bytes = d.bytes()?;
+                let scene = settle_scene(&options, &settle_phase(&options, phase), &state);
+                let world_options = WorldOptions { threads: options.threads, energy_ledger: false, ..WorldOptions::default() };
+                let world = crate::checkpoint::from_bytes(bytes, &scene, world_options, Path::new("the phase's world")).map_err(|e| e.to_string())?;
+                Some((Paused::Settle(Box::new(world)), d.f64()?))
+            }
+            2 if matches!(phase, PackPhase::Separation(_)) => {
+                let (first, second, moved) = (d.u32s()?, d.u32s()?, d.f64s()?);
+                if first.len() != second.len() || moved.len() != n || first.iter().chain(&second).any(|&k| k as usize >= n) {
+                    return Err("the separation's pairs or displacements do not match the balls".into());
+                }
+                let sweeps = Sweeps { pairs: first.into_iter().zip(second).collect(), moved, rebuild: d.bool()?, sweeps: d.u64()? };
+                Some((Paused::Separation(sweeps), d.f64()?))
+            }
+            k => return Err(format!("in-phase state {k} for the phase {phase}")),
+        };
+        let seconds_before = d.f64()?;
+        Ok(PackJob { options, packing, phases: reports, state, paused, seconds_before })
+    }
+}
+
+/// Writes the options that shape the packing (every field but the thread count).
+fn encode_options(e: &mut Encoder, o: &PackOptions) {
+    e.u64(o.count as u64);
+    e.u64(o.seed);
+    for x in [
+        o.radius, o.container_radius, o.youngs_modulus, o.poisson_ratio, o.density, o.gravity, o.initial_fraction, o.soft_youngs_modulus,
+        o.pour_restitution, o.restitution, o.friction, o.steps_per_collision, o.settle_speed, o.pour_kinetic_ratio, o.freeze_kinetic_ratio,
+        o.kinetic_ratio, o.force_tolerance, o.separation_tolerance, o.max_pour_time, o.max_freeze_time, o.stage_kinetic_ratio, o.max_settle_time,
+    ] {
+        e.f64(x);
+    }
+    e.f64s(&o.intermediate_moduli);
+}
+
+/// Reads what [`encode_options`] wrote (one thread).
+fn decode_options(d: &mut Decoder<'_>) -> Result<PackOptions, String> {
+    let count = usize::try_from(d.u64()?).map_err(|_| "a ball count beyond this machine's".to_string())?;
+    let seed = d.u64()?;
+    let mut f = [0.0; 22];
+    for x in &mut f {
+        *x = d.f64()?;
+    }
+    let [radius, container_radius, youngs_modulus, poisson_ratio, density, gravity, initial_fraction, soft_youngs_modulus, pour_restitution, restitution, friction, steps_per_collision, settle_speed, pour_kinetic_ratio, freeze_kinetic_ratio, kinetic_ratio, force_tolerance, separation_tolerance, max_pour_time, max_freeze_time, stage_kinetic_ratio, max_settle_time] =
+        f;
+    let intermediate_moduli = d.f64s()?;
+    if !d.finished() {
+        return Err("bytes left after the pack options".into());
+    }
+    Ok(PackOptions {
+        count,
+        radius,
+        container_radius,
+        youngs_modulus,
+        poisson_ratio,
+        density,
+        gravity,
+        seed,
+        initial_fraction,
+        soft_youngs_modulus,
+        pour_restitution,
+        restitution,
+        friction,
+        steps_per_collision,
+        settle_speed,
+        pour_kinetic_ratio,
+        freeze_kinetic_ratio,
+        kinetic_ratio,
+        force_tolerance,
+        separation_tolerance,
+        max_pour_time,
+        max_freeze_time,
+        intermediate_moduli,
+        stage_kinetic_ratio,
+        max_settle_time,
+        threads: 1,
+    })
 }
 
 /// One dynamic phase: a settling under gravity in the container.
@@ -717,56 +1065,51 @@ struct Settle {
 /// phase may start at rest but out of equilibrium), and writes the final state back.
 /// Returns the phase report and the final kinetic energy (J), largest speed (m/s) and
 /// largest unbalanced force over the weight.
+///
+/// `resumed`: the phase's world where a checkpoint left it (and the phase's wall-clock
+/// seconds before). The phase stops early, returning [`PhaseEnd::Paused`], after a block of
+/// steps during which `control`'s interrupt was raised or which passed a multiple of its
+/// `checkpoint_every`.
 fn settle(
     o: &PackOptions,
     s: &Settle,
     state: &mut State,
+    resumed: Option<Box<World>>,
+    seconds_before: f64,
+    control: &PackControl<'_>,
     progress: &mut dyn FnMut(PackProgress),
-) -> Result<(PhaseReport, (f64, f64, f64)), PackError> {
+) -> Result<PhaseEnd, PackError> {
     let t0 = Instant::now();
     let phase = s.phase;
     let dt = o.dt(s.youngs_modulus, s.speed);
-    let material = Material::new("ball", s.youngs_modulus, o.poisson_ratio, o.density, s.restitution, s.friction);
-    let mut scene = Scene::new(dt, s.max_time, vec![material]);
-    scene.gravity = [0.0, 0.0, -s.gravity];
-    // 5 % of the diameter, as the scene default: the list lives ~s/(2 v Δt) steps.
-    scene.skin = 0.1 * o.radius;
-    for k in 0..state.position.len() {
-        scene.particles.push(ParticleSpec {
-            material: 0,
-            radius: o.radius,
-            position: state.position[k],
-            velocity: state.velocity[k],
-            angular_velocity: state.spin[k],
-        });
-    }
-    // The walls are of the balls' material: the container is "the same steel".
-    let axis = [0.0, 0.0, 1.0];
-    let cylinder = WallKind::Cylinder { point: [0.0; 3], axis, radius: o.container_radius, inside: true, length: f64::INFINITY };
-    scene.add_wall("container", cylinder, 0);
-    scene.add_wall("floor", WallKind::Plane { point: [0.0; 3], normal: axis }, 0);
-    if phase != PackPhase::Freeze {
-        scene.validate().map_err(|source| PackError::Scene { phase, source })?;
-    } else {
-        // The freeze starts from the pour's soft contacts, which overlap by up to a few per
-        // cent of R under the weight of the column, by design, while scenes refuse initial
-        // overlaps above MAX_INITIAL_OVERLAP (a guard against mistakes in scene files). So
-        // its settings are validated with one ball, and the state is checked to be finite.
-        let mut probe = scene.clone();
-        probe.particles.truncate(1);
-        probe.validate().map_err(|source| PackError::Scene { phase, source })?;
-        let finite = |v: &[[f64; 3]]| v.iter().all(|a| a.iter().all(|x| x.is_finite()));
-        if !(finite(&state.position) && finite(&state.velocity) && finite(&state.spin)) {
-            return Err(PackError::Diverged { phase });
+    let scene = settle_scene(o, s, state);
+    let mut world = match resumed {
+        Some(world) => world,
+        None => {
+            if phase != PackPhase::Freeze {
+                scene.validate().map_err(|source| PackError::Scene { phase, source })?;
+            } else {
+                // The freeze starts from the pour's soft contacts, which overlap by up to a few per
+                // cent of R under the weight of the column, by design, while scenes refuse initial
+                // overlaps above MAX_INITIAL_OVERLAP (a guard against mistakes in scene files). So
+                // its settings are validated with one ball, and the state is checked to be finite.
+                let mut probe = scene.clone();
+                probe.particles.truncate(1);
+                probe.validate().map_err(|source| PackError::Scene { phase, source })?;
+                let finite = |v: &[[f64; 3]]| v.iter().all(|a| a.iter().all(|x| x.is_finite()));
+                if !(finite(&state.position) && finite(&state.velocity) && finite(&state.spin)) {
+                    return Err(PackError::Diverged { phase });
+                }
+            }
+            let options = WorldOptions { threads: o.threads, energy_ledger: false, ..WorldOptions::default() };
+            Box::new(World::with_options(&scene, options))
         }
-    }
-    let options = WorldOptions { threads: o.threads, energy_ledger: false, ..WorldOptions::default() };
-    let mut world = World::with_options(&scene, options);
+    };
     let max_steps = (s.max_time / dt).ceil() as u64;
-    let mut steps = 0u64;
     let (mut ke, mut vmax) = kinetic(&world);
     let mut force = unbalanced(&world, s.gravity);
     loop {
+        let steps = world.steps();
         let done = steps > 0 && world.time() >= s.min_time && ke <= s.threshold && force <= s.force_tolerance;
         progress(PackProgress {
             phase,
@@ -791,17 +1134,25 @@ fn settle(
                 force_tolerance: s.force_tolerance,
             });
         }
+        let before = world.time();
         for _ in 0..CHECK_EVERY {
             world.step();
             if s.friction > 0.0 {
                 stop_spins(&mut world);
             }
         }
-        steps += CHECK_EVERY;
         (ke, vmax) = kinetic(&world);
         force = unbalanced(&world, s.gravity);
         if !(ke.is_finite() && force.is_finite()) {
             return Err(PackError::Diverged { phase });
+        }
+        if control.interrupted() {
+            return Ok(PhaseEnd::Paused(Paused::Settle(world), seconds_before + t0.elapsed().as_secs_f64(), true));
+        }
+        if let Some(every) = control.checkpoint_every.filter(|_| control.checkpoint.is_some()) {
+            if (world.time() / every).floor() > (before / every).floor() {
+                return Ok(PhaseEnd::Paused(Paused::Settle(world), seconds_before + t0.elapsed().as_secs_f64(), false));
+            }
         }
     }
     let p = &world.particles;
@@ -811,21 +1162,46 @@ fn settle(
         state.velocity[id] = [p.vx[k], p.vy[k], p.vz[k]];
         state.spin[id] = [p.wx[k], p.wy[k], p.wz[k]];
     }
-    let report = PhaseReport {
+    Ok(PhaseEnd::Done(PhaseReport {
         phase,
         youngs_modulus: s.youngs_modulus,
         friction: s.friction,
         restitution: s.restitution,
-        steps,
+        steps: world.steps(),
         dt,
         simulated_time: world.time(),
-        seconds: t0.elapsed().as_secs_f64(),
+        seconds: seconds_before + t0.elapsed().as_secs_f64(),
         residual: ke,
         target: s.threshold,
         max_unbalanced_force: force,
         max_speed: vmax,
-    };
-    Ok((report, (ke, vmax, force)))
+    }))
+}
+
+/// The scene of the dynamic phase `s` from `state` (the balls, the container of the balls'
+/// material).
+fn settle_scene(o: &PackOptions, s: &Settle, state: &State) -> Scene {
+    let dt = o.dt(s.youngs_modulus, s.speed);
+    let material = Material::new("ball", s.youngs_modulus, o.poisson_ratio, o.density, s.restitution, s.friction);
+    let mut scene = Scene::new(dt, s.max_time, vec![material]);
+    scene.gravity = [0.0, 0.0, -s.gravity];
+    // 5 % of the diameter, as the scene default: the list lives ~s/(2 v Δt) steps.
+    scene.skin = 0.1 * o.radius;
+    for k in 0..state.position.len() {
+        scene.particles.push(ParticleSpec {
+            material: 0,
+            radius: o.radius,
+            position: state.position[k],
+            velocity: state.velocity[k],
+            angular_velocity: state.spin[k],
+        });
+    }
+    // The walls are of the balls' material: the container is "the same steel".
+    let axis = [0.0, 0.0, 1.0];
+    let cylinder = WallKind::Cylinder { point: [0.0; 3], axis, radius: o.container_radius, inside: true, length: f64::INFINITY };
+    scene.add_wall("container", cylinder, 0);
+    scene.add_wall("floor", WallKind::Plane { point: [0.0; 3], normal: axis }, 0);
+    scene
 }
 
 /// Random sequential addition of `count` balls in the container below the initial height.
@@ -922,7 +1298,19 @@ fn kinetic(world: &World) -> (f64, f64) {
 /// centres by half the overlap each, in ascending pair order (Gauss–Seidel: later pairs see
 /// the moved balls), then pushes balls out of the floor and the cylinder, until the largest
 /// overlap found in a sweep is at most [`PackOptions::separation_tolerance`]` · R`.
-fn separate(o: &PackOptions, stage: u8, state: &mut State, progress: &mut dyn FnMut(PackProgress)) -> Result<PhaseReport, PackError> {
+///
+/// `resumed`: the sweeps' bookkeeping where a checkpoint left them (and the phase's
+/// wall-clock seconds before). The phase stops early, returning [`PhaseEnd::Paused`], after a
+/// sweep during which `control`'s interrupt was raised.
+fn separate(
+    o: &PackOptions,
+    stage: u8,
+    state: &mut State,
+    resumed: Option<Sweeps>,
+    seconds_before: f64,
+    control: &PackControl<'_>,
+    progress: &mut dyn FnMut(PackProgress),
+) -> Result<PhaseEnd, PackError> {
     let t0 = Instant::now();
     let phase = PackPhase::Separation(stage);
     let positions = &mut state.position[..];
@@ -935,10 +1323,8 @@ fn separate(o: &PackOptions, stage: u8, state: &mut State, progress: &mut dyn Fn
     // Pairs closer than 2R + margin; rebuilt once a ball may have moved margin/2, so that no
     // unlisted pair can overlap (the skin argument of the world's Verlet list).
     let margin = 0.05 * r;
-    let mut pairs = Vec::new();
-    let mut moved = vec![0.0f64; n];
-    let mut rebuild = true;
-    let mut sweeps = 0u64;
+    let Sweeps { mut pairs, mut moved, mut rebuild, mut sweeps } =
+        resumed.unwrap_or_else(|| Sweeps { pairs: Vec::new(), moved: vec![0.0f64; n], rebuild: true, sweeps: 0 });
     loop {
         if rebuild {
             pairs = close_pairs(positions, 2.0 * r + margin);
@@ -995,7 +1381,7 @@ fn separate(o: &PackOptions, stage: u8, state: &mut State, progress: &mut dyn Fn
             });
         }
         if finished {
-            return Ok(PhaseReport {
+            return Ok(PhaseEnd::Done(PhaseReport {
                 phase,
                 youngs_modulus: 0.0,
                 friction: 0.0,
@@ -1003,17 +1389,21 @@ fn separate(o: &PackOptions, stage: u8, state: &mut State, progress: &mut dyn Fn
                 steps: sweeps,
                 dt: 0.0,
                 simulated_time: 0.0,
-                seconds: t0.elapsed().as_secs_f64(),
+                seconds: seconds_before + t0.elapsed().as_secs_f64(),
                 residual: worst,
                 target: tolerance,
                 max_unbalanced_force: f64::NAN,
                 max_speed: 0.0,
-            });
+            }));
         }
         if sweeps >= MAX_SEPARATION_SWEEPS {
             return Err(PackError::Separation { overlap: worst, tolerance, sweeps });
         }
         sweeps += 1;
+        if control.interrupted() {
+            let seconds = seconds_before + t0.elapsed().as_secs_f64();
+            return Ok(PhaseEnd::Paused(Paused::Separation(Sweeps { pairs, moved, rebuild, sweeps }), seconds, true));
+        }
     }
 }
 

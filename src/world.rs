@@ -1117,6 +1117,12 @@ impl World {
     /// and options); checks that every column has the particle count and every slot is in range.
     pub(crate) fn decode_state(&mut self, d: &mut crate::checkpoint::Decoder<'_>) -> Result<(), String> {
         let n = self.particles.len();
+        // What the scene fixes for each particle, by stable id: the checkpoint must agree.
+        let fresh = self.particles.clone();
+        let mut slot_of_id = vec![0usize; n];
+        for (k, &id) in fresh.id.iter().enumerate() {
+            slot_of_id[id as usize] = k;
+        }
         let column = |d: &mut crate::checkpoint::Decoder<'_>, name: &str| -> Result<Vec<f64>, String> {
             let c = d.f64s()?;
             if c.len() != n {
@@ -1143,6 +1149,16 @@ impl World {
             match seen.get_mut(id as usize) {
                 Some(s) if !*s => *s = true,
                 _ => return Err(format!("particle id {id} is out of range or repeated")),
+            }
+        }
+        for k in 0..n {
+            let f = slot_of_id[p.id[k] as usize];
+            let same = p.material[k] == fresh.material[f]
+                && [(p.radius[k], fresh.radius[f]), (p.mass[k], fresh.mass[f]), (p.inv_mass[k], fresh.inv_mass[f]), (p.inv_inertia[k], fresh.inv_inertia[f])]
+                    .iter()
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+            if !same {
+                return Err(format!("particle {}: material, radius or mass differ from the scene's", p.id[k]));
             }
         }
         self.time = d.f64()?;

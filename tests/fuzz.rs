@@ -1,6 +1,9 @@
 //! Hostile inputs (issue 9, item 4): the checkpoint reader, the scene parser, the packing CSV
 //! reader and the STL reader on mutated valid inputs and arbitrary bytes never panic, and
-//! refuse what is not valid with an error (proptest; each case is a fresh mutation).
+//! refuse what is not valid with an error (proptest; each case is a fresh mutation). Mutated
+//! checkpoints are tried twice: as they are (the checksum refuses them) and sealed again with
+//! a fixed length and checksum, so that the decoders behind it meet the mutation (the world
+//! state, and a `granula run` job's section: scene, options, output records).
 
 use granula::checkpoint;
 use granula::scene::Material;
@@ -108,6 +111,98 @@ proptest! {
     }
 }
 
+/// Bytes of a checkpoint before its payload: magic (19), version (4), fingerprint (8),
+/// payload length (8) (`granula::checkpoint`).
+const HEADER: usize = 19 + 4 + 8 + 8;
+
+/// `bytes` (a valid checkpoint) with its payload mutated by `edits` and then sealed again:
+/// the length and checksum fixed, so that the mutation reaches the decoders behind them.
+fn mutate_sealed(bytes: &[u8], edits: &[(u8, usize, u8)]) -> Vec<u8> {
+    let payload = mutate(&bytes[HEADER..bytes.len() - 8], edits);
+    let mut out = bytes[..HEADER - 8].to_vec();
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&payload);
+    let checksum = checkpoint::fnv1a(&out);
+    out.extend_from_slice(&checksum.to_le_bytes());
+    out
+}
+
+/// A frictional two-ball scene with a plane, for the job checkpoints.
+fn job_scene() -> Scene {
+    let mut scene = small_scene();
+    scene.t_end = 3e-7;
+    scene.add_wall("floor", granula::scene::WallKind::Plane { point: [0.0, -1.0005e-3, 0.0], normal: [0.0, 1.0, 0.0] }, 0);
+    scene.validate().expect("valid");
+    scene
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// A payload mutated behind a valid checksum (a bug or a hostile file, not a disk error)
+    /// is decoded without a panic; what is accepted steps without a panic.
+    #[test]
+    fn sealed_mutated_world_states_never_panic(edits in proptest::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..4)) {
+        let scene = small_scene();
+        let mut world = World::new(&scene);
+        for _ in 0..20 {
+            world.step();
+        }
+        let mutated = mutate_sealed(&checkpoint::to_bytes(&world, &scene), &edits);
+        if let Ok(mut w) = checkpoint::from_bytes(&mutated, &scene, WorldOptions::default(), std::path::Path::new("fuzz.ckpt")) {
+            for _ in 0..20 {
+                w.step();
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// A `granula run` job checkpoint whose job section or state is mutated behind a valid
+    /// checksum: `run::resume` refuses it or runs it to its end, never panics.
+    #[test]
+    fn sealed_mutated_job_checkpoints_never_panic(edits in proptest::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..4), case in 0u32..1_000_000) {
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-job-{case}"));
+        let _ = std::fs::remove_dir_all(&dir);
+        let control = granula::job::Control { stop_at: Some(12), ..Default::default() };
+        let stopped = granula::run::run_with(&job_scene(), &dir, WorldOptions::default(), &control);
+        prop_assert!(matches!(stopped, Err(granula::run::RunError::Halted(_))));
+        let path = dir.join("checkpoint.bin");
+        let bytes = std::fs::read(&path).expect("checkpoint");
+        std::fs::write(&path, mutate_sealed(&bytes, &edits)).expect("write");
+        let _ = granula::run::resume(&path, None, 1, &granula::job::Control::default());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The same for a `granula impact` job (its section adds the impact's options, the
+    /// snapshots' progress and the head and shaft forces so far).
+    #[test]
+    fn sealed_mutated_impact_checkpoints_never_panic(edits in proptest::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..4), case in 0u32..1_000_000) {
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-impact-{case}"));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("dir");
+        let packing = dir.join("packing.csv");
+        let rows: Vec<String> = granula::packing::fcc_block(27, 1e-3, 0.01, 0.001, 3).iter().map(|c| format!("{},{},{},1e-3", c[0] - 2e-3, c[1] - 2e-3, c[2])).collect();
+        std::fs::write(&packing, format!("x,y,z,radius\n{}\n", rows.join("\n"))).expect("packing");
+        let options = granula::impact::ImpactOptions { packing, t_end: 6e-7, ..Default::default() };
+        let control = granula::job::Control { stop_at: Some(12), ..Default::default() };
+        let out = dir.join("out");
+        let stopped = granula::impact::benchmark_with(&options, &out, WorldOptions::default(), &[3e-7], &control, &mut |_, _| {});
+        prop_assert!(matches!(stopped, Err(granula::impact::ImpactError::Halted(_))), "{:?}", stopped.err());
+        let path = out.join("checkpoint.bin");
+        let bytes = std::fs::read(&path).expect("checkpoint");
+        std::fs::write(&path, mutate_sealed(&bytes, &edits)).expect("write");
+        let _ = granula::impact::resume(&path, None, 1, &granula::job::Control::default(), &mut |_, _| {});
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
@@ -137,4 +232,49 @@ fn deeply_nested_toml_is_refused() {
     let depth = 100_000;
     let text = format!("[simulation]\ndt = {}1{}\nt_end = 1.0\n", "[".repeat(depth), "]".repeat(depth));
     assert!(Scene::from_toml(&text, std::path::Path::new(".")).is_err());
+}
+
+/// Found by `sealed_mutated_world_states_never_panic`: a material index out of the scene's
+/// range in the state (here set in the material column of a two-particle checkpoint: after
+/// the empty job section, 19 columns of `f64`, then the `u16` column) is refused, not looked up.
+#[test]
+fn a_state_whose_materials_disagree_with_the_scene_is_refused() {
+    let scene = small_scene();
+    let world = World::new(&scene);
+    let bytes = checkpoint::to_bytes(&world, &scene);
+    let column = HEADER + 8 + 19 * (8 + 8 * 2);
+    assert_eq!(&bytes[column..column + 8], &2u64.to_le_bytes(), "the material column's length");
+    let mut payload_edit = bytes.clone();
+    payload_edit[column + 8] = 7;
+    let body = payload_edit.len() - 8;
+    let checksum = checkpoint::fnv1a(&payload_edit[..body]);
+    payload_edit[body..].copy_from_slice(&checksum.to_le_bytes());
+    match checkpoint::from_bytes(&payload_edit, &scene, WorldOptions::default(), std::path::Path::new("m.ckpt")) {
+        Err(checkpoint::CheckpointError::Invalid { problem, .. }) => assert!(problem.contains("material, radius or mass differ"), "{problem}"),
+        other => panic!("accepted or wrong error: {:?}", other.map(|w| w.steps())),
+    }
+}
+
+/// Found by `sealed_mutated_world_states_never_panic`: a sphere 1e20 m away made the cell
+/// grid's count of cells along an axis overflow (to zero cells) in the neighbour search; the
+/// grid now coarsens, and the collision near the origin goes on as without the far sphere.
+#[test]
+fn a_sphere_flung_far_away_does_not_overflow_the_cell_grid() {
+    let near = small_scene();
+    let mut far = near.clone();
+    far.add_particle(0, 1e-3, [1e20, 0.0, 0.0], [0.0; 3]);
+    let (mut a, mut b) = (World::new(&near), World::new(&far));
+    for _ in 0..60 {
+        a.step();
+        b.step();
+    }
+    assert_eq!(b.contacts().0, 1, "the two balls near the origin collide");
+    let state = |w: &World, id: u32| {
+        let p = &w.particles;
+        let k = p.id.iter().position(|&i| i == id).expect("id");
+        (p.position(k), [p.vx[k], p.vy[k], p.vz[k]])
+    };
+    for id in [0, 1] {
+        assert_eq!(state(&a, id), state(&b, id), "ball {id} moved differently with a far sphere in the scene");
+    }
 }

@@ -225,3 +225,56 @@ fn pack_regenerates_the_committed_packing() {
     std::fs::remove_dir_all(&dir).ok();
     assert!(same, "the regenerated packing differs from assets/packing_400g.csv");
 }
+
+/// Issue 9: a pack interrupted in every kind of phase (after the placement, within the pour,
+/// within a separation, within both settlings), with periodic checkpoints on the way, and
+/// resumed from its checkpoint each time (1 and 2 threads alternately) forms the packing of
+/// the uninterrupted pack, bit for bit, with the same phases.
+#[test]
+fn a_pack_interrupted_in_every_phase_and_resumed_is_bitwise_the_straight_pack() {
+    use granula::pack::{pack_with, resume, PackControl, PackPhase, PackProgress};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let o = small();
+    let straight = pack(&o, &mut |_| {}).expect("pack");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("pack-resume");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let checkpoint = dir.join("packing.checkpoint.bin");
+    let _ = std::fs::remove_file(&checkpoint);
+    // Where each piece is interrupted (the flag is raised from the progress report).
+    let stops: [fn(&PackProgress) -> bool; 5] = [
+        |p| p.phase == PackPhase::Placement && p.finished,
+        |p| p.phase == PackPhase::Pour && p.done >= 500,
+        |p| p.phase == PackPhase::Separation(1),
+        |p| p.phase == PackPhase::Settle(1) && p.done >= 200,
+        |p| p.phase == PackPhase::Settle(2) && p.done >= 100,
+    ];
+    let mut halts = Vec::new();
+    let mut piece = 0;
+    let packing = loop {
+        let flag = AtomicBool::new(false);
+        let control = PackControl { checkpoint: Some(&checkpoint), packing: None, checkpoint_every: Some(2e-3), interrupt: Some(&flag) };
+        let stop = stops.get(piece).copied();
+        let mut progress = |p: PackProgress| {
+            if stop.is_some_and(|f| f(&p)) {
+                flag.store(true, Ordering::Relaxed);
+            }
+        };
+        let result = if piece == 0 {
+            pack_with(&o, &control, &mut progress)
+        } else {
+            resume(&checkpoint, 1 + piece % 2, &control, &mut progress).map(|(p, _)| p)
+        };
+        match result {
+            Err(PackError::Halted { at, .. }) => halts.push(at),
+            other => break other.expect("the last piece finishes"),
+        }
+        piece += 1;
+    };
+    assert_eq!(halts.len(), stops.len(), "every piece stops where asked: {halts:?}");
+    assert!(halts[0].contains("after the placement") && halts[2].contains("separation") && halts[2].contains("sweep 1"), "{halts:?}");
+    let bits = |p: &Packing| p.positions.iter().flat_map(|c| c.map(f64::to_bits)).collect::<Vec<_>>();
+    assert_eq!(bits(&packing), bits(&straight), "the resumed pack differs");
+    let phases = |p: &Packing| p.report.phases.iter().map(|q| (q.phase, q.steps, q.residual.to_bits(), q.max_speed.to_bits())).collect::<Vec<_>>();
+    assert_eq!(phases(&packing), phases(&straight));
+    assert_eq!(packing.report.fill_height.to_bits(), straight.report.fill_height.to_bits());
+}
