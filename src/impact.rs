@@ -527,16 +527,12 @@ pub fn benchmark_with(
 /// run ([`crate::run::resume`] explains the outputs' restoration). `control.checkpoint_every`
 /// defaults to the interrupted run's.
 pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &Control<'_>, progress: &mut dyn FnMut(u64, u64)) -> Result<serde_json::Value, ImpactError> {
-    use crate::checkpoint::CheckpointError;
     use crate::job::JobKind;
-    let bytes = std::fs::read(checkpoint).map_err(|source| CheckpointError::Io { path: checkpoint.to_path_buf(), source })?;
+    let bytes = crate::job::read_file(checkpoint)?;
     let opened = crate::checkpoint::open(&bytes, checkpoint)?;
     let bad = |problem: String| ImpactError::from(crate::job::invalid(checkpoint, problem));
     let mut d = Decoder::new(opened.job);
-    match JobKind::decode(&mut d).map_err(bad)? {
-        JobKind::Impact => {}
-        kind => return Err(bad(format!("a checkpoint of a {kind:?} job, not of `granula impact`"))),
-    }
+    crate::job::expect_kind(&mut d, JobKind::Impact).map_err(bad)?;
     let scene = crate::job::decode_scene(&mut d).map_err(bad)?;
     let options = decode_options(&mut d).map_err(bad)?;
     let rod = match scene.walls.as_slice() {
@@ -545,7 +541,7 @@ pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &C
     };
     let world_options = crate::job::decode_options(&mut d, threads).map_err(bad)?;
     let every = d.option_u64().map_err(bad)?;
-    let from = checkpoint.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let from = crate::job::checkpoint_dir(checkpoint);
     let out = out.unwrap_or(from);
     let snapshots = Snapshots::decode(out, rod, options.velocity, &mut d).map_err(bad)?;
     let world = opened.world(&scene, world_options)?;
@@ -564,11 +560,7 @@ pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &C
 fn prepare(out: &Path) -> Result<(), ImpactError> {
     use crate::output::AtPath;
     std::fs::create_dir_all(out).at(out)?;
-    let summary_path = out.join("summary.json");
-    match std::fs::remove_file(&summary_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e).at(&summary_path)?,
-        _ => Ok(()),
-    }
+    Ok(crate::output::remove_summary(out)?)
 }
 
 fn encode_options(e: &mut Encoder, o: &ImpactOptions) {

@@ -70,7 +70,7 @@ impl JobKind {
 /// runs and impacts begin with them; a pack has a scene per phase: `None`), the header and
 /// checksum verified.
 pub fn peek(path: &Path) -> Result<(JobKind, Option<Scene>), crate::checkpoint::CheckpointError> {
-    let bytes = std::fs::read(path).map_err(|source| crate::checkpoint::CheckpointError::Io { path: path.to_path_buf(), source })?;
+    let bytes = read_file(path)?;
     let opened = crate::checkpoint::open(&bytes, path)?;
     if opened.job.is_empty() {
         return Err(invalid(path, "a bare world's checkpoint (no job section): it was written by the library, read it with granula::checkpoint::read".into()));
@@ -82,6 +82,25 @@ pub fn peek(path: &Path) -> Result<(JobKind, Option<Scene>), crate::checkpoint::
     }
     let scene = decode_scene(&mut d).map_err(|problem| invalid(path, problem))?;
     Ok((kind, Some(scene)))
+}
+
+/// Reads `kind` at the start of a job section, refusing another kind.
+pub fn expect_kind(d: &mut Decoder<'_>, kind: JobKind) -> Result<(), String> {
+    let found = JobKind::decode(d)?;
+    if found != kind {
+        return Err(format!("a checkpoint of a {found:?} job, not of {kind:?}"));
+    }
+    Ok(())
+}
+
+/// The bytes of the checkpoint file at `path`.
+pub fn read_file(path: &Path) -> Result<Vec<u8>, crate::checkpoint::CheckpointError> {
+    std::fs::read(path).map_err(|source| crate::checkpoint::CheckpointError::Io { path: path.to_path_buf(), source })
+}
+
+/// The directory of the checkpoint file `checkpoint`: where its job's outputs are.
+pub fn checkpoint_dir(checkpoint: &Path) -> &Path {
+    checkpoint.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
 }
 
 /// The error for a checkpoint at `path` whose job section is unusable.

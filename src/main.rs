@@ -429,7 +429,7 @@ fn resume(checkpoint: &std::path::Path, out: Option<&std::path::Path>, threads: 
     use granula::job::JobKind;
     let (kind, scene) = granula::job::peek(checkpoint)?;
     install_interrupt_handler()?;
-    let dir = || out.map_or_else(|| checkpoint.parent().unwrap_or(std::path::Path::new(".")).to_path_buf(), std::path::Path::to_path_buf);
+    let dir = || out.unwrap_or(granula::job::checkpoint_dir(checkpoint)).to_path_buf();
     match (kind, scene) {
         (JobKind::Pack, _) => {
             if checkpointing.stop_at.is_some() {

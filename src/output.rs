@@ -160,6 +160,16 @@ pub fn restore(records: &[OutputRecord], from: &Path, to: &Path) -> Result<(), R
     Ok(())
 }
 
+/// Removes `summary.json` from `out`, if there: a summary from an earlier run must not make
+/// the directory look complete while a new run writes into it.
+pub fn remove_summary(out: &Path) -> Result<(), OutputError> {
+    let path = out.join("summary.json");
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e).at(&path),
+        _ => Ok(()),
+    }
+}
+
 /// Header of `walls.csv`: `t`, then `PART.fx,PART.fy,PART.fz` per wall part.
 pub fn walls_header(parts: &[String]) -> String {
     let mut h = String::from("t");

@@ -631,14 +631,11 @@ pub fn pack_with(options: &PackOptions, control: &PackControl<'_>, progress: &mu
 /// packing does not depend on them); returns the packing and the file the interrupted pack
 /// was to write it to.
 pub fn resume(checkpoint: &Path, threads: usize, control: &PackControl<'_>, progress: &mut dyn FnMut(PackProgress)) -> Result<(Packing, PathBuf), PackError> {
-    let bytes = std::fs::read(checkpoint).map_err(|source| PackError::Checkpoint(CheckpointError::Io { path: checkpoint.to_path_buf(), source }))?;
+    let bytes = crate::job::read_file(checkpoint)?;
     let opened = crate::checkpoint::open(&bytes, checkpoint)?;
     let bad = |problem: String| PackError::Checkpoint(crate::job::invalid(checkpoint, problem));
     let mut d = Decoder::new(opened.job);
-    match crate::job::JobKind::decode(&mut d).map_err(bad)? {
-        crate::job::JobKind::Pack => {}
-        kind => return Err(bad(format!("a checkpoint of a {kind:?} job, not of `granula pack`"))),
-    }
+    crate::job::expect_kind(&mut d, crate::job::JobKind::Pack).map_err(bad)?;
     let at = d.bytes().map_err(bad)?;
     if fnv1a(at) != opened.fingerprint() {
         return Err(bad("the options do not match the fingerprint".into()));

@@ -7,7 +7,7 @@ use serde_json::json;
 
 use crate::checkpoint::{CheckpointError, Decoder, Encoder};
 use crate::job::{self, After, Control, Halted, JobKind};
-use crate::output::{energy_row, walls_header, write_json_atomic, write_particles, write_state, AtPath, Csv, OutputError, OutputRecord, RestoreError, ENERGY_HEADER};
+use crate::output::{energy_row, remove_summary, walls_header, write_json_atomic, write_particles, write_state, AtPath, Csv, OutputError, OutputRecord, RestoreError, ENERGY_HEADER};
 use crate::scales::Scales;
 use crate::scene::Scene;
 use crate::watch::{Guardian, Instability, Watch};
@@ -89,14 +89,11 @@ pub fn run_with(scene: &Scene, out: &Path, options: WorldOptions, control: &Cont
 /// `out`), the world is restored, and the run goes on as [`run_with`] would have, bit for bit.
 /// `control.checkpoint_every` defaults to the interrupted run's.
 pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &Control<'_>) -> Result<RunSummary, RunError> {
-    let bytes = std::fs::read(checkpoint).map_err(|source| CheckpointError::Io { path: checkpoint.to_path_buf(), source })?;
+    let bytes = job::read_file(checkpoint)?;
     let opened = crate::checkpoint::open(&bytes, checkpoint)?;
     let bad = |problem: String| RunError::from(job::invalid(checkpoint, problem));
     let mut d = Decoder::new(opened.job);
-    match JobKind::decode(&mut d).map_err(bad)? {
-        JobKind::Run => {}
-        kind => return Err(bad(format!("a checkpoint of a {kind:?} job, not of `granula run`"))),
-    }
+    job::expect_kind(&mut d, JobKind::Run).map_err(bad)?;
     let scene = job::decode_scene(&mut d).map_err(bad)?;
     let options = job::decode_options(&mut d, threads).map_err(bad)?;
     let every = d.option_u64().map_err(bad)?;
@@ -108,7 +105,7 @@ pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &C
         return Err(bad("the job section does not hold a run's outputs".into()));
     }
     let world = opened.world(&scene, options)?;
-    let from = checkpoint.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let from = job::checkpoint_dir(checkpoint);
     let out = out.unwrap_or(from);
     crate::output::restore(&[csvs.as_slice(), finished.as_slice()].concat(), from, out)?;
     remove_summary(out)?;
@@ -118,15 +115,6 @@ pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &C
     let control = Control { checkpoint_every: control.checkpoint_every.or(every), ..*control };
     let job = RunJob { scene: &scene, options, parts: part_names(&scene), walls_csv, energy_csv, finished, guardian, seconds_before, checkpoint_every: control.checkpoint_every };
     job.advance(out, world, &control)
-}
-
-/// A summary from an earlier run must not make the directory look complete.
-fn remove_summary(out: &Path) -> Result<(), OutputError> {
-    let path = out.join("summary.json");
-    match std::fs::remove_file(&path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e).at(&path),
-        _ => Ok(()),
-    }
 }
 
 fn part_names(scene: &Scene) -> Vec<String> {
