@@ -281,6 +281,14 @@ fn pack(
 }
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so printing to a closed pipe (`granula impact | head -1`) would
+    // panic; a command-line tool ends quietly instead, as C tools do. Every output file is
+    // complete before the lines that reach stdout are printed.
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition at start-up, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     match run() {
         Ok(code) => code,
         Err(e) => {
