@@ -1,6 +1,7 @@
 //! Checkpoints (issue 9, library part): a frictional dense impact run N steps straight and
 //! N/2 steps + checkpoint file + a world read back from it + N/2 steps end bitwise equal
-//! (state, wall forces every step, energies), with 1 and 2 threads; truncated, bit-flipped,
+//! (state, wall forces every step, energies), with 1 and 2 threads, and when continued with
+//! another kernel variant, lane width and thread count; truncated, bit-flipped,
 //! foreign and other-scene checkpoints are refused with a message saying which; a failed
 //! write leaves the previous checkpoint readable.
 
@@ -67,6 +68,34 @@ fn resumed_run_is_bitwise_the_uninterrupted_run() {
         }
         same_state(&straight, &resumed);
         assert!(resumed.list_stats().builds > 2 && resumed.list_stats().resorts > 1, "the run should rebuild and re-sort: {:?}", resumed.list_stats());
+    }
+}
+
+/// A checkpoint of the narrowest kernel variant in lanes of 4 on one thread, continued with
+/// the general variant in lanes of 8 on two threads (or the reverse), ends bitwise as the
+/// straight run: the variant, the lane width and the thread count change no bit.
+#[test]
+fn resumed_with_another_variant_width_and_thread_count_is_bitwise_the_same() {
+    use granula::kernels::simd::{Variant, Width};
+    let scene = impact_scene();
+    let steps = scene.steps();
+    let narrow = WorldOptions { threads: 1, ..WorldOptions::default() };
+    let general = WorldOptions { threads: 2, lanes: Width::X8, variant: Some(Variant::GENERAL), ..WorldOptions::default() };
+    let mut straight = World::with_options(&scene, narrow);
+    for _ in 0..steps {
+        straight.step();
+    }
+    assert_ne!(straight.variant(), Variant::GENERAL, "the scene should allow a narrower variant");
+    for (first, second) in [(narrow, general), (general, narrow)] {
+        let mut half = World::with_options(&scene, first);
+        for _ in 0..steps / 2 {
+            half.step();
+        }
+        let mut resumed = checkpoint::from_bytes(&checkpoint::to_bytes(&half, &scene), &scene, second, std::path::Path::new("mem.ckpt")).expect("read");
+        for _ in steps / 2..steps {
+            resumed.step();
+        }
+        same_state(&straight, &resumed);
     }
 }
 
