@@ -273,9 +273,85 @@ pub fn share(n: usize, parts: usize, t: usize, align: usize) -> Range<usize> {
     cut(t)..cut(t + 1)
 }
 
+/// Shares of a phase's items per member that follow the members' measured times: a phase
+/// whose items cost unequal work (contacts against candidates found apart, a range that must
+/// also scan the items before it) gives each member the share it finished in about the same
+/// time as the others. Only for phases whose results do not depend on where the items are
+/// cut (each item, or each fixed block, computed on its own): the cuts follow wall-clock
+/// times, which no run repeats.
+#[derive(Clone, Debug, Default)]
+pub struct Balance {
+    /// Fraction of the items per member; they sum to 1.
+    shares: Vec<f64>,
+}
+
+/// Smallest share a member keeps, so that its time stays measurable.
+const MIN_SHARE: f64 = 0.02;
+
+impl Balance {
+    /// Where member `t` of `parts` starts and ends in `0..n`, cut at multiples of `align`
+    /// (equal shares until [`Balance::update`] has times).
+    pub fn cut(&self, n: usize, parts: usize, t: usize, align: usize) -> Range<usize> {
+        if self.shares.len() != parts {
+            return share(n, parts, t, align);
+        }
+        let chunks = n.div_ceil(align);
+        let at = |t: usize| {
+            let before: f64 = self.shares[..t].iter().sum();
+            if t == parts { n } else { (((before * chunks as f64).round() as usize) * align).min(n) }
+        };
+        at(t)..at(t + 1)
+    }
+
+    /// Moves the shares toward equal times, from the members' `seconds` for their shares
+    /// (halfway in the logarithm per update: noisy times are averaged over a few steps).
+    pub fn update(&mut self, seconds: &[f64]) {
+        let parts = seconds.len();
+        if self.shares.len() != parts {
+            self.shares = vec![1.0 / parts as f64; parts];
+        }
+        if parts < 2 || seconds.iter().any(|&s| !(s > 0.0)) {
+            return;
+        }
+        let mean = seconds.iter().sum::<f64>() / parts as f64;
+        for (share, &s) in self.shares.iter_mut().zip(seconds) {
+            *share = (*share * (mean / s).sqrt()).max(MIN_SHARE);
+        }
+        let total: f64 = self.shares.iter().sum();
+        self.shares.iter_mut().for_each(|s| *s /= total);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn balanced_cuts_cover_the_items_and_follow_the_times() {
+        let mut b = Balance::default();
+        for parts in 1..5 {
+            b.update(&vec![1.0; parts]);
+            for n in [0, 1, 7, 1000] {
+                let cuts: Vec<_> = (0..parts).map(|t| b.cut(n, parts, t, 4)).collect();
+                assert_eq!(cuts.first().map(|c| c.start), Some(0));
+                assert_eq!(cuts.last().map(|c| c.end), Some(n));
+                assert!(cuts.windows(2).all(|w| w[0].end == w[1].start), "{cuts:?}");
+            }
+        }
+        // Member 1 takes three times as long for the same share: its share shrinks until the
+        // times (proportional to the shares here) agree, at a quarter of the items.
+        let mut b = Balance::default();
+        for _ in 0..60 {
+            let s = (b.cut(1000, 2, 0, 1).len() as f64, b.cut(1000, 2, 1, 1).len() as f64);
+            b.update(&[s.0.max(1.0), 3.0 * s.1.max(1.0)]);
+        }
+        let first = b.cut(1000, 2, 0, 1).len();
+        assert!((740..=760).contains(&first), "member 0 holds {first} of 1000");
+        // A member that reports no time keeps the shares as they are.
+        let before = b.cut(1000, 2, 0, 1);
+        b.update(&[1.0, 0.0]);
+        assert_eq!(b.cut(1000, 2, 0, 1), before);
+    }
 
     #[test]
     fn every_member_runs_once_per_broadcast() {

@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use crate::neighbour::{contact_key, CellSearch, ContactList, Spheres};
 use crate::scene::Scene;
-use crate::team::{share, Disjoint, Team};
+use crate::team::{share, Balance, Disjoint, Team};
 
 /// Cumulative energy bookkeeping, J (MODEL.md conventions; `energy.csv` columns).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -261,6 +261,11 @@ pub struct World {
     team: Option<Arc<Team>>,
     /// Slot where each accumulation range starts (one range per thread).
     range_starts: Vec<usize>,
+    /// The members' shares of the contact stage's blocks and of the accumulation's pairs,
+    /// following their times (neither result depends on the cuts), and those times.
+    kernel_balance: Balance,
+    accumulate_balance: Balance,
+    member_seconds: Vec<f64>,
     /// Per chunk of [`CHUNK`]: the gravity work of its particles, or its woken candidates.
     chunk_sums: Vec<f64>,
     chunk_counts: Vec<usize>,
@@ -417,6 +422,9 @@ impl World {
             body_force: None,
             team: Some(resolved_threads(options.threads)).filter(|&t| t > 1).map(|t| Arc::new(Team::new(t))),
             range_starts: Vec::new(),
+            kernel_balance: Balance::default(),
+            accumulate_balance: Balance::default(),
+            member_seconds: Vec::new(),
             chunk_sums: Vec::new(),
             chunk_counts: Vec::new(),
             member_max: Vec::new(),
@@ -913,6 +921,8 @@ impl World {
         if self.lane_scratch.len() < members {
             self.lane_scratch.resize(members, LaneScratch::default());
         }
+        self.member_seconds.clear();
+        self.member_seconds.resize(members, 0.0);
         // Each member: the awake candidates of its blocks gathered from the list (their
         // entries lie in a range of the list of its own: the awake indices ascend), and their
         // forces.
@@ -929,9 +939,11 @@ impl World {
             let scratch = Disjoint::new(&mut self.lane_scratch[..]);
             let (records, laws) = (&self.records, &self.laws);
             let (variant, width) = (self.variant, self.options.lanes);
+            let (balance, seconds) = (&self.kernel_balance, Disjoint::new(&mut self.member_seconds[..]));
             let stage = |t: usize| {
+                let clock = Instant::now();
                 let (mine, a) = if simd_kernel {
-                    let mine = share(blocks, members, t, 1);
+                    let mine = balance.cut(blocks, members, t, 1);
                     let a = (mine.start * KERNEL_BLOCK).min(n_awake)..(mine.end * KERNEL_BLOCK).min(n_awake);
                     (mine, a)
                 } else {
@@ -961,11 +973,17 @@ impl World {
                         *tally = simd::pair_forces_variant(variant, width, records, &first[block.clone()], &second[block.clone()], laws, &mut springs[block], spring_dt, scratch, these);
                     }
                 }
+                // SAFETY: each member writes its own entry.
+                let slot = unsafe { seconds.range(t..t + 1) };
+                slot[0] = clock.elapsed().as_secs_f64();
             };
             match (simd_kernel, team) {
                 (true, Some(team)) => team.broadcast(&stage),
                 _ => stage(0),
             }
+        }
+        if simd_kernel {
+            self.kernel_balance.update(&self.member_seconds);
         }
         self.pair_tally = if simd_kernel {
             tree_sum(&self.block_tallies)
@@ -1043,7 +1061,7 @@ impl World {
         starts.clear();
         starts.push(0);
         for t in 1..members {
-            if let Some(&slot) = first.get(first.len() * t / members) {
+            if let Some(&slot) = first.get(self.accumulate_balance.cut(first.len(), members, t, 1).start) {
                 let slot = slot as usize;
                 if slot > *starts.last().unwrap_or(&0) && slot < n {
                     starts.push(slot);
@@ -1055,7 +1073,11 @@ impl World {
         let Particles { fx, fy, fz, tx, ty, tz, radius, .. } = &mut self.particles;
         let sums = [fx, fy, fz, tx, ty, tz].map(|c| Disjoint::new(&mut c[..n]));
         let radius = &radius[..n];
+        self.member_seconds.clear();
+        self.member_seconds.resize(members, 0.0);
+        let seconds = Disjoint::new(&mut self.member_seconds[..]);
         team.broadcast(&|t| {
+            let clock = Instant::now();
             let Some(&lo) = starts.get(t).filter(|_| t + 1 < starts.len()) else {
                 return;
             };
@@ -1064,7 +1086,14 @@ impl World {
             let [fx, fy, fz, tx, ty, tz] = sums.each_ref().map(|c| unsafe { c.range(r.clone()) });
             let own = first.partition_point(|&i| (i as usize) < lo);
             reference::scatter_pairs_range(lo, ForceSums { fx, fy, fz, tx, ty, tz }, &radius[r], first, second, f, own);
+            // SAFETY: each member writes its own entry.
+            let slot = unsafe { seconds.range(t..t + 1) };
+                slot[0] = clock.elapsed().as_secs_f64();
         });
+        // A range left empty (equal starts) reports no time and keeps its share.
+        if starts.len() == members + 1 {
+            self.accumulate_balance.update(&self.member_seconds);
+        }
     }
 }
 
