@@ -940,6 +940,7 @@ impl World {
             let (records, laws) = (&self.records, &self.laws);
             let (variant, width) = (self.variant, self.options.lanes);
             let (balance, seconds) = (&self.kernel_balance, Disjoint::new(&mut self.member_seconds[..]));
+            let (horizons, p, travel) = (Disjoint::new(&mut self.horizons[..len]), &self.particles, &self.travel);
             let stage = |t: usize| {
                 let clock = Instant::now();
                 let (mine, a) = if simd_kernel {
@@ -965,13 +966,16 @@ impl World {
                 if simd_kernel {
                     let tallies = unsafe { tallies.range(mine.clone()) };
                     let scratch = &mut unsafe { scratch.range(t..t + 1) }[0];
-                    let mut forces = PairForcesMut::from_columns(in_contact, fx, fy, fz, cx, cy, cz);
+                    let mut forces = PairForcesMut::from_columns(&mut *in_contact, fx, fy, fz, cx, cy, cz);
                     for (b, tally) in mine.zip(tallies) {
                         let block = b * KERNEL_BLOCK - a.start..((b + 1) * KERNEL_BLOCK).min(n_awake) - a.start;
                         let (these, rest) = forces.split_at(block.len());
                         forces = rest;
                         *tally = simd::pair_forces_variant(variant, width, records, &first[block.clone()], &second[block.clone()], laws, &mut springs[block], spring_dt, scratch, these);
                     }
+                    // Back into the list while this member's results are in cache.
+                    let horizons_l = unsafe { horizons.range(list.clone()) };
+                    write_back(&awake[a], list.start, first, second, springs, in_contact, springs_l, horizons_l, p, travel);
                 }
                 // SAFETY: each member writes its own entry.
                 let slot = unsafe { seconds.range(t..t + 1) };
@@ -990,29 +994,11 @@ impl World {
         } else {
             reference::pair_forces(&self.particles, &self.awake_first, &self.awake_second, &self.laws, &mut self.awake_springs, spring_dt, &mut self.awake_forces)
         };
-        {
-            // Back into the list: springs, and new horizons of the pairs found apart.
+        if !simd_kernel {
+            // The reference kernel ran on all awake candidates at once: back into the list.
             let awake = &self.awake[..n_awake];
-            let list_cut = |a: usize| list_cut(awake, len, a);
-            let list_springs = Disjoint::new(&mut self.pairs.springs[..len]);
-            let horizons = Disjoint::new(&mut self.horizons[..len]);
-            let (p, travel, first, second, springs, f) = (&self.particles, &self.travel, &self.awake_first, &self.awake_second, &self.awake_springs, &self.awake_forces);
-            run(team, &|t| {
-                let a = share(n_awake, members, t, KERNEL_BLOCK);
-                let list = list_cut(a.start)..list_cut(a.end);
-                // SAFETY: the members' awake ranges are disjoint, so are their list ranges.
-                let (springs_l, horizons_l) = unsafe { (list_springs.range(list.clone()), horizons.range(list.clone())) };
-                for (q, &k) in a.clone().zip(&awake[a]) {
-                    let k = k as usize - list.start;
-                    springs_l[k] = springs[q];
-                    horizons_l[k] = if f.in_contact[q] {
-                        horizon::ALWAYS
-                    } else {
-                        let (i, j) = (first[q], second[q]);
-                        pair_horizon(p, i, j, travel[i as usize] + travel[j as usize])
-                    };
-                }
-            });
+            let (p, travel, f) = (&self.particles, &self.travel, &self.awake_forces);
+            write_back(awake, 0, &self.awake_first, &self.awake_second, &self.awake_springs, &f.in_contact, &mut self.pairs.springs[..len], &mut self.horizons[..len], p, travel);
         }
         self.seconds.pair_forces += lap(clock);
         self.accumulate(team);
@@ -1276,6 +1262,35 @@ impl World {
 
 /// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with the
 /// travels' sum `travel_sum`.
+/// The springs of the awake candidates `awake` (list indices; their entries, from `first`,
+/// `second`, `springs`, `in_contact`) written back into the list's springs and horizons from
+/// list index `list_start` on: a contact keeps being evaluated, a pair found apart gets its
+/// new horizon.
+#[allow(clippy::too_many_arguments)]
+fn write_back(
+    awake: &[u32],
+    list_start: usize,
+    first: &[u32],
+    second: &[u32],
+    springs: &[[f64; 3]],
+    in_contact: &[bool],
+    list_springs: &mut [[f64; 3]],
+    horizons: &mut [f64],
+    p: &Particles,
+    travel: &[f64],
+) {
+    for (q, &k) in awake.iter().enumerate() {
+        let k = k as usize - list_start;
+        list_springs[k] = springs[q];
+        horizons[k] = if in_contact[q] {
+            horizon::ALWAYS
+        } else {
+            let (i, j) = (first[q], second[q]);
+            pair_horizon(p, i, j, travel[i as usize] + travel[j as usize])
+        };
+    }
+}
+
 fn pair_horizon(p: &Particles, i: u32, j: u32, travel_sum: f64) -> f64 {
     let (i, j) = (i as usize, j as usize);
     let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
