@@ -5,7 +5,8 @@
 //! Layout: the magic `GRANULA-CHECKPOINT\0`, the format [`VERSION`] (u32), a fingerprint of
 //! the scene (u64: FNV-1a of its `Debug` text, so a checkpoint is refused for another scene),
 //! the payload length (u64), the payload, and the FNV-1a 64 checksum of everything before it
-//! (u64); little-endian. The payload is a job section (a length-prefixed block: empty for a
+//! (u64); little-endian. The payload is the granula version that wrote it (a checkpoint of
+//! another version is refused: it may step differently), a job section (a length-prefixed block: empty for a
 //! bare world, the scene and the outputs' bookkeeping of a `granula run` or `granula impact`
 //! job, see [`crate::job`]) and then the world's state (`World::encode_state`): particle
 //! columns in storage (Morton) order, time and step, the contact list with its keys and
@@ -28,6 +29,10 @@ use crate::world::{World, WorldOptions};
 pub const VERSION: u32 = 2;
 
 const MAGIC: &[u8] = b"GRANULA-CHECKPOINT\0";
+
+/// The granula version a checkpoint is written by and must be read by: another version may
+/// compute another trajectory from the same state.
+const GRANULA_VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -249,6 +254,7 @@ pub fn to_bytes_with(world: &World, scene: &Scene, job: &[u8]) -> Vec<u8> {
 /// job between worlds), for the source of the fingerprint `fingerprint`.
 pub fn seal(fingerprint: u64, job: &[u8], state: &[u8]) -> Vec<u8> {
     let mut payload = Encoder::default();
+    payload.str(GRANULA_VERSION);
     payload.bytes(job);
     payload.0.extend_from_slice(state);
     let mut out = Vec::with_capacity(payload.0.len() + 64);
@@ -298,6 +304,10 @@ pub fn open<'a>(bytes: &'a [u8], path: &'a Path) -> Result<Opened<'a>, Checkpoin
         return Err(invalid(format!("corrupted: checksum {:016x}, stored {checksum:016x}", fnv1a(body))));
     }
     let mut d = Decoder::new(&body[header..]);
+    let written_by = d.str().map_err(invalid)?;
+    if written_by != GRANULA_VERSION {
+        return Err(invalid(format!("written by granula {written_by}, this is granula {GRANULA_VERSION}: resume it with the version that wrote it")));
+    }
     let job = d.bytes().map_err(invalid)?;
     Ok(Opened { path, fingerprint, job, state: &body[header + d.at..] })
 }

@@ -128,6 +128,16 @@ fn damaged_or_foreign_checkpoints_are_refused() {
     let mut other = scene.clone();
     other.particles[0].velocity[0] += 1.0;
     assert!(refused(&bytes, &other).contains("another scene"));
+    // Written by another granula version (its version string replaced, the checksum fixed).
+    let version = env!("CARGO_PKG_VERSION").as_bytes();
+    let at = bytes.windows(version.len()).position(|w| w == version).expect("the version string is in the payload");
+    let mut foreign = bytes.clone();
+    foreign[at..at + version.len()].iter_mut().for_each(|b| *b = b'9');
+    let body = foreign.len() - 8;
+    let checksum = checkpoint::fnv1a(&foreign[..body]);
+    foreign[body..].copy_from_slice(&checksum.to_le_bytes());
+    let problem = refused(&foreign, &scene);
+    assert!(problem.contains("written by granula 9") && problem.contains(env!("CARGO_PKG_VERSION")), "{problem}");
 }
 
 #[test]

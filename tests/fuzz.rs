@@ -236,13 +236,14 @@ fn deeply_nested_toml_is_refused() {
 
 /// Found by `sealed_mutated_world_states_never_panic`: a material index out of the scene's
 /// range in the state (here set in the material column of a two-particle checkpoint: after
-/// the empty job section, 19 columns of `f64`, then the `u16` column) is refused, not looked up.
+/// the granula version and the empty job section, 19 columns of `f64`, then the `u16` column)
+/// is refused, not looked up.
 #[test]
 fn a_state_whose_materials_disagree_with_the_scene_is_refused() {
     let scene = small_scene();
     let world = World::new(&scene);
     let bytes = checkpoint::to_bytes(&world, &scene);
-    let column = HEADER + 8 + 19 * (8 + 8 * 2);
+    let column = HEADER + 8 + env!("CARGO_PKG_VERSION").len() + 8 + 19 * (8 + 8 * 2);
     assert_eq!(&bytes[column..column + 8], &2u64.to_le_bytes(), "the material column's length");
     let mut payload_edit = bytes.clone();
     payload_edit[column + 8] = 7;
