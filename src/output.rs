@@ -1,6 +1,7 @@
 //! Output files: `walls.csv`, `energy.csv`, `state*.csv` and `summary.json`.
 //!
-//! Rows are written whole through buffered writers; `summary.json` is written last, to a
+//! Rows are written whole through buffered writers; state files are written to a temporary
+//! file, synced and renamed, as VTK snapshots are (`crate::vtk`); `summary.json` is written last, to a
 //! temporary file that is then renamed, so a directory holding a `summary.json` is always
 //! from a finished run (or from an interrupted one, and then it says so: `crate::job`).
 //!
@@ -193,21 +194,25 @@ pub fn write_state(path: &Path, world: &World) -> Result<(), OutputError> {
     write_particles(path, &world.particles)
 }
 
-/// [`write_state`] for particle columns.
+/// [`write_state`] for particle columns; written to `NAME.tmp`, synced and renamed, so that
+/// a crash never leaves a state file that looks complete.
 pub fn write_particles(path: &Path, p: &granula_kernels::particles::Particles) -> Result<(), OutputError> {
     let mut order: Vec<usize> = (0..p.len()).collect();
     order.sort_unstable_by_key(|&k| p.id[k]);
-    let mut w = BufWriter::new(File::create(path).at(path)?);
-    writeln!(w, "id,x,y,z,vx,vy,vz,wx,wy,wz,radius").at(path)?;
+    let tmp = path.with_extension("csv.tmp");
+    let mut w = BufWriter::new(File::create(&tmp).at(&tmp)?);
+    writeln!(w, "id,x,y,z,vx,vy,vz,wx,wy,wz,radius").at(&tmp)?;
     for k in order {
         writeln!(
             w,
             "{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
             p.id[k], p.x[k], p.y[k], p.z[k], p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k], p.radius[k]
         )
-        .at(path)?;
+        .at(&tmp)?;
     }
-    w.flush().at(path)
+    let f = w.into_inner().map_err(|e| e.into_error()).at(&tmp)?;
+    f.sync_all().at(&tmp)?;
+    std::fs::rename(&tmp, path).at(path)
 }
 
 /// Writes `value` as pretty JSON to `path` through a temporary file and a rename.
