@@ -518,7 +518,7 @@ pub fn benchmark_with(
     prepare(out)?;
     let snapshots = Snapshots::new(out, rod, options.velocity, snapshot_times.to_vec());
     let run = ImpactRun::new(&scene, rod, world);
-    let job = BenchmarkJob { options, world, snapshots, run, checkpoint_every: control.checkpoint_every };
+    let job = BenchmarkJob { options, world, snapshots, run };
     job.advance(out, control, progress)
 }
 
@@ -552,7 +552,7 @@ pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &C
     crate::output::restore(&snapshots.records, from, out)?;
     prepare(out)?;
     let control = Control { checkpoint_every: control.checkpoint_every.or(every), ..*control };
-    let job = BenchmarkJob { options: &options, world: world_options, snapshots, run, checkpoint_every: control.checkpoint_every };
+    let job = BenchmarkJob { options: &options, world: world_options, snapshots, run };
     job.advance(out, &control, progress)
 }
 
@@ -590,19 +590,18 @@ struct BenchmarkJob<'a> {
     world: crate::world::WorldOptions,
     snapshots: Snapshots<'a>,
     run: ImpactRun<'a>,
-    checkpoint_every: Option<u64>,
 }
 
 impl BenchmarkJob<'_> {
-    /// Writes `out/checkpoint.bin`.
-    fn checkpoint(&self, out: &Path) -> Result<PathBuf, ImpactError> {
+    /// Writes `out/checkpoint.bin`, with the checkpoint period `every`.
+    fn checkpoint(&self, out: &Path, every: Option<u64>) -> Result<PathBuf, ImpactError> {
         let path = out.join(crate::job::CHECKPOINT_FILE);
         let mut e = Encoder::default();
         crate::job::JobKind::Impact.encode(&mut e);
         crate::job::encode_scene(&mut e, self.run.scene).map_err(|problem| crate::job::invalid(&path, format!("cannot checkpoint this scene: {problem}")))?;
         encode_options(&mut e, self.options);
         crate::job::encode_options(&mut e, &self.world);
-        e.option_u64(self.checkpoint_every);
+        e.option_u64(every);
         self.snapshots.encode(&mut e);
         self.run.encode(&mut e);
         crate::checkpoint::write_with(&path, self.run.world(), self.run.scene, &e.0)?;
@@ -623,10 +622,10 @@ impl BenchmarkJob<'_> {
             match event {
                 Event::Finished => break,
                 Event::Checkpoint => {
-                    self.checkpoint(out)?;
+                    self.checkpoint(out, control.checkpoint_every)?;
                 }
                 Event::Halt(reason) => {
-                    let checkpoint = self.checkpoint(out)?;
+                    let checkpoint = self.checkpoint(out, control.checkpoint_every)?;
                     write_force_csvs(out, &self.run.summary())?;
                     let w = self.run.world();
                     let halted = crate::job::Halted { reason, step: w.steps(), steps: self.run.scene.steps(), time: w.time(), checkpoint };

@@ -54,13 +54,15 @@ impl JobKind {
         e.u64(self.code());
     }
 
-    /// The kind at the start of the job section `job`.
+    /// The kind at the start of the job section `d` reads.
     pub fn decode(d: &mut Decoder<'_>) -> Result<JobKind, String> {
+        if d.finished() {
+            return Err("a bare world's checkpoint (no job section): it was written by the library, read it with granula::checkpoint::read".into());
+        }
         match d.u64()? {
             1 => Ok(JobKind::Run),
             2 => Ok(JobKind::Impact),
             3 => Ok(JobKind::Pack),
-            0 => Err("a bare world's checkpoint (no job section): it was written by the library, read it with granula::checkpoint::read".into()),
             k => Err(format!("unknown job kind {k}")),
         }
     }
@@ -72,9 +74,6 @@ impl JobKind {
 pub fn peek(path: &Path) -> Result<(JobKind, Option<Scene>), crate::checkpoint::CheckpointError> {
     let bytes = read_file(path)?;
     let opened = crate::checkpoint::open(&bytes, path)?;
-    if opened.job.is_empty() {
-        return Err(invalid(path, "a bare world's checkpoint (no job section): it was written by the library, read it with granula::checkpoint::read".into()));
-    }
     let mut d = Decoder::new(opened.job);
     let kind = JobKind::decode(&mut d).map_err(|problem| invalid(path, problem))?;
     if kind == JobKind::Pack {

@@ -817,10 +817,7 @@ impl PackJob {
             };
             if let Some(path) = control.checkpoint.filter(|_| halt || control.checkpoint_every.is_some()) {
                 if self.phases.len() < sequence.len() {
-                    let before = self.seconds_before;
-                    self.seconds_before += start.elapsed().as_secs_f64();
-                    crate::checkpoint::write_bytes(path, &self.to_bytes())?;
-                    self.seconds_before = before;
+                    crate::checkpoint::write_bytes(path, &self.to_bytes(self.seconds_before + start.elapsed().as_secs_f64()))?;
                 }
                 if halt {
                     let at = match &self.paused {
@@ -863,8 +860,8 @@ impl PackJob {
     }
 
     /// The checkpoint of the pack: kind, options (their hash is the fingerprint), output,
-    /// phases done, state, the phase in progress.
-    fn to_bytes(&self) -> Vec<u8> {
+    /// phases done, state, the phase in progress, and `seconds` of wall-clock time so far.
+    fn to_bytes(&self, seconds: f64) -> Vec<u8> {
         let mut options = Encoder::default();
         encode_options(&mut options, &self.options);
         let mut e = Encoder::default();
@@ -909,7 +906,7 @@ impl PackJob {
                 e.f64(*seconds);
             }
         }
-        e.f64(self.seconds_before);
+        e.f64(seconds);
         crate::checkpoint::seal(fnv1a(&options.0), &e.0, &[])
     }
 

@@ -78,7 +78,7 @@ pub fn run_with(scene: &Scene, out: &Path, options: WorldOptions, control: &Cont
     let energy_csv = Csv::create(out.join("energy.csv"), ENERGY_HEADER)?;
     let world = World::with_options(scene, options);
     let guardian = Guardian::new(&world, scene);
-    let mut job = RunJob { scene, options, parts, walls_csv, energy_csv, finished: Vec::new(), guardian, seconds_before: 0.0, checkpoint_every: control.checkpoint_every };
+    let mut job = RunJob { scene, options, parts, walls_csv, energy_csv, finished: Vec::new(), guardian, seconds_before: 0.0 };
     job.write_rows(&world)?;
     job.advance(out, world, control)
 }
@@ -113,7 +113,7 @@ pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &C
     let energy_csv = Csv::append(out, &csvs[1])?;
     let guardian = Guardian::with_watch(&world, Watch::with_initial_energy(&scene, initial_energy));
     let control = Control { checkpoint_every: control.checkpoint_every.or(every), ..*control };
-    let job = RunJob { scene: &scene, options, parts: part_names(&scene), walls_csv, energy_csv, finished, guardian, seconds_before, checkpoint_every: control.checkpoint_every };
+    let job = RunJob { scene: &scene, options, parts: part_names(&scene), walls_csv, energy_csv, finished, guardian, seconds_before };
     job.advance(out, world, &control)
 }
 
@@ -133,7 +133,6 @@ struct RunJob<'a> {
     guardian: Guardian,
     /// Wall-clock seconds of the time loop before this piece of the run.
     seconds_before: f64,
-    checkpoint_every: Option<u64>,
 }
 
 impl RunJob<'_> {
@@ -147,18 +146,19 @@ impl RunJob<'_> {
         self.energy_csv.row(&energy_row(world.time(), &world.energy()))
     }
 
-    /// Flushes the CSV files and writes `out/checkpoint.bin` describing them.
-    fn checkpoint(&mut self, out: &Path, world: &World) -> Result<PathBuf, RunError> {
+    /// Flushes the CSV files and writes `out/checkpoint.bin` describing them, with the
+    /// checkpoint period `every` and `loop_seconds` of time loop so far.
+    fn checkpoint(&mut self, out: &Path, world: &World, every: Option<u64>, loop_seconds: f64) -> Result<PathBuf, RunError> {
         let path = out.join(job::CHECKPOINT_FILE);
         let mut e = Encoder::default();
         JobKind::Run.encode(&mut e);
         job::encode_scene(&mut e, self.scene).map_err(|problem| job::invalid(&path, format!("cannot checkpoint this scene: {problem}")))?;
         job::encode_options(&mut e, &self.options);
-        e.option_u64(self.checkpoint_every);
+        e.option_u64(every);
         job::encode_records(&mut e, &[self.walls_csv.record()?, self.energy_csv.record()?]);
         job::encode_records(&mut e, &self.finished);
         e.f64(self.guardian.initial_energy());
-        e.f64(self.seconds_before);
+        e.f64(loop_seconds);
         crate::checkpoint::write_with(&path, world, self.scene, &e.0)?;
         Ok(path)
     }
@@ -166,6 +166,10 @@ impl RunJob<'_> {
     fn advance(mut self, out: &Path, mut world: World, control: &Control<'_>) -> Result<RunSummary, RunError> {
         let scene = self.scene;
         let start = Instant::now();
+        // Time spent writing checkpoints: I/O, left out of the time loop's `wall_seconds`.
+        let mut checkpoint_seconds = 0.0;
+        let seconds_before = self.seconds_before;
+        let loop_seconds = |checkpoint_seconds: f64| seconds_before + start.elapsed().as_secs_f64() - checkpoint_seconds;
         let steps = scene.steps();
         let every = scene.output.wall_every;
         while world.steps() < steps {
@@ -195,15 +199,12 @@ impl RunJob<'_> {
             match control.after(s, steps) {
                 After::Continue => {}
                 After::Checkpoint => {
-                    // The loop time stored is the time up to this step; the writing itself is
-                    // left out of `wall_seconds` (it is I/O, not simulation).
-                    self.seconds_before += start.elapsed().as_secs_f64();
-                    self.checkpoint(out, &world)?;
-                    self.seconds_before -= start.elapsed().as_secs_f64();
+                    let writing = Instant::now();
+                    self.checkpoint(out, &world, control.checkpoint_every, loop_seconds(checkpoint_seconds))?;
+                    checkpoint_seconds += writing.elapsed().as_secs_f64();
                 }
                 After::Halt(reason) => {
-                    self.seconds_before += start.elapsed().as_secs_f64();
-                    let checkpoint = self.checkpoint(out, &world)?;
+                    let checkpoint = self.checkpoint(out, &world, control.checkpoint_every, loop_seconds(checkpoint_seconds))?;
                     self.walls_csv.finish()?;
                     self.energy_csv.finish()?;
                     let halted = Halted { reason, step: s, steps, time: world.time(), checkpoint };
@@ -212,7 +213,7 @@ impl RunJob<'_> {
                 }
             }
         }
-        let wall_seconds = self.seconds_before + start.elapsed().as_secs_f64();
+        let wall_seconds = loop_seconds(checkpoint_seconds);
         self.walls_csv.finish()?;
         self.energy_csv.finish()?;
         write_state(&out.join("state.csv"), &world)?;
