@@ -789,11 +789,19 @@ impl World {
         self.search.find_with(self.team.as_deref(), Spheres::of(&self.particles), margin, &mut pairs.next_first, &mut pairs.next_second, &mut pairs.next_keys);
         pairs.commit();
         let p = &self.particles;
-        // Travels restart from the build; every candidate's horizon from its gap now.
+        // Travels restart from the build; every candidate's horizon from its gap now. A pair
+        // apart now (a finite horizon) is skipped until it can touch, so its spring is set
+        // now to what the law gives a pair apart: zero. It may still hold the spring of the
+        // last evaluation if it parted in the drift just before this build.
         self.travel.clear();
         self.travel.resize(p.len(), 0.0);
         self.horizons.clear();
         self.horizons.extend(pairs.first.iter().zip(&pairs.second).map(|(&i, &j)| pair_horizon(p, i, j, 0.0)));
+        for (spring, &h) in pairs.springs.iter_mut().zip(&self.horizons) {
+            if h != horizon::ALWAYS {
+                *spring = [0.0; 3];
+            }
+        }
 
         // Wall candidates, ordered by (particle id, wall).
         let wc = &mut self.wall_contacts;

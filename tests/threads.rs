@@ -73,3 +73,52 @@ fn threads_lane_widths_and_horizons_change_no_bit() {
         }
     }
 }
+
+/// A pair that separates at a step where the list happens to be rebuilt is given its horizon
+/// by the rebuild, not by the law, and is not evaluated again until it can touch: its spring
+/// must then be the law's (zero once apart), not the one it had while touching. Two balls
+/// collide obliquely (so that the spring is loaded), part, and are pulled back together by a
+/// harmonic trap, colliding again and again; a third ball far away moves more than half the
+/// skin per step, so that the list is rebuilt at every step (every separation happens at a
+/// rebuild, and every pair asleep is evaluated first at a step where it may already touch).
+#[test]
+fn horizons_change_no_bit_for_a_pair_that_parts_at_a_rebuild() {
+    use granula::world::{BodyForce, BodyState};
+    let r = 1e-3;
+    let mut scene = Scene::new(1e-8, 8000e-8, vec![Material::steel()]);
+    scene.skin = 1e-4;
+    // Each ball trapped about a rest point 1 µm short of touching the other's, starting
+    // there toward it: amplitude 1 m/s / ω = 3.3 µm, so they collide, part and come back.
+    let rest = [[-r - 1e-6, 0.0, 0.0], [r + 1e-6, 0.0, 0.0]];
+    scene.add_particle(0, r, rest[0], [1.0, 0.6, 0.2]);
+    scene.add_particle(0, r, rest[1], [-1.0, -0.6, -0.2]);
+    scene.add_particle(0, r, [0.0, 1.0, 0.0], [0.0, 6000.0, 0.0]);
+    scene.validate().expect("valid scene");
+    let trap = move |s: BodyState| {
+        let Some(c) = rest.get(s.id as usize) else {
+            return [0.0; 3];
+        };
+        let k = s.mass * 9e10;
+        [0, 1, 2].map(|d| -k * (s.position[d] - c[d]))
+    };
+    let run = |horizons: bool| {
+        let options = WorldOptions { threads: 1, lanes: Width::X4, horizons, ..WorldOptions::default() };
+        let mut world = World::with_options(&scene, options);
+        world.set_body_force(Some(BodyForce(std::sync::Arc::new(trap))));
+        let (mut bits, mut touching, mut partings) = (Vec::new(), false, 0);
+        for _ in 0..scene.steps() {
+            world.step();
+            let p = &world.particles;
+            bits.extend([p.x[0], p.y[0], p.z[0], p.wx[0], p.wy[0], p.wz[0]].map(f64::to_bits));
+            let now = world.contacts().0 > 0;
+            partings += usize::from(touching && !now);
+            touching = now;
+        }
+        (bits, partings, world.list_stats().builds)
+    };
+    let (on, partings, builds) = run(true);
+    let (off, _, _) = run(false);
+    assert!(partings >= 2, "the balls must part and collide again, parted {partings} times");
+    assert!(builds as u64 >= scene.steps(), "the list must be rebuilt every step, {builds} builds");
+    assert!(on == off, "the horizons changed the trajectory");
+}
