@@ -293,12 +293,22 @@ pub struct World {
     travel: Vec<f64>,
     /// Horizon of each listed candidate, m.
     horizons: Vec<f64>,
-    /// Candidates the horizons woke this step: indices into the list, then their columns.
+    /// Candidates the horizons woke at the last force evaluation: indices into the list
+    /// (the first `awake_first.len()` entries), then their columns. Their springs are the
+    /// current ones; the list's springs are current for every other candidate, and are
+    /// brought up to date before the list is rebuilt or saved ([`World::sync_springs`]).
+    /// Keeping the springs with the awake candidates from one evaluation to the next spares
+    /// a gather and a write-back of every contact's spring through the whole list per step.
     awake: Vec<u32>,
     awake_first: Vec<u32>,
     awake_second: Vec<u32>,
     awake_springs: Vec<Vec3>,
     awake_forces: PairForces,
+    /// The awake candidates of the evaluation before, while the next set is gathered.
+    last_awake: Vec<u32>,
+    last_first: Vec<u32>,
+    last_second: Vec<u32>,
+    last_springs: Vec<Vec3>,
 }
 
 /// `Σ w_n d_n` with trapezoid weights: 1 inside, ½ for the first and the latest term.
@@ -451,6 +461,10 @@ impl World {
             awake_second: Vec::new(),
             awake_springs: Vec::new(),
             awake_forces: PairForces::default(),
+            last_awake: Vec::new(),
+            last_first: Vec::new(),
+            last_second: Vec::new(),
+            last_springs: Vec::new(),
         };
         world.variant = match options.variant {
             Some(v) if v.is_exact_for(&world.laws) => v,
@@ -597,8 +611,10 @@ impl World {
         let mut clock = Instant::now();
         // Re-evaluating the same state: the springs must not advance (Δt = 0) and the
         // ledger must not book this evaluation.
+        self.sync_springs();
         let (springs, wall_springs, ledger) = (self.pairs.springs.clone(), self.wall_contacts.springs.clone(), self.ledger);
         self.compute_forces(0.0, &mut clock);
+        self.sync_springs();
         (self.pairs.springs, self.wall_contacts.springs, self.ledger) = (springs, wall_springs, ledger);
     }
 
@@ -772,12 +788,23 @@ impl World {
     /// after particles were moved by hand.
     pub fn rebuild_contacts(&mut self) {
         self.rebuild(false);
-        self.awake_first.clear();
-        self.awake_second.clear();
         self.awake_forces.resize(0);
     }
 
+    /// Writes the awake candidates' springs into the list, which then holds every current
+    /// spring, and empties the awake set.
+    fn sync_springs(&mut self) {
+        let n_awake = self.awake_first.len();
+        for (&k, &spring) in self.awake[..n_awake].iter().zip(&self.awake_springs) {
+            self.pairs.springs[k as usize] = spring;
+        }
+        self.awake_first.clear();
+        self.awake_second.clear();
+        self.awake_springs.clear();
+    }
+
     fn rebuild(&mut self, initial: bool) {
+        self.sync_springs();
         if self.resort_due(initial) {
             self.resort();
         }
@@ -879,6 +906,10 @@ impl World {
         // `granula_kernels::horizon`; the others keep zero force and a zero spring), per
         // chunk of the list; and the particle records of the SIMD kernel.
         let chunks = len.div_ceil(CHUNK);
+        std::mem::swap(&mut self.awake, &mut self.last_awake);
+        std::mem::swap(&mut self.awake_first, &mut self.last_first);
+        std::mem::swap(&mut self.awake_second, &mut self.last_second);
+        std::mem::swap(&mut self.awake_springs, &mut self.last_springs);
         self.awake.resize(len, 0);
         self.chunk_counts.clear();
         self.chunk_counts.resize(chunks, 0);
@@ -931,11 +962,13 @@ impl World {
         }
         self.member_seconds.clear();
         self.member_seconds.resize(members, 0.0);
-        // Each member: the awake candidates of its blocks gathered from the list (their
-        // entries lie in a range of the list of its own: the awake indices ascend), and their
-        // forces.
+        // Each member: the awake candidates of its blocks gathered from the last evaluation's
+        // or, if they just woke, from the list (their entries lie in a range of the list of
+        // its own: the awake indices ascend), and their forces.
         {
             let awake = &self.awake[..n_awake];
+            let n_last = self.last_first.len();
+            let last = (&self.last_awake[..n_last], &self.last_first[..], &self.last_second[..], &self.last_springs[..]);
             let list_cut = |a: usize| list_cut(awake, len, a);
             let ContactList { first: list_first, second: list_second, springs: list_springs, .. } = &mut self.pairs;
             let (list_first, list_second) = (&*list_first, &*list_second);
@@ -963,12 +996,7 @@ impl World {
                 // are their awake ranges `a`, their list ranges `list`, and `t`.
                 let springs_l = unsafe { list_springs.range(list.clone()) };
                 let (first, second, springs) = unsafe { (gathered.0.range(a.clone()), gathered.1.range(a.clone()), gathered.2.range(a.clone())) };
-                for (q, &k) in awake[a.clone()].iter().enumerate() {
-                    let k = k as usize;
-                    first[q] = list_first[k];
-                    second[q] = list_second[k];
-                    springs[q] = springs_l[k - list.start];
-                }
+                gather_awake(&awake[a.clone()], list.clone(), list_first, list_second, springs_l, last, first, second, springs);
                 let in_contact = unsafe { out.0.range(a.clone()) };
                 let [fx, fy, fz, cx, cy, cz] = out.1.each_ref().map(|c| unsafe { c.range(a.clone()) });
                 if simd_kernel {
@@ -983,7 +1011,7 @@ impl World {
                     }
                     // Back into the list while this member's results are in cache.
                     let horizons_l = unsafe { horizons.range(list.clone()) };
-                    write_back(&awake[a], list.start, first, second, springs, in_contact, springs_l, horizons_l, p, travel);
+                    write_back(&awake[a], list.start, first, second, in_contact, horizons_l, p, travel);
                 }
                 // SAFETY: each member writes its own entry.
                 let slot = unsafe { seconds.range(t..t + 1) };
@@ -1006,7 +1034,7 @@ impl World {
             // The reference kernel ran on all awake candidates at once: back into the list.
             let awake = &self.awake[..n_awake];
             let (p, travel, f) = (&self.particles, &self.travel, &self.awake_forces);
-            write_back(awake, 0, &self.awake_first, &self.awake_second, &self.awake_springs, &f.in_contact, &mut self.pairs.springs[..len], &mut self.horizons[..len], p, travel);
+            write_back(awake, 0, &self.awake_first, &self.awake_second, &f.in_contact, &mut self.horizons[..len], p, travel);
         }
         self.seconds.pair_forces += lap(clock);
         self.accumulate(team);
@@ -1103,11 +1131,16 @@ impl World {
         e.u32s(&p.id);
         e.f64(self.time);
         e.u64(self.step);
-        for list in [&self.pairs, &self.wall_contacts] {
+        // The pair list's springs with the awake candidates' (see `sync_springs`).
+        let mut springs = self.pairs.springs.clone();
+        for (&k, &spring) in self.awake.iter().zip(&self.awake_springs) {
+            springs[k as usize] = spring;
+        }
+        for (list, springs) in [(&self.pairs, &springs), (&self.wall_contacts, &self.wall_contacts.springs)] {
             e.u32s(&list.first);
             e.u32s(&list.second);
             e.u64s(&list.keys);
-            e.vec3s(&list.springs);
+            e.vec3s(springs);
         }
         e.f64s(&self.horizons);
         e.f64s(&self.travel);
@@ -1203,6 +1236,10 @@ impl World {
                 return Err("a contact list refers to a particle or wall that does not exist".into());
             }
         }
+        // Every spring is in the list now: no candidate is awake.
+        self.awake_first.clear();
+        self.awake_second.clear();
+        self.awake_springs.clear();
         self.horizons = d.f64s()?;
         self.travel = d.f64s()?;
         if self.horizons.len() != self.pairs.first.len() || self.travel.len() != n {
@@ -1270,32 +1307,58 @@ impl World {
 
 /// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with the
 /// travels' sum `travel_sum`.
-/// The springs of the awake candidates `awake` (list indices; their entries, from `first`,
-/// `second`, `springs`, `in_contact`) written back into the list's springs and horizons from
-/// list index `list_start` on: a contact keeps being evaluated, a pair found apart gets its
-/// new horizon.
+/// The columns of the awake candidates `awake` (list indices, ascending, all in the list
+/// range `list`) into `first`, `second`, `springs`: a candidate also awake at the last
+/// evaluation (`last`: its indices, ascending, then its columns) takes its spring from
+/// there, one that just woke from the list (`list_springs`, the range `list` of the list's
+/// springs). A candidate of the last evaluation in `list` that is not awake now was found
+/// apart then, so its spring is the law's zero; that is written into the list, which holds
+/// the spring of every candidate not awake.
 #[allow(clippy::too_many_arguments)]
-fn write_back(
+fn gather_awake(
     awake: &[u32],
-    list_start: usize,
-    first: &[u32],
-    second: &[u32],
-    springs: &[[f64; 3]],
-    in_contact: &[bool],
+    list: std::ops::Range<usize>,
+    list_first: &[u32],
+    list_second: &[u32],
     list_springs: &mut [[f64; 3]],
-    horizons: &mut [f64],
-    p: &Particles,
-    travel: &[f64],
+    last: (&[u32], &[u32], &[u32], &[[f64; 3]]),
+    first: &mut [u32],
+    second: &mut [u32],
+    springs: &mut [[f64; 3]],
 ) {
+    let (last_awake, last_first, last_second, last_springs) = last;
+    let mut p = last_awake.partition_point(|&k| (k as usize) < list.start);
+    let end = last_awake.partition_point(|&k| (k as usize) < list.end);
     for (q, &k) in awake.iter().enumerate() {
-        let k = k as usize - list_start;
-        list_springs[k] = springs[q];
-        horizons[k] = if in_contact[q] {
-            horizon::ALWAYS
+        while p < end && last_awake[p] < k {
+            list_springs[last_awake[p] as usize - list.start] = last_springs[p];
+            p += 1;
+        }
+        if p < end && last_awake[p] == k {
+            (first[q], second[q], springs[q]) = (last_first[p], last_second[p], last_springs[p]);
+            p += 1;
         } else {
+            let k = k as usize;
+            (first[q], second[q], springs[q]) = (list_first[k], list_second[k], list_springs[k - list.start]);
+        }
+    }
+    for p in p..end {
+        list_springs[last_awake[p] as usize - list.start] = last_springs[p];
+    }
+}
+
+/// The horizons of the awake candidates `awake` (list indices; their entries, from `first`,
+/// `second`, `in_contact`) written back into the list's horizons from list index
+/// `list_start` on: a pair found apart gets its new horizon. A contact keeps the horizon it
+/// woke by (or [`horizon::ALWAYS`]): travels only grow until the next build, so it stays
+/// awake.
+#[allow(clippy::too_many_arguments)]
+fn write_back(awake: &[u32], list_start: usize, first: &[u32], second: &[u32], in_contact: &[bool], horizons: &mut [f64], p: &Particles, travel: &[f64]) {
+    for (q, &k) in awake.iter().enumerate() {
+        if !in_contact[q] {
             let (i, j) = (first[q], second[q]);
-            pair_horizon(p, i, j, travel[i as usize] + travel[j as usize])
-        };
+            horizons[k as usize - list_start] = pair_horizon(p, i, j, travel[i as usize] + travel[j as usize]);
+        }
     }
 }
 

@@ -36,7 +36,8 @@ fn impact_scene() -> Scene {
     scene
 }
 
-/// Bits of the wall forces after every step and of the final state by stable id.
+/// Bits of the wall forces after every step and of the final state by stable id, then of
+/// the energy account.
 fn run(scene: &Scene, options: WorldOptions) -> (Vec<u64>, Vec<u64>, usize) {
     let mut world = World::with_options(scene, options);
     let mut forces = Vec::new();
@@ -52,7 +53,10 @@ fn run(scene: &Scene, options: WorldOptions) -> (Vec<u64>, Vec<u64>, usize) {
         let row = [p.x[k], p.y[k], p.z[k], p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k], p.fx[k], p.fy[k], p.fz[k]];
         state[p.id[k] as usize] = row.map(f64::to_bits);
     }
-    (forces, state.into_iter().flatten().collect(), max_contacts)
+    // The energy sums too: the contact tallies are added in a fixed order.
+    let e = world.energy();
+    let energy = [e.kinetic_translational, e.kinetic_rotational, e.elastic, e.dissipated_damping, e.dissipated_friction].map(f64::to_bits);
+    (forces, state.into_iter().flatten().chain(energy).collect(), max_contacts)
 }
 
 #[test]
