@@ -268,6 +268,9 @@ pub struct World {
     member_seconds: Vec<f64>,
     /// Per chunk of [`CHUNK`]: the gravity work of its particles, or its woken candidates.
     chunk_sums: Vec<f64>,
+    /// Each slot's force and lever sums in one line while the SIMD path accumulates
+    /// ([`simd::scatter_pairs_range`]); zero between steps.
+    sum_lines: Vec<simd::SumLine>,
     chunk_counts: Vec<usize>,
     /// Largest squared speed in each member's share of the particles.
     member_max: Vec<f64>,
@@ -436,6 +439,7 @@ impl World {
             accumulate_balance: Balance::default(),
             member_seconds: Vec::new(),
             chunk_sums: Vec::new(),
+            sum_lines: Vec::new(),
             chunk_counts: Vec::new(),
             member_max: Vec::new(),
             block_tallies: Vec::new(),
@@ -1068,17 +1072,26 @@ impl World {
     }
 
     /// [`reference::scatter_pairs`] of the awake pairs, with the particle slots split into
-    /// one range per member, each summed by [`reference::scatter_pairs_range`]: the same
+    /// one range per member, each summed by [`reference::scatter_pairs_range`] (or, with
+    /// the SIMD kernel, its one-line-per-slot form [`simd::scatter_pairs_range`]): the same
     /// bits as the serial pass for any split. A range starts where its member's share of
     /// the awake pairs starts.
     fn accumulate(&mut self, team: Option<&Team>) {
         let (first, second, f) = (&self.awake_first, &self.awake_second, &self.awake_forces);
+        let n = self.particles.len();
+        let packed = self.options.kernel == Kernel::Simd;
+        self.sum_lines.resize(if packed { n } else { 0 }, simd::SumLine::default());
         let Some(team) = team else {
-            reference::scatter_pairs(&mut self.particles, first, second, f);
+            if packed {
+                let p = &mut self.particles;
+                let sums = ForceSums { fx: &mut p.fx[..n], fy: &mut p.fy[..n], fz: &mut p.fz[..n], tx: &mut p.tx[..n], ty: &mut p.ty[..n], tz: &mut p.tz[..n] };
+                simd::scatter_pairs_range(0, sums, &p.radius[..n], first, second, f, 0, &mut self.sum_lines);
+            } else {
+                reference::scatter_pairs(&mut self.particles, first, second, f);
+            }
             return;
         };
         let members = team.threads();
-        let n = self.particles.len();
         let starts = &mut self.range_starts;
         starts.clear();
         starts.push(0);
@@ -1095,6 +1108,7 @@ impl World {
         let Particles { fx, fy, fz, tx, ty, tz, radius, .. } = &mut self.particles;
         let sums = [fx, fy, fz, tx, ty, tz].map(|c| Disjoint::new(&mut c[..n]));
         let radius = &radius[..n];
+        let lines = Disjoint::new(&mut self.sum_lines[..]);
         self.member_seconds.clear();
         self.member_seconds.resize(members, 0.0);
         let seconds = Disjoint::new(&mut self.member_seconds[..]);
@@ -1107,10 +1121,17 @@ impl World {
             // SAFETY: the ranges between consecutive starts are disjoint.
             let [fx, fy, fz, tx, ty, tz] = sums.each_ref().map(|c| unsafe { c.range(r.clone()) });
             let own = first.partition_point(|&i| (i as usize) < lo);
-            reference::scatter_pairs_range(lo, ForceSums { fx, fy, fz, tx, ty, tz }, &radius[r], first, second, f, own);
+            let sums = ForceSums { fx, fy, fz, tx, ty, tz };
+            if packed {
+                // SAFETY: as above (`sum_lines` has a line per slot).
+                let lines = unsafe { lines.range(r.clone()) };
+                simd::scatter_pairs_range(lo, sums, &radius[r], first, second, f, own, lines);
+            } else {
+                reference::scatter_pairs_range(lo, sums, &radius[r], first, second, f, own);
+            }
             // SAFETY: each member writes its own entry.
             let slot = unsafe { seconds.range(t..t + 1) };
-                slot[0] = clock.elapsed().as_secs_f64();
+            slot[0] = clock.elapsed().as_secs_f64();
         });
         // A range left empty (equal starts) reports no time and keeps its share.
         if starts.len() == members + 1 {

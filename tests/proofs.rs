@@ -40,6 +40,7 @@ const MORTON_RS: &str = include_str!("../kernels/src/morton.rs");
 /// lemma to review.
 const HORIZON_RS: &str = include_str!("../kernels/src/horizon.rs");
 const KERNEL_RS: &str = include_str!("../kernels/src/simd/kernel.rs");
+const ACCUMULATE_RS: &str = include_str!("../kernels/src/simd/accumulate.rs");
 const REFERENCE_RS: &str = include_str!("../kernels/src/reference.rs");
 
 /// What z3 must answer for a lemma.
@@ -282,8 +283,22 @@ fn lane_masking_lemmas() {
     check_group("lanes_");
 }
 
+/// The accumulation lemmas take their loop conditions from the reference's
+/// `scatter_pairs_range`; the SIMD path's one-line-per-slot form
+/// (`kernels/src/simd/accumulate.rs`) must have the same loops with the same conditions.
 #[test]
 fn accumulation_order_lemmas() {
+    let [skip, stop, second] = scatter_conditions().map(|(code, _)| code);
+    for statement in [
+        "for k in 0..own.min(n) {".to_string(),
+        format!("if {skip} || !in_contact[k] {{"),
+        "for k in own..n {".to_string(),
+        format!("if {stop} {{"),
+        "if !in_contact[k] {".to_string(),
+        format!("if {second} {{"),
+    ] {
+        code_has(ACCUMULATE_RS, "simd/accumulate.rs", &statement, "accumulation_*");
+    }
     check_group("accumulation_");
 }
 

@@ -1,0 +1,84 @@
+//! The SIMD path's accumulation (`simd::scatter_pairs_range`, each slot's sums in one line)
+//! against the reference's `reference::scatter_pairs_range`: for random sorted pair lists
+//! (slots anywhere, repeated firsts, candidates in and out of contact, forces of every sign
+//! and scale, zeros of both signs) split into one to four slot ranges at random points, every
+//! force and torque component must be bitwise equal, and the lines must be zero again after
+//! each call. Both add the same terms in the same order, so nothing looser is right.
+
+use granula::kernels::reference::{self, ForceSums, PairForces};
+use granula::kernels::simd::{self, SumLine};
+use proptest::prelude::*;
+
+/// A force component: zero of either sign, or a value from 1e-12 to 1e6 of either sign.
+fn component() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        1 => Just(0.0),
+        1 => Just(-0.0),
+        8 => (-12.0f64..6.0, any::<bool>()).prop_map(|(e, neg)| if neg { -(10f64.powf(e)) } else { 10f64.powf(e) }),
+    ]
+}
+
+/// `slots` particles' radii and a sorted list (`first < second`, by `first` then `second`) of
+/// candidates with contact flags and forces.
+fn case() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces, Vec<usize>)> {
+    (2usize..40).prop_flat_map(|slots| {
+        let pair = (0..slots as u32 - 1).prop_flat_map(move |i| (Just(i), i + 1..slots as u32));
+        let forces = prop::collection::vec((any::<bool>(), [component(), component(), component(), component(), component(), component()]), 0..120);
+        (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..120), forces, prop::collection::vec(0..slots, 0..4))
+    })
+    .prop_map(|(radius, mut pairs, forces, mut cuts)| {
+        pairs.sort_unstable();
+        pairs.dedup();
+        let mut f = PairForces::default();
+        f.resize(pairs.len());
+        for (k, (touching, c)) in forces.iter().cycle().take(pairs.len()).enumerate() {
+            f.in_contact[k] = *touching;
+            (f.fx[k], f.fy[k], f.fz[k], f.cx[k], f.cy[k], f.cz[k]) = (c[0], c[1], c[2], c[3], c[4], c[5]);
+        }
+        cuts.push(0);
+        cuts.push(radius.len());
+        cuts.sort_unstable();
+        cuts.dedup();
+        (radius, pairs, f, cuts)
+    })
+}
+
+/// The six sum columns over all slots, each range summed by `sum(range start, sums, own)`.
+fn columns(n: usize, cuts: &[usize], first: &[u32], mut sum: impl FnMut(usize, ForceSums<'_>, usize)) -> [Vec<f64>; 6] {
+    let mut cols = [(); 6].map(|_| vec![f64::NAN; n]);
+    let [fx, fy, fz, tx, ty, tz] = &mut cols;
+    let mut rest = ForceSums { fx, fy, fz, tx, ty, tz };
+    for w in cuts.windows(2) {
+        let (range, tail) = rest.split_at(w[1] - w[0]);
+        rest = tail;
+        let own = first.partition_point(|&i| (i as usize) < w[0]);
+        sum(w[0], range, own);
+    }
+    cols
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    #[test]
+    fn packed_accumulation_is_the_reference_bit_for_bit((radius, pairs, f, cuts) in case()) {
+        let n = radius.len();
+        let first: Vec<u32> = pairs.iter().map(|p| p.0).collect();
+        let second: Vec<u32> = pairs.iter().map(|p| p.1).collect();
+        let expected = columns(n, &cuts, &first, |lo, sums, own| {
+            let len = sums.fx.len();
+            reference::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own);
+        });
+        let mut lines = vec![SumLine::default(); n];
+        let got = columns(n, &cuts, &first, |lo, sums, own| {
+            let len = sums.fx.len();
+            simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own, &mut lines[lo..lo + len]);
+        });
+        for (c, (e, g)) in expected.iter().zip(&got).enumerate() {
+            for k in 0..n {
+                prop_assert_eq!(e[k].to_bits(), g[k].to_bits(), "column {} of slot {}: {} against {}", c, k, e[k], g[k]);
+            }
+        }
+        prop_assert!(lines.iter().all(|l| *l == SumLine::default()), "the lines must be left zero");
+    }
+}
