@@ -1,5 +1,6 @@
 //! Pair-stage benchmarks (issue 4): the contact kernel plus the deterministic accumulation
-//! into particles (`reference::scatter_pairs` in list order, as `World` does), on the
+//! into particles in list order (the reference stage with `reference::scatter_pairs`, the
+//! SIMD stages with `simd::scatter_pairs_range`, one line per slot, as `World` does), on the
 //! real pair list of a 12 250-ball FCC packing of 2 mm steel balls (skin 0.1 mm, about 5.6
 //! candidates per ball), for the scalar reference and each SIMD lane width:
 //! * `pair_stage_compressed`: lattice gap −0.01 %, jitter 0.001 % of R: every candidate
@@ -136,10 +137,12 @@ fn stage(count: usize, gap: f64, jitter: f64, material: Material) -> Stage {
     Stage { particles, first, second, laws, springs, dt: scene.dt }
 }
 
-/// The SIMD stage as the world runs it: the records loaded, then the kernel over the list.
+/// The SIMD stage as the world runs it: the records loaded, then the kernel over the list,
+/// then the accumulation with one line per slot.
 struct Simd {
     records: Records,
     lanes: LaneScratch,
+    lines: Vec<simd::SumLine>,
 }
 
 impl Simd {
@@ -149,10 +152,18 @@ impl Simd {
         let out = PairForcesMut::new(out);
         simd::pair_forces_variant(variant, width, &self.records, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
     }
+
+    fn accumulate(&mut self, s: &mut Stage, out: &PairForces) {
+        let p = &mut s.particles;
+        let n = p.len();
+        self.lines.resize(n, simd::SumLine::default());
+        let sums = reference::ForceSums { fx: &mut p.fx[..n], fy: &mut p.fy[..n], fz: &mut p.fz[..n], tx: &mut p.tx[..n], ty: &mut p.ty[..n], tz: &mut p.tz[..n] };
+        simd::scatter_pairs_range(0, sums, &p.radius[..n], &s.first, &s.second, out, 0, &mut self.lines);
+    }
 }
 
 fn pair_stage(c: &mut Criterion<ThreadTime>) {
-    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default() };
+    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), lines: Vec::new() };
     for (name, gap, jitter) in [("compressed", -1e-4, 1e-5), ("mixed", 0.0, 1e-4), ("separated", 0.005, 0.002)] {
         let mut s = stage(12_250, gap, jitter, Material::steel());
         let narrowest = Variant::for_laws(&s.laws);
@@ -170,7 +181,7 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
             group.bench_function(kname, |b| {
                 b.iter(|| {
                     simd.run(&mut s, narrowest, width, &mut out);
-                    reference::scatter_pairs(&mut s.particles, &s.first, &s.second, &out);
+                    simd.accumulate(&mut s, &out);
                 })
             });
         }
@@ -180,7 +191,8 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
         for (kname, width) in widths {
             group.bench_function(format!("{kname}_kernel"), |b| b.iter(|| simd.run(&mut s, narrowest, width, &mut out)));
         }
-        group.bench_function("accumulate", |b| {
+        group.bench_function("accumulate", |b| b.iter(|| simd.accumulate(&mut s, &out)));
+        group.bench_function("reference_accumulate", |b| {
             b.iter(|| reference::scatter_pairs(&mut s.particles, &s.first, &s.second, &out))
         });
         if name == "compressed" {
@@ -209,7 +221,7 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
 }
 
 fn variants(c: &mut Criterion<ThreadTime>) {
-    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default() };
+    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), lines: Vec::new() };
     let steel = Material::steel();
     let scenes = [
         ("steel", steel.clone()),
