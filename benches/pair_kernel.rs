@@ -154,11 +154,8 @@ impl Simd {
     }
 
     fn accumulate(&mut self, s: &mut Stage, out: &PairForces) {
-        let p = &mut s.particles;
-        let n = p.len();
-        self.lines.resize(n, simd::SumLine::default());
-        let sums = reference::ForceSums { fx: &mut p.fx[..n], fy: &mut p.fy[..n], fz: &mut p.fz[..n], tx: &mut p.tx[..n], ty: &mut p.ty[..n], tz: &mut p.tz[..n] };
-        simd::scatter_pairs_range(0, sums, &p.radius[..n], &s.first, &s.second, out, 0, &mut self.lines);
+        self.lines.resize(s.particles.len(), simd::SumLine::default());
+        simd::scatter_pairs(&mut s.particles, &s.first, &s.second, out, &mut self.lines);
     }
 }
 

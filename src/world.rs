@@ -615,11 +615,15 @@ impl World {
         let mut clock = Instant::now();
         // Re-evaluating the same state: the springs must not advance (Δt = 0) and the
         // ledger must not book this evaluation.
+        // The list holds every spring while they are saved; the awake candidates of the
+        // re-evaluation then take theirs back from it.
         self.sync_springs();
         let (springs, wall_springs, ledger) = (self.pairs.springs.clone(), self.wall_contacts.springs.clone(), self.ledger);
         self.compute_forces(0.0, &mut clock);
-        self.sync_springs();
         (self.pairs.springs, self.wall_contacts.springs, self.ledger) = (springs, wall_springs, ledger);
+        for (spring, &k) in self.awake_springs.iter_mut().zip(&self.awake) {
+            *spring = self.pairs.springs[k as usize];
+        }
     }
 
     /// Steps for `duration` seconds (`round(duration / Δt)` steps), calling `observe` after
@@ -798,10 +802,12 @@ impl World {
     /// Writes the awake candidates' springs into the list, which then holds every current
     /// spring, and empties the awake set.
     fn sync_springs(&mut self) {
-        let n_awake = self.awake_first.len();
-        for (&k, &spring) in self.awake[..n_awake].iter().zip(&self.awake_springs) {
-            self.pairs.springs[k as usize] = spring;
-        }
+        overlay_awake_springs(&self.awake, &self.awake_springs, &mut self.pairs.springs);
+        self.forget_awake();
+    }
+
+    /// Empties the awake set without writing its springs anywhere (the list's are current).
+    fn forget_awake(&mut self) {
         self.awake_first.clear();
         self.awake_second.clear();
         self.awake_springs.clear();
@@ -1083,9 +1089,7 @@ impl World {
         self.sum_lines.resize(if packed { n } else { 0 }, simd::SumLine::default());
         let Some(team) = team else {
             if packed {
-                let p = &mut self.particles;
-                let sums = ForceSums { fx: &mut p.fx[..n], fy: &mut p.fy[..n], fz: &mut p.fz[..n], tx: &mut p.tx[..n], ty: &mut p.ty[..n], tz: &mut p.tz[..n] };
-                simd::scatter_pairs_range(0, sums, &p.radius[..n], first, second, f, 0, &mut self.sum_lines);
+                simd::scatter_pairs(&mut self.particles, first, second, f, &mut self.sum_lines);
             } else {
                 reference::scatter_pairs(&mut self.particles, first, second, f);
             }
@@ -1154,9 +1158,7 @@ impl World {
         e.u64(self.step);
         // The pair list's springs with the awake candidates' (see `sync_springs`).
         let mut springs = self.pairs.springs.clone();
-        for (&k, &spring) in self.awake.iter().zip(&self.awake_springs) {
-            springs[k as usize] = spring;
-        }
+        overlay_awake_springs(&self.awake, &self.awake_springs, &mut springs);
         for (list, springs) in [(&self.pairs, &springs), (&self.wall_contacts, &self.wall_contacts.springs)] {
             e.u32s(&list.first);
             e.u32s(&list.second);
@@ -1258,9 +1260,7 @@ impl World {
             }
         }
         // Every spring is in the list now: no candidate is awake.
-        self.awake_first.clear();
-        self.awake_second.clear();
-        self.awake_springs.clear();
+        self.forget_awake();
         self.horizons = d.f64s()?;
         self.travel = d.f64s()?;
         if self.horizons.len() != self.pairs.first.len() || self.travel.len() != n {
@@ -1326,8 +1326,13 @@ impl World {
     }
 }
 
-/// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with the
-/// travels' sum `travel_sum`.
+/// `springs[awake[q]] = awake_springs[q]` for every awake candidate `q`.
+fn overlay_awake_springs(awake: &[u32], awake_springs: &[Vec3], springs: &mut [Vec3]) {
+    for (&k, &spring) in awake.iter().zip(awake_springs) {
+        springs[k as usize] = spring;
+    }
+}
+
 /// The columns of the awake candidates `awake` (list indices, ascending, all in the list
 /// range `list`) into `first`, `second`, `springs`: a candidate also awake at the last
 /// evaluation (`last`: its indices, ascending, then its columns) takes its spring from
@@ -1383,6 +1388,8 @@ fn write_back(awake: &[u32], list_start: usize, first: &[u32], second: &[u32], i
     }
 }
 
+/// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with the
+/// travels' sum `travel_sum`.
 fn pair_horizon(p: &Particles, i: u32, j: u32, travel_sum: f64) -> f64 {
     let (i, j) = (i as usize, j as usize);
     let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);

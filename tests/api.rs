@@ -65,6 +65,39 @@ fn body_force_m_g_is_gravity() {
     assert!(collisions > 0, "the balls should have collided");
 }
 
+/// Setting a body force in the middle of a collision re-evaluates the forces without advancing
+/// the springs: the contacts stay visible, and setting it a second time (a re-evaluation of
+/// the same positions and springs) changes no bit of what follows.
+#[test]
+fn setting_a_body_force_mid_collision_keeps_the_springs() {
+    let mut scene = Scene::new(1e-8, 2e-5, vec![Material::steel()]);
+    for k in 0..5 {
+        scene.add_particle(0, 1e-3, [0.1e-3 * k as f64, 0.0, 2.001e-3 * k as f64], [0.3, 0.0, -(k as f64)]);
+    }
+    scene.skin = 1e-4;
+    let mut a = World::new(&scene);
+    while a.contacts().0 == 0 {
+        a.step();
+    }
+    for _ in 0..50 {
+        a.step();
+    }
+    let zero = || Some(BodyForce(Arc::new(|_: BodyState| [0.0; 3])));
+    let (mut once, mut twice) = (a.clone(), a.clone());
+    once.set_body_force(zero());
+    twice.set_body_force(zero());
+    twice.set_body_force(zero());
+    let (before, after) = (a.pair_contacts(), once.pair_contacts());
+    assert!(!before.0.is_empty(), "the balls must be in contact");
+    assert_eq!((before.0, before.1, &before.2.in_contact), (after.0, after.1, &after.2.in_contact), "the contacts changed");
+    for _ in 0..200 {
+        once.step();
+        twice.step();
+    }
+    let bits = |w: &World| [&w.particles.x, &w.particles.vx, &w.particles.wy].map(|c| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert!(bits(&once) == bits(&twice), "a second re-evaluation changed the trajectory: the first changed the springs");
+}
+
 /// A user's plane through the `WallShape` trait, written as the built-in plane computes it.
 struct UserPlane {
     height: f64,

@@ -40,6 +40,17 @@ position = [0.0, 0.0, 0.0]
 velocity = [1.0, 0.0, 0.0]
 "#;
 
+/// [`small_scene`] and the checkpoint of its world after 20 steps.
+fn small_checkpoint() -> (Scene, Vec<u8>) {
+    let scene = small_scene();
+    let mut world = World::new(&scene);
+    for _ in 0..20 {
+        world.step();
+    }
+    let bytes = checkpoint::to_bytes(&world, &scene);
+    (scene, bytes)
+}
+
 /// One edit of a byte string: flip, delete, insert or truncate.
 fn mutate(bytes: &[u8], edits: &[(u8, usize, u8)]) -> Vec<u8> {
     let mut b = bytes.to_vec();
@@ -66,12 +77,7 @@ proptest! {
 
     #[test]
     fn mutated_checkpoints_are_refused_not_panicking(edits in proptest::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..6)) {
-        let scene = small_scene();
-        let mut world = World::new(&scene);
-        for _ in 0..20 {
-            world.step();
-        }
-        let bytes = checkpoint::to_bytes(&world, &scene);
+        let (scene, bytes) = small_checkpoint();
         let mutated = mutate(&bytes, &edits);
         let result = checkpoint::from_bytes(&mutated, &scene, WorldOptions::default(), std::path::Path::new("fuzz.ckpt"));
         if mutated != bytes {
@@ -143,12 +149,8 @@ proptest! {
     /// is decoded without a panic; what is accepted steps without a panic.
     #[test]
     fn sealed_mutated_world_states_never_panic(edits in proptest::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..4)) {
-        let scene = small_scene();
-        let mut world = World::new(&scene);
-        for _ in 0..20 {
-            world.step();
-        }
-        let mutated = mutate_sealed(&checkpoint::to_bytes(&world, &scene), &edits);
+        let (scene, bytes) = small_checkpoint();
+        let mutated = mutate_sealed(&bytes, &edits);
         if let Ok(mut w) = checkpoint::from_bytes(&mutated, &scene, WorldOptions::default(), std::path::Path::new("fuzz.ckpt")) {
             for _ in 0..20 {
                 w.step();

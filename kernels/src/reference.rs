@@ -216,9 +216,8 @@ pub fn accumulate_pairs(p: &mut Particles, offsets: &[u32], entries: &[u32], f: 
 /// particle, the partner order of [`accumulate_pairs`], so both give the same bits; this one
 /// reads only the candidates given (for example those the horizons woke).
 pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces) {
-    let n = p.len();
-    let sums = ForceSums { fx: &mut p.fx[..n], fy: &mut p.fy[..n], fz: &mut p.fz[..n], tx: &mut p.tx[..n], ty: &mut p.ty[..n], tz: &mut p.tz[..n] };
-    scatter_pairs_range(0, sums, &p.radius[..n], pair_i, pair_j, f, 0);
+    let (sums, radius) = ForceSums::of(p);
+    scatter_pairs_range(0, sums, radius, pair_i, pair_j, f, 0);
 }
 
 /// The force and torque columns of the particle slots `lo .. lo + len`, borrowed for writing.
@@ -239,6 +238,13 @@ pub struct ForceSums<'a> {
 }
 
 impl<'a> ForceSums<'a> {
+    /// The force and torque columns of every slot of `p`, and its radii.
+    pub fn of(p: &'a mut Particles) -> (ForceSums<'a>, &'a [f64]) {
+        let n = p.len();
+        let sums = ForceSums { fx: &mut p.fx[..n], fy: &mut p.fy[..n], fz: &mut p.fz[..n], tx: &mut p.tx[..n], ty: &mut p.ty[..n], tz: &mut p.tz[..n] };
+        (sums, &p.radius[..n])
+    }
+
     /// Slots `..mid` and `mid..` of the range.
     pub fn split_at(self, mid: usize) -> (ForceSums<'a>, ForceSums<'a>) {
         let (fx, fx_b) = self.fx.split_at_mut(mid);

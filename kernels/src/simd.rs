@@ -121,7 +121,7 @@ use crate::hertz_mindlin::PairLaw;
 use crate::particles::Particles;
 use crate::reference::{LawTable, PairForces, StageTally};
 use crate::vec3::Vec3;
-pub use accumulate::{scatter_pairs_range, SumLine};
+pub use accumulate::{scatter_pairs, scatter_pairs_range, SumLine};
 pub use lanes::Quad;
 
 /// The particles as the SIMD kernel reads them: one 32-byte aligned record of four `f64`

@@ -3,6 +3,7 @@
 
 use wide::f64x4;
 
+use crate::particles::Particles;
 use crate::reference::{ForceSums, PairForces};
 
 /// One particle's running sums in one 64-byte line: `[F_x, F_y, F_z, 0]` and the sum of
@@ -14,6 +15,13 @@ use crate::reference::{ForceSums, PairForces};
 pub struct SumLine {
     force: f64x4,
     lever: f64x4,
+}
+
+/// [`crate::reference::scatter_pairs`] with the sums kept in `lines` (one per particle, all
+/// zero on entry and on return): [`scatter_pairs_range`] over every slot.
+pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces, lines: &mut [SumLine]) {
+    let (sums, radius) = ForceSums::of(p);
+    scatter_pairs_range(0, sums, radius, pair_i, pair_j, f, 0, lines);
 }
 
 /// [`crate::reference::scatter_pairs_range`] with its sums kept in `lines` (one per slot of
