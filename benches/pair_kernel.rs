@@ -153,6 +153,13 @@ impl Simd {
         simd::pair_forces_variant(variant, width, &self.records, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
     }
 
+    /// [`Self::run`] reading the particle columns (no records loaded).
+    fn run_on_columns(&mut self, s: &mut Stage, variant: Variant, width: Width, out: &mut PairForces) -> StageTally {
+        out.resize(s.first.len());
+        let out = PairForcesMut::new(out);
+        simd::pair_forces_variant(variant, width, &s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
+    }
+
     fn accumulate(&mut self, s: &mut Stage, out: &PairForces) {
         self.lines.resize(s.particles.len(), simd::SumLine::default());
         simd::scatter_pairs(&mut s.particles, &s.first, &s.second, out, &mut self.lines);
@@ -186,7 +193,16 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
             b.iter(|| reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out))
         });
         for (kname, width) in widths {
+            group.bench_function(format!("{kname}_columns"), |b| {
+                b.iter(|| {
+                    simd.run_on_columns(&mut s, narrowest, width, &mut out);
+                    simd.accumulate(&mut s, &out);
+                })
+            });
+        }
+        for (kname, width) in widths {
             group.bench_function(format!("{kname}_kernel"), |b| b.iter(|| simd.run(&mut s, narrowest, width, &mut out)));
+            group.bench_function(format!("{kname}_columns_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, &mut out)));
         }
         group.bench_function("accumulate", |b| b.iter(|| simd.accumulate(&mut s, &out)));
         group.bench_function("reference_accumulate", |b| {

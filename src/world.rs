@@ -7,7 +7,7 @@ use granula_kernels::integrate::{drift, kick, spin_kick};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
 use granula_kernels::reference::{self, ForceSums, LawTable, PairForces, StageTally, WallBody};
-use granula_kernels::simd::{self, LaneScratch, PairForcesMut, RecordColumns, Records, Variant, Width};
+use granula_kernels::simd::{self, LaneScratch, PairForcesMut, Variant, Width};
 use granula_kernels::vec3::Vec3;
 use granula_kernels::walls::WallShape;
 
@@ -249,8 +249,6 @@ pub struct World {
     stats: ListStats,
     search: CellSearch,
     pairs: ContactList,
-    /// The particles as the SIMD kernel reads them, loaded once per force evaluation.
-    records: Records,
     /// One scratch per member of the team in the SIMD contact stage.
     lane_scratch: Vec<LaneScratch>,
     /// The narrowest exact kernel variant for the law table.
@@ -429,7 +427,6 @@ impl World {
             stats: ListStats::default(),
             search: CellSearch::default(),
             pairs: ContactList::default(),
-            records: Records::default(),
             lane_scratch: Vec::new(),
             variant: Variant::GENERAL,
             body_force: None,
@@ -910,11 +907,11 @@ impl World {
         let team = self.team.clone();
         let team = team.as_deref();
         let members = team.map_or(1, Team::threads);
-        let (n, len) = (self.particles.len(), self.pairs.len());
+        let len = self.pairs.len();
         let simd_kernel = self.options.kernel == Kernel::Simd;
         // Which candidates wake (only those whose horizon has been reached can touch:
         // `granula_kernels::horizon`; the others keep zero force and a zero spring), per
-        // chunk of the list; and the particle records of the SIMD kernel.
+        // chunk of the list.
         let chunks = len.div_ceil(CHUNK);
         std::mem::swap(&mut self.awake, &mut self.last_awake);
         std::mem::swap(&mut self.awake_first, &mut self.last_first);
@@ -926,9 +923,7 @@ impl World {
         {
             let awake = Disjoint::new(&mut self.awake[..len]);
             let counts = Disjoint::new(&mut self.chunk_counts);
-            let RecordColumns { pos, vel, spin, material } = self.records.columns_mut(if simd_kernel { n } else { 0 });
-            let records = (Disjoint::new(pos), Disjoint::new(vel), Disjoint::new(spin), Disjoint::new(material));
-            let (pairs, travel, horizons, p) = (&self.pairs, &self.travel, &self.horizons, &self.particles);
+            let (pairs, travel, horizons) = (&self.pairs, &self.travel, &self.horizons);
             let use_horizons = self.options.horizons;
             run(team, &|t| {
                 let mine = share(chunks, members, t, 1);
@@ -945,11 +940,6 @@ impl World {
                     for (a, k) in out[..*count].iter_mut().zip(0u32..) {
                         *a = if use_horizons { *a + r.start as u32 } else { r.start as u32 + k };
                     }
-                }
-                if simd_kernel {
-                    let r = share(n, members, t, CHUNK);
-                    let (pos, vel, spin, material) = unsafe { (records.0.range(r.clone()), records.1.range(r.clone()), records.2.range(r.clone()), records.3.range(r.clone())) };
-                    simd::load_slots(pos, vel, spin, material, p, r.start);
                 }
             });
         }
@@ -988,7 +978,7 @@ impl World {
             let out = (Disjoint::new(&mut in_contact[..]), [fx, fy, fz, cx, cy, cz].map(|c| Disjoint::new(&mut c[..])));
             let tallies = Disjoint::new(&mut self.block_tallies[..]);
             let scratch = Disjoint::new(&mut self.lane_scratch[..]);
-            let (records, laws) = (&self.records, &self.laws);
+            let laws = &self.laws;
             let (variant, width) = (self.variant, self.options.lanes);
             let (balance, seconds) = (&self.kernel_balance, Disjoint::new(&mut self.member_seconds[..]));
             let (horizons, p, travel) = (Disjoint::new(&mut self.horizons[..len]), &self.particles, &self.travel);
@@ -1017,7 +1007,7 @@ impl World {
                         let block = b * KERNEL_BLOCK - a.start..((b + 1) * KERNEL_BLOCK).min(n_awake) - a.start;
                         let (these, rest) = forces.split_at(block.len());
                         forces = rest;
-                        *tally = simd::pair_forces_variant(variant, width, records, &first[block.clone()], &second[block.clone()], laws, &mut springs[block], spring_dt, scratch, these);
+                        *tally = simd::pair_forces_variant(variant, width, p, &first[block.clone()], &second[block.clone()], laws, &mut springs[block], spring_dt, scratch, these);
                     }
                     // Back into the list while this member's results are in cache.
                     let horizons_l = unsafe { horizons.range(list.clone()) };

@@ -17,8 +17,10 @@
 //!   same order, its left-out terms `±0`).
 //!
 //! The kernels compared ([`Kernel`]): every variant exact for the law table (the general one
-//! always) at 4 and 8 lanes, the dispatching `simd::pair_forces`, and the list split into
-//! three uneven parts run on three threads over one shared `Records`.
+//! always) at 4 and 8 lanes on loaded `Records`, the narrowest one at 4 and 8 lanes on the
+//! particle columns (`simd::Spheres::Columns`, as the world runs it), the dispatching
+//! `simd::pair_forces`, and the list split into three uneven parts run on three threads over
+//! one shared `Records`.
 //!
 //! Cases:
 //! * `random_candidates`: 3000 random lists of lengths 0..40 (every tail length of both lane
@@ -58,8 +60,10 @@ use proptest::prelude::*;
 /// One way of running the SIMD contact stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Kernel {
-    /// `simd::pair_forces_variant` with this variant.
+    /// `simd::pair_forces_variant` with this variant, on loaded `Records`.
     Lanes(Variant, Width),
+    /// `simd::pair_forces_variant` with this variant, on the particle columns.
+    Columns(Variant, Width),
     /// `simd::pair_forces`, which loads its own records.
     Dispatch,
     /// `simd::pair_forces_with_records` on three uneven parts of the list, one thread each,
@@ -87,6 +91,7 @@ fn kernels_for(laws: &LawTable) -> Vec<Kernel> {
     for w in [Width::X4, Width::X8] {
         k.push(Kernel::Lanes(Variant::GENERAL, w));
         k.extend(all_variants().filter(|v| *v != Variant::GENERAL && v.is_exact_for(laws)).map(|v| Kernel::Lanes(v, w)));
+        k.push(Kernel::Columns(Variant::for_laws(laws), w));
     }
     k.extend([Kernel::Dispatch, Kernel::Threads]);
     k
@@ -112,6 +117,10 @@ fn run(
             out.resize(len);
             s.records.load(p);
             simd::pair_forces_variant(v, w, &s.records, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
+        }
+        Kernel::Columns(v, w) => {
+            out.resize(len);
+            simd::pair_forces_variant(v, w, p, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
         }
         Kernel::Threads => {
             out.resize(len);
@@ -214,8 +223,8 @@ fn check(
     {
         return Err(format!("{kernel:?}: tally {tally:?}\n  reference {t:?}"));
     }
-    if let Kernel::Lanes(v, w) = kernel {
-        if v == Variant::GENERAL {
+    if let Kernel::Lanes(v, w) | Kernel::Columns(v, w) = kernel {
+        if v == Variant::GENERAL && matches!(kernel, Kernel::Lanes(..)) {
             general.retain(|(gw, _)| *gw != w);
             general.push((w, *tally));
         } else {
@@ -501,7 +510,7 @@ fn frictionless_underflowing_tangential_force() {
         }
         let (pair_i, pair_j, springs) = (vec![0u32; 5], vec![1u32; 5], vec![[0.0; 3]; 5]);
         let kernels = kernels_for(&laws);
-        assert_eq!(kernels.len(), if e == 1.0 { 2 * 8 + 2 } else { 2 * 4 + 2 });
+        assert_eq!(kernels.len(), if e == 1.0 { 2 * 9 + 2 } else { 2 * 5 + 2 });
         let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels, &mut Scratch::default()).unwrap();
         assert_eq!(e.tally.contacts, 5);
         let (f, c, s) = (e.out.fy[0], e.out.cz[0], e.springs[0]);

@@ -4,7 +4,8 @@
 //! # Contract
 //! [`pair_forces`] (the reference's arguments plus reusable scratch), and
 //! [`pair_forces_with_records`] and [`pair_forces_variant`] (the particles as loaded
-//! [`Records`], the output as [`PairForcesMut`]) give, for every candidate `k`, the
+//! [`Records`] or, for the latter, as their own columns: [`Spheres`]; the output as
+//! [`PairForcesMut`]) give, for every candidate `k`, the
 //! reference's `in_contact[k]`; for a contact its force, lever `c = −n × F_t` and updated
 //! spring bitwise equal to the reference's (up to the sign of zeros); for a non-contact a
 //! zero spring (its force columns are not written: [`crate::reference::accumulate_pairs`]
@@ -19,8 +20,8 @@
 //! (`+0` for either zero).
 //!
 //! # Threads
-//! The particle records are loaded once per step ([`Records::load`]) and shared (`Records`
-//! is `Sync`); each thread then runs [`pair_forces_with_records`] on its own contiguous part
+//! The spheres are shared (`Records`, loaded once per step with [`Records::load`], and
+//! `Particles` are `Sync`); each thread then runs [`pair_forces_variant`] on its own contiguous part
 //! of the pair list, with its own part of the springs, its own [`LaneScratch`] and its own
 //! part of one [`PairForces`] ([`PairForcesMut::split_at`]). Each part's result is what the
 //! whole list would give for those candidates (the kernel has no state across candidates
@@ -28,11 +29,15 @@
 //! then depend on where the list was split, by summation order only).
 //!
 //! # Design
-//! 1. **Records.** `[x, y, z, R]`, `[v, m]` and `[ω, 0]` of every particle in 32-byte
-//!    aligned records: four particles' columns are then four aligned loads and a 4×4
-//!    transpose. The pair list's slots are checked once per call (`Pairs::new`) so that the
-//!    records are read without a bounds check per lane (the only `unsafe`, with its proof
-//!    beside it).
+//! 1. **Spheres.** The kernel reads either `[x, y, z, R]`, `[v, m]` and `[ω, 0]` of every
+//!    particle from 32-byte aligned [`Records`] (four particles' columns are four aligned
+//!    loads and a 4×4 transpose) or the same values from the particle columns, lane by lane
+//!    ([`Spheres`]). Records cost a loading pass over every particle per step (about 80 µs
+//!    for 12 250 particles here, `pair_kernel`'s `records_load`); the `World` reads the
+//!    columns, which measured as fast or faster over the whole impact even at its densest
+//!    (README, "Performance"). The pair list's slots are checked once per call
+//!    (`Pairs::new`) so that the spheres are read without a bounds check per lane (the only
+//!    `unsafe`, with its proof beside it).
 //! 2. **Rejection pass** over all candidates in lanes: the conservative but exact test
 //!    `fl(r·r) ≤ fl((R_i + R_j)²)` (positions and radii only; `may_touch` proves it exact) writes
 //!    `in_contact = false`, zeroes the springs of the candidates that cannot touch (a chunk's
@@ -112,6 +117,7 @@
 mod accumulate;
 mod kernel;
 mod lanes;
+mod spheres;
 
 use core::fmt;
 
@@ -123,6 +129,7 @@ use crate::reference::{LawTable, PairForces, StageTally};
 use crate::vec3::Vec3;
 pub use accumulate::{scatter_pairs, scatter_pairs_range, SumLine};
 pub use lanes::Quad;
+pub use spheres::Spheres;
 
 /// The particles as the SIMD kernel reads them: one 32-byte aligned record of four `f64`
 /// per particle and quantity, `[x, y, z, R]`, `[v_x, v_y, v_z, m]`, `[ω_x, ω_y, ω_z, 0]`, and
@@ -353,16 +360,17 @@ pub enum Width {
 }
 
 /// The contact stage of [`crate::reference::pair_forces`] for the candidates
-/// `(pair_i[k], pair_j[k])` on particles loaded into `records`, with the terms of `variant`
+/// `(pair_i[k], pair_j[k])` on `spheres` (loaded [`Records`] or the [`Particles`] themselves:
+/// the same results, see [`Spheres`] for which is faster when), with the terms of `variant`
 /// in lanes of `width`: updates `springs[k]` and writes candidate `k` to `out` (`springs` and
 /// `out` have the list's length; see the module documentation for the results). Panics if
 /// the lengths differ, the list refers to a slot not loaded, or `variant` leaves out a term
 /// that is not zero for `laws` ([`Variant::is_exact_for`]).
 #[allow(clippy::too_many_arguments)]
-pub fn pair_forces_variant(
+pub fn pair_forces_variant<'a>(
     variant: Variant,
     width: Width,
-    records: &Records,
+    spheres: impl Into<Spheres<'a>>,
     pair_i: &[u32],
     pair_j: &[u32],
     laws: &LawTable,
@@ -372,9 +380,10 @@ pub fn pair_forces_variant(
     out: PairForcesMut<'_>,
 ) -> StageTally {
     assert!(variant.is_exact_for(laws), "the {variant} kernel leaves out terms that these laws need");
+    let spheres = spheres.into();
     match width {
-        Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, records, pair_i, pair_j, laws, springs, dt, scratch, out),
-        Width::X8 => kernel::pair_forces_variant::<8, f64x8>(variant, records, pair_i, pair_j, laws, springs, dt, scratch, out),
+        Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
+        Width::X8 => kernel::pair_forces_variant::<8, f64x8>(variant, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
     }
 }
 

@@ -1,8 +1,9 @@
 //! The contact pass in lanes: rejection, then the law in three phases (see the module
 //! documentation of [`crate::simd`]).
 
-use super::lanes::{per_lane, Lanes, Quad};
-use super::{LaneScratch, PairForcesMut, Records, Variant};
+use super::lanes::{per_lane, Lanes};
+use super::spheres::{Quantity, Source};
+use super::{LaneScratch, PairForcesMut, Spheres, Variant};
 use crate::hertz_mindlin::PairLaw;
 use crate::reference::{LawTable, StageTally};
 use crate::vec3::Vec3;
@@ -30,7 +31,7 @@ impl<const F: bool, const D: bool, const S: bool> Switches for Switch<F, D, S> {
 }
 
 /// A pair list whose slots are all below `slots`, checked once when it is built, so that
-/// the records of listed particles are read without a bounds check per lane (the checks
+/// the spheres of listed particles are read without a bounds check per lane (the checks
 /// are a fifth of the instructions of the rejection pass otherwise).
 #[derive(Clone, Copy)]
 struct Pairs<'a> {
@@ -51,26 +52,26 @@ impl<'a> Pairs<'a> {
         Pairs { i, j, slots }
     }
 
-    /// The records of the first (`second = false`) or second particle of candidates
-    /// `k[l]`, as four columns; panics if `records` has fewer than `slots` entries.
+    /// `quantity` of the first (`second = false`) or second particle of candidates `k[l]`,
+    /// as four columns; panics if `spheres` has fewer than `slots` slots.
     #[inline(always)]
-    fn gather<const N: usize, V: Lanes<N>>(&self, records: &[Quad], second: bool, k: &[u32; N]) -> [V; 4] {
-        assert!(records.len() >= self.slots, "fewer particle records than slots");
+    fn gather<const N: usize, V: Lanes<N>, S: Source>(&self, spheres: &S, quantity: Quantity, second: bool, k: &[u32; N]) -> [V; 4] {
+        assert!(spheres.slots() >= self.slots, "fewer particle slots than the list refers to");
         let side = if second { self.j } else { self.i };
         let idx: [u32; N] = per_lane(|l| side[k[l] as usize]);
         // SAFETY: every entry of `side` is below `self.slots` (checked in `Pairs::new`, and
-        // `i`, `j` are shared borrows, so unchanged since), and `self.slots <= records.len()`.
-        unsafe { V::columns(records, &idx) }
+        // `i`, `j` are shared borrows, so unchanged since), and `self.slots <= spheres.slots()`.
+        unsafe { spheres.columns(quantity, &idx) }
     }
 
     /// [`Self::gather`] for the candidates `c N .. c N + N`.
     #[inline(always)]
-    fn gather_chunk<const N: usize, V: Lanes<N>>(&self, records: &[Quad], second: bool, c: usize) -> [V; 4] {
-        assert!(records.len() >= self.slots, "fewer particle records than slots");
+    fn gather_chunk<const N: usize, V: Lanes<N>, S: Source>(&self, spheres: &S, quantity: Quantity, second: bool, c: usize) -> [V; 4] {
+        assert!(spheres.slots() >= self.slots, "fewer particle slots than the list refers to");
         let side = if second { self.j } else { self.i };
         let idx: &[u32; N] = side[c * N..c * N + N].try_into().unwrap();
         // SAFETY: as in `gather`.
-        unsafe { V::columns(records, idx) }
+        unsafe { spheres.columns(quantity, idx) }
     }
 }
 
@@ -103,9 +104,9 @@ fn all_zero(x: &[f64]) -> bool {
 /// springs of a sparse packing), and the indices of the others appended to `maybe` in list
 /// order (`maybe` needs room for `pairs.len() + N` entries); returns their number.
 #[inline]
-fn reject<const N: usize, V: Lanes<N>>(
+fn reject<const N: usize, V: Lanes<N>, S: Source>(
     pairs: &Pairs,
-    pos: &[Quad],
+    spheres: &S,
     springs: &mut [Vec3],
     in_contact: &mut [bool],
     maybe: &mut [u32],
@@ -118,7 +119,8 @@ fn reject<const N: usize, V: Lanes<N>>(
     for (c, (sp, ic)) in chunks.enumerate() {
         let k0 = (c * N) as u32;
         let k: [u32; N] = per_lane(|l| k0 + l as u32);
-        let mask = may_touch::<N, V>(pairs.gather_chunk(pos, false, c), pairs.gather_chunk(pos, true, c));
+        let pos = Quantity::Position;
+        let mask = may_touch::<N, V>(pairs.gather_chunk(spheres, pos, false, c), pairs.gather_chunk(spheres, pos, true, c));
         ic.fill(false);
         if mask == all {
             maybe[count..count + N].copy_from_slice(&k);
@@ -141,7 +143,8 @@ fn reject<const N: usize, V: Lanes<N>>(
     if full < len {
         // The tail: lanes past the end repeat the last candidate (in bounds, never stored).
         let k: [u32; N] = per_lane(|l| (full + l).min(len - 1) as u32);
-        let mask = may_touch::<N, V>(pairs.gather(pos, false, &k), pairs.gather(pos, true, &k));
+        let pos = Quantity::Position;
+        let mask = may_touch::<N, V>(pairs.gather(spheres, pos, false, &k), pairs.gather(spheres, pos, true, &k));
         for (l, k) in (full..len).enumerate() {
             in_contact[k] = false;
             maybe[count] = k as u32;
@@ -256,11 +259,8 @@ struct TallyLanes<V> {
 }
 
 /// Read-only inputs of the contact pass.
-struct Shared<'a, V> {
-    pos: &'a [Quad],
-    vel: &'a [Quad],
-    spin: &'a [Quad],
-    material: &'a [u16],
+struct Shared<'a, V, S> {
+    spheres: &'a S,
     pairs: Pairs<'a>,
     laws: &'a LawTable,
     /// The law of every pair, for a single-material variant.
@@ -285,8 +285,8 @@ struct Shared<'a, V> {
 /// `k_n δ − (±0) = k_n δ` unless it is a zero itself; then the `max` returns `+0` either way.
 /// Without friction `μ F_n = 0` is not computed (its square `+0` is all [`trial_phase`] uses).
 #[inline(always)]
-fn normal_phase<const N: usize, V: Lanes<N>, K: Switches>(
-    sh: &Shared<V>,
+fn normal_phase<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
+    sh: &Shared<V, S>,
     c: &Chunk<N>,
     lanes: V,
     tally: &mut TallyLanes<V>,
@@ -297,15 +297,16 @@ fn normal_phase<const N: usize, V: Lanes<N>, K: Switches>(
         Some(law) if K::SINGLE_MATERIAL => law,
         _ => LawLanes::of(|l| {
             let k = c.k[l] as usize;
-            sh.laws.get(sh.material[pairs.i[k] as usize], sh.material[pairs.j[k] as usize])
+            sh.laws.get(sh.spheres.material(pairs.i[k] as usize), sh.spheres.material(pairs.j[k] as usize))
         }),
     };
-    let [xi, yi, zi, ri] = pairs.gather::<N, V>(sh.pos, false, &c.k);
-    let [xj, yj, zj, rj] = pairs.gather::<N, V>(sh.pos, true, &c.k);
-    let [vxi, vyi, vzi, mi] = pairs.gather::<N, V>(sh.vel, false, &c.k);
-    let [vxj, vyj, vzj, mj] = pairs.gather::<N, V>(sh.vel, true, &c.k);
-    let [wxi, wyi, wzi, _] = pairs.gather::<N, V>(sh.spin, false, &c.k);
-    let [wxj, wyj, wzj, _] = pairs.gather::<N, V>(sh.spin, true, &c.k);
+    let (sp, pos, vel, spin) = (sh.spheres, Quantity::Position, Quantity::Velocity, Quantity::Spin);
+    let [xi, yi, zi, ri] = pairs.gather::<N, V, S>(sp, pos, false, &c.k);
+    let [xj, yj, zj, rj] = pairs.gather::<N, V, S>(sp, pos, true, &c.k);
+    let [vxi, vyi, vzi, mi] = pairs.gather::<N, V, S>(sp, vel, false, &c.k);
+    let [vxj, vyj, vzj, mj] = pairs.gather::<N, V, S>(sp, vel, true, &c.k);
+    let [wxi, wyi, wzi, _] = pairs.gather::<N, V, S>(sp, spin, false, &c.k);
+    let [wxj, wyj, wzj, _] = pairs.gather::<N, V, S>(sp, spin, true, &c.k);
 
     let (rx, ry, rz) = (xi - xj, yi - yj, zi - zj);
     let d = (rx * rx + ry * ry + rz * rz).sqrt();
@@ -466,8 +467,8 @@ fn cap_phase<const N: usize, V: Lanes<N>, K: Switches>(a: &Normal<V>, t: &Trial<
 /// zeros). Chunks of consecutive candidates (the usual case in a dense packing) are read
 /// and written with contiguous accesses, any other chunk lane by lane.
 #[inline]
-fn contacts<const N: usize, V: Lanes<N>, K: Switches>(
-    sh: &Shared<V>,
+fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
+    sh: &Shared<V, S>,
     springs: &mut [Vec3],
     maybe: &[u32],
     out: &mut PairForcesMut,
@@ -495,7 +496,7 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches>(
         }
         let lanes = |c: &Chunk<N>| if c.valid == N { all } else { V::splat(c.valid as f64).gt(lane_index) };
         for ((c, a), t) in chunks[..nc].iter().zip(&mut normals[..nc]).zip(&mut touching[..nc]) {
-            (*a, *t) = normal_phase::<N, V, K>(sh, c, lanes(c), tally);
+            (*a, *t) = normal_phase::<N, V, K, S>(sh, c, lanes(c), tally);
         }
         for ((c, a), t) in chunks[..nc].iter().zip(&normals[..nc]).zip(&mut trials[..nc]) {
             let spring = if c.run {
@@ -538,12 +539,12 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches>(
     }
 }
 
-/// The contact stage of [`crate::reference::pair_forces`] in lanes of `N` on loaded
-/// `records`, with the terms of `K`: see [`super::pair_forces_variant`].
+/// The contact stage of [`crate::reference::pair_forces`] in lanes of `N` on `spheres`,
+/// with the terms of `K`: see [`super::pair_forces_variant`].
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn pair_forces<const N: usize, V: Lanes<N>, K: Switches>(
-    records: &Records,
+fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
+    spheres: &S,
     pair_i: &[u32],
     pair_j: &[u32],
     laws: &LawTable,
@@ -552,7 +553,7 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches>(
     scratch: &mut LaneScratch,
     mut out: PairForcesMut,
 ) -> StageTally {
-    let pairs = Pairs::new(pair_i, pair_j, records.len());
+    let pairs = Pairs::new(pair_i, pair_j, spheres.slots());
     let len = pair_i.len();
     assert_eq!(springs.len(), len, "pair list and springs differ in length");
     assert_eq!(out.len(), len, "pair list and output columns differ in length");
@@ -561,17 +562,14 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches>(
     if maybe.len() < len + N {
         maybe.resize(len + N, 0);
     }
-    let count = reject::<N, V>(&pairs, &records.pos, springs, out.in_contact, maybe);
+    let count = reject::<N, V, S>(&pairs, spheres, springs, out.in_contact, maybe);
     let zero = V::splat(0.0);
     let mut t = TallyLanes { contacts: 0, normal_energy: zero, spring_energy: zero, tangential_damping_loss: zero };
     if count > 0 {
         // Some candidate, hence some particle, exists: slot 0 does.
-        let (r0, m0) = (records.pos[0].0[3], records.vel[0].0[3]);
+        let (r0, m0) = spheres.size(0);
         let sh = Shared {
-            pos: &records.pos,
-            vel: &records.vel,
-            spin: &records.spin,
-            material: &records.material,
+            spheres,
             pairs,
             laws,
             single: K::SINGLE_MATERIAL.then(|| LawLanes::of(|_| &laws.laws[0])),
@@ -583,7 +581,7 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches>(
             },
             dt: V::splat(dt),
         };
-        contacts::<N, V, K>(&sh, springs, &maybe[..count], &mut out, &mut t);
+        contacts::<N, V, K, S>(&sh, springs, &maybe[..count], &mut out, &mut t);
     }
     let sum = |v: V| v.to_array().iter().sum::<f64>();
     StageTally {
@@ -594,11 +592,12 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches>(
     }
 }
 
-/// [`pair_forces`] with the switches of `variant` (monomorphised for each of the eight).
+/// [`pair_forces`] with the switches of `variant` on `spheres` (monomorphised for each of
+/// the eight variants and both layouts).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     variant: Variant,
-    records: &Records,
+    spheres: Spheres<'_>,
     pair_i: &[u32],
     pair_j: &[u32],
     laws: &LawTable,
@@ -609,7 +608,10 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
 ) -> StageTally {
     macro_rules! with {
         ($f:literal, $d:literal, $s:literal) => {
-            pair_forces::<N, V, Switch<$f, $d, $s>>(records, pair_i, pair_j, laws, springs, dt, scratch, out)
+            match spheres {
+                Spheres::Records(r) => pair_forces::<N, V, Switch<$f, $d, $s>, _>(r, pair_i, pair_j, laws, springs, dt, scratch, out),
+                Spheres::Columns(p) => pair_forces::<N, V, Switch<$f, $d, $s>, _>(p, pair_i, pair_j, laws, springs, dt, scratch, out),
+            }
         };
     }
     match (variant.friction, variant.damping, variant.single_material) {
