@@ -142,7 +142,7 @@ fn stage(count: usize, gap: f64, jitter: f64, material: Material) -> Stage {
 struct Simd {
     records: Records,
     lanes: LaneScratch,
-    lines: Vec<simd::SumLine>,
+    sums: simd::SumScratch,
 }
 
 impl Simd {
@@ -161,13 +161,12 @@ impl Simd {
     }
 
     fn accumulate(&mut self, s: &mut Stage, out: &PairForces) {
-        self.lines.resize(s.particles.len(), simd::SumLine::default());
-        simd::scatter_pairs(&mut s.particles, &s.first, &s.second, out, &mut self.lines);
+        simd::scatter_pairs(&mut s.particles, &s.first, &s.second, out, &mut self.sums);
     }
 }
 
 fn pair_stage(c: &mut Criterion<ThreadTime>) {
-    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), lines: Vec::new() };
+    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), sums: simd::SumScratch::default() };
     for (name, gap, jitter) in [("compressed", -1e-4, 1e-5), ("mixed", 0.0, 1e-4), ("separated", 0.005, 0.002)] {
         let mut s = stage(12_250, gap, jitter, Material::steel());
         let narrowest = Variant::for_laws(&s.laws);
@@ -234,7 +233,7 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
 }
 
 fn variants(c: &mut Criterion<ThreadTime>) {
-    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), lines: Vec::new() };
+    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), sums: simd::SumScratch::default() };
     let steel = Material::steel();
     let scenes = [
         ("steel", steel.clone()),

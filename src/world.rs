@@ -266,9 +266,9 @@ pub struct World {
     member_seconds: Vec<f64>,
     /// Per chunk of [`CHUNK`]: the gravity work of its particles, or its woken candidates.
     chunk_sums: Vec<f64>,
-    /// Each slot's force and lever sums in one line while the SIMD path accumulates
-    /// ([`simd::scatter_pairs_range`]); zero between steps.
-    sum_lines: Vec<simd::SumLine>,
+    /// Working memory of the SIMD path's accumulation ([`simd::scatter_pairs_range`]), one
+    /// per member of the team.
+    sum_scratch: Vec<simd::SumScratch>,
     chunk_counts: Vec<usize>,
     /// Largest squared speed in each member's share of the particles.
     member_max: Vec<f64>,
@@ -436,7 +436,7 @@ impl World {
             accumulate_balance: Balance::default(),
             member_seconds: Vec::new(),
             chunk_sums: Vec::new(),
-            sum_lines: Vec::new(),
+            sum_scratch: Vec::new(),
             chunk_counts: Vec::new(),
             member_max: Vec::new(),
             block_tallies: Vec::new(),
@@ -1076,16 +1076,18 @@ impl World {
         let (first, second, f) = (&self.awake_first, &self.awake_second, &self.awake_forces);
         let n = self.particles.len();
         let packed = self.options.kernel == Kernel::Simd;
-        self.sum_lines.resize(if packed { n } else { 0 }, simd::SumLine::default());
+        let members = team.map_or(1, Team::threads);
+        if self.sum_scratch.len() < members {
+            self.sum_scratch.resize(members, simd::SumScratch::default());
+        }
         let Some(team) = team else {
             if packed {
-                simd::scatter_pairs(&mut self.particles, first, second, f, &mut self.sum_lines);
+                simd::scatter_pairs(&mut self.particles, first, second, f, &mut self.sum_scratch[0]);
             } else {
                 reference::scatter_pairs(&mut self.particles, first, second, f);
             }
             return;
         };
-        let members = team.threads();
         let starts = &mut self.range_starts;
         starts.clear();
         starts.push(0);
@@ -1102,7 +1104,7 @@ impl World {
         let Particles { fx, fy, fz, tx, ty, tz, radius, .. } = &mut self.particles;
         let sums = [fx, fy, fz, tx, ty, tz].map(|c| Disjoint::new(&mut c[..n]));
         let radius = &radius[..n];
-        let lines = Disjoint::new(&mut self.sum_lines[..]);
+        let scratch = Disjoint::new(&mut self.sum_scratch[..]);
         self.member_seconds.clear();
         self.member_seconds.resize(members, 0.0);
         let seconds = Disjoint::new(&mut self.member_seconds[..]);
@@ -1117,9 +1119,9 @@ impl World {
             let own = first.partition_point(|&i| (i as usize) < lo);
             let sums = ForceSums { fx, fy, fz, tx, ty, tz };
             if packed {
-                // SAFETY: as above (`sum_lines` has a line per slot).
-                let lines = unsafe { lines.range(r.clone()) };
-                simd::scatter_pairs_range(lo, sums, &radius[r], first, second, f, own, lines);
+                // SAFETY: each member uses its own scratch.
+                let scratch = &mut unsafe { scratch.range(t..t + 1) }[0];
+                simd::scatter_pairs_range(lo, sums, &radius[r], first, second, f, own, scratch);
             } else {
                 reference::scatter_pairs_range(lo, sums, &radius[r], first, second, f, own);
             }

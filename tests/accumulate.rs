@@ -2,11 +2,13 @@
 //! against the reference's `reference::scatter_pairs_range`: for random sorted pair lists
 //! (slots anywhere, repeated firsts, candidates in and out of contact, forces of every sign
 //! and scale, zeros of both signs) split into one to four slot ranges at random points, every
-//! force and torque component must be bitwise equal, and the lines must be zero again after
-//! each call. Both add the same terms in the same order, so nothing looser is right.
+//! force and torque component must be bitwise equal, and the scratch (lines and touched bits)
+//! must be clear again after each call. Both add the same terms in the same order, so nothing
+//! looser is right. Up to 200 slots and 120 candidates: ranges span several 64-slot words of
+//! the touched bits, some with no contact at all (the path that does not read the lines).
 
 use granula::kernels::reference::{self, ForceSums, PairForces};
-use granula::kernels::simd::{self, SumLine};
+use granula::kernels::simd::{self, SumScratch};
 use proptest::prelude::*;
 
 /// A force component: zero of either sign, or a value from 1e-12 to 1e6 of either sign.
@@ -21,7 +23,7 @@ fn component() -> impl Strategy<Value = f64> {
 /// `slots` particles' radii and a sorted list (`first < second`, by `first` then `second`) of
 /// candidates with contact flags and forces.
 fn case() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces, Vec<usize>)> {
-    (2usize..40).prop_flat_map(|slots| {
+    (2usize..200).prop_flat_map(|slots| {
         let pair = (0..slots as u32 - 1).prop_flat_map(move |i| (Just(i), i + 1..slots as u32));
         let forces = prop::collection::vec((any::<bool>(), [component(), component(), component(), component(), component(), component()]), 0..120);
         (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..120), forces, prop::collection::vec(0..slots, 0..4))
@@ -69,16 +71,18 @@ proptest! {
             let len = sums.fx.len();
             reference::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own);
         });
-        let mut lines = vec![SumLine::default(); n];
+        let mut scratch = SumScratch::default();
+        let mut left_clear = true;
         let got = columns(n, &cuts, &first, |lo, sums, own| {
             let len = sums.fx.len();
-            simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own, &mut lines[lo..lo + len]);
+            simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own, &mut scratch);
+            left_clear &= scratch.is_clear();
         });
         for (c, (e, g)) in expected.iter().zip(&got).enumerate() {
             for k in 0..n {
                 prop_assert_eq!(e[k].to_bits(), g[k].to_bits(), "column {} of slot {}: {} against {}", c, k, e[k], g[k]);
             }
         }
-        prop_assert!(lines.iter().all(|l| *l == SumLine::default()), "the lines must be left zero");
+        prop_assert!(left_clear, "the scratch must be left clear after every call");
     }
 }

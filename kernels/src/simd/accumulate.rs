@@ -12,28 +12,57 @@ use crate::reference::{ForceSums, PairForces};
 /// anywhere in the slot order, and each of their updates touches one line instead of six.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(64))]
-pub struct SumLine {
+struct SumLine {
     force: f64x4,
     lever: f64x4,
 }
 
-/// [`crate::reference::scatter_pairs`] with the sums kept in `lines` (one per particle, all
-/// zero on entry and on return): [`scatter_pairs_range`] over every slot.
-pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces, lines: &mut [SumLine]) {
-    let (sums, radius) = ForceSums::of(p);
-    scatter_pairs_range(0, sums, radius, pair_i, pair_j, f, 0, lines);
+/// Working memory of [`scatter_pairs_range`] for one slot range (one per thread): a
+/// [`SumLine`] per slot and a bit per slot that is set when a contact adds to it. Between
+/// calls every line is zero and every bit clear; nothing is allocated once it has grown to
+/// the longest range seen.
+#[derive(Clone, Debug, Default)]
+pub struct SumScratch {
+    lines: Vec<SumLine>,
+    touched: Vec<u64>,
 }
 
-/// [`crate::reference::scatter_pairs_range`] with its sums kept in `lines` (one per slot of
-/// the range, all zero on entry and on return) and copied into `sums` at the end, torques
-/// multiplied by `radius` there. Every component receives the same additions in the same
-/// order as in the reference (a lane-wise vector addition is the scalar one per lane), so
-/// the bits are the reference's.
+impl SumScratch {
+    /// Whether every line is zero and every bit clear (as between calls).
+    pub fn is_clear(&self) -> bool {
+        self.lines.iter().all(|l| *l == SumLine::default()) && self.touched.iter().all(|&w| w == 0)
+    }
+}
+
+/// [`crate::reference::scatter_pairs`] with the sums kept in `scratch`:
+/// [`scatter_pairs_range`] over every slot.
+pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces, scratch: &mut SumScratch) {
+    let (sums, radius) = ForceSums::of(p);
+    scatter_pairs_range(0, sums, radius, pair_i, pair_j, f, 0, scratch);
+}
+
+/// [`crate::reference::scatter_pairs_range`] with its sums kept in `scratch` (a line per
+/// slot of the range) and copied into `sums` at the end, torques multiplied by `radius`
+/// there. Every component receives the same additions in the same order as in the reference
+/// (a lane-wise vector addition is the scalar one per lane), so the bits are the
+/// reference's. A slot that no contact added to gets the reference's value without its line
+/// being read: force `+0` and torque `0 R` (which is `+0` for any positive radius), written
+/// 64 slots at a time before the touched ones of those 64 are read by their bits, so a range
+/// where few particles touch (a packing that has broken up) costs little more than writing
+/// its columns.
 #[allow(clippy::too_many_arguments)]
-pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pair_j: &[u32], f: &PairForces, own: usize, lines: &mut [SumLine]) {
+pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pair_j: &[u32], f: &PairForces, own: usize, scratch: &mut SumScratch) {
     let len = sums.fx.len();
     let hi = lo + len;
-    let lines = &mut lines[..len];
+    if scratch.lines.len() < len {
+        scratch.lines.resize(len, SumLine::default());
+    }
+    let words = len.div_ceil(64);
+    if scratch.touched.len() < words {
+        scratch.touched.resize(words, 0);
+    }
+    let (lines, touched) = (&mut scratch.lines[..len], &mut scratch.touched[..words]);
+    let mut touch = |s: usize| touched[s >> 6] |= 1u64 << (s & 63);
     let n = pair_i.len();
     let (pair_j, in_contact) = (&pair_j[..n], &f.in_contact[..n]);
     let (fx, fy, fz, cx, cy, cz) = (&f.fx[..n], &f.fy[..n], &f.fz[..n], &f.cx[..n], &f.cy[..n], &f.cz[..n]);
@@ -48,6 +77,7 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         let line = &mut lines[j - lo];
         line.force -= force(k);
         line.lever += lever(k);
+        touch(j - lo);
     }
     for k in own..n {
         let i = pair_i[k] as usize;
@@ -62,19 +92,37 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         line.force += fk;
         // Both spheres turn with the same lever `c = −n × F_t` (n and F_t both flip).
         line.lever += ck;
+        touch(i - lo);
         let j = pair_j[k] as usize;
         if j < hi {
             let line = &mut lines[j - lo];
             line.force -= fk;
             line.lever += ck;
+            touch(j - lo);
         }
     }
     let ForceSums { fx, fy, fz, tx, ty, tz } = sums;
     let radius = &radius[..len];
-    for (k, line) in lines.iter_mut().enumerate() {
-        let ([f0, f1, f2, _], [c0, c1, c2, _]) = (line.force.to_array(), line.lever.to_array());
-        (fx[k], fy[k], fz[k]) = (f0, f1, f2);
-        (tx[k], ty[k], tz[k]) = (c0 * radius[k], c1 * radius[k], c2 * radius[k]);
-        *line = SumLine::default();
+    let (fx, fy, fz, tx, ty, tz) = (&mut fx[..len], &mut fy[..len], &mut fz[..len], &mut tx[..len], &mut ty[..len], &mut tz[..len]);
+    for (w, bits) in touched.iter_mut().enumerate() {
+        let r = w * 64..(w * 64 + 64).min(len);
+        for c in [&mut *fx, &mut *fy, &mut *fz] {
+            c[r.clone()].fill(0.0);
+        }
+        for c in [&mut *tx, &mut *ty, &mut *tz] {
+            for (t, &radius) in c[r.clone()].iter_mut().zip(&radius[r.clone()]) {
+                *t = 0.0 * radius;
+            }
+        }
+        // Then the touched slots, lowest first.
+        while *bits != 0 {
+            let k = r.start + bits.trailing_zeros() as usize;
+            *bits &= *bits - 1;
+            let line = &mut lines[k];
+            let ([f0, f1, f2, _], [c0, c1, c2, _]) = (line.force.to_array(), line.lever.to_array());
+            (fx[k], fy[k], fz[k]) = (f0, f1, f2);
+            (tx[k], ty[k], tz[k]) = (c0 * radius[k], c1 * radius[k], c2 * radius[k]);
+            *line = SumLine::default();
+        }
     }
 }
