@@ -85,4 +85,46 @@ proptest! {
         }
         prop_assert!(left_clear, "the scratch must be left clear after every call");
     }
+
+    /// Any list over one range: unsorted, first slots in several runs, pairs of a slot with
+    /// itself (the SIMD path holds the sums of the current first slot in registers; a pair
+    /// with itself or a later run of the same slot must still see and give the same sums).
+    #[test]
+    fn packed_accumulation_of_any_list_is_the_reference_bit_for_bit((radius, pairs, f) in any_list()) {
+        let n = radius.len();
+        let first: Vec<u32> = pairs.iter().map(|p| p.0).collect();
+        let second: Vec<u32> = pairs.iter().map(|p| p.1).collect();
+        let expected = columns(n, &[0, n], &first, |lo, sums, own| {
+            reference::scatter_pairs_range(lo, sums, &radius, &first, &second, &f, own);
+        });
+        let mut scratch = SumScratch::default();
+        let got = columns(n, &[0, n], &first, |lo, sums, own| {
+            simd::scatter_pairs_range(lo, sums, &radius, &first, &second, &f, own, &mut scratch);
+        });
+        for (c, (e, g)) in expected.iter().zip(&got).enumerate() {
+            for k in 0..n {
+                prop_assert_eq!(e[k].to_bits(), g[k].to_bits(), "column {} of slot {}: {} against {}", c, k, e[k], g[k]);
+            }
+        }
+        prop_assert!(scratch.is_clear(), "the scratch must be left clear");
+    }
+}
+
+/// `slots` radii and an unsorted list of any pairs of slots (a slot with itself included),
+/// with contact flags and forces.
+fn any_list() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces)> {
+    (1usize..12).prop_flat_map(|slots| {
+        let pair = (0..slots as u32, 0..slots as u32);
+        let forces = prop::collection::vec((any::<bool>(), [component(), component(), component(), component(), component(), component()]), 0..60);
+        (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..60), forces)
+    })
+    .prop_map(|(radius, pairs, forces)| {
+        let mut f = PairForces::default();
+        f.resize(pairs.len());
+        for (k, (touching, c)) in forces.iter().cycle().take(pairs.len()).enumerate() {
+            f.in_contact[k] = *touching;
+            (f.fx[k], f.fy[k], f.fz[k], f.cx[k], f.cy[k], f.cz[k]) = (c[0], c[1], c[2], c[3], c[4], c[5]);
+        }
+        (radius, pairs, f)
+    })
 }

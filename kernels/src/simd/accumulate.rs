@@ -79,6 +79,13 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         line.lever += lever(k);
         touch(j - lo);
     }
+    // The sums of the first slot of the latest contact are held in registers while the
+    // contacts of that slot follow one another (a sorted list gives each first slot one
+    // run): the same additions in the same order as through its line, without a store and
+    // reload between them. Only a pair of that slot with itself could touch the line
+    // meanwhile; it subtracts from the held sums instead.
+    const NONE: usize = usize::MAX;
+    let (mut held, mut held_force, mut held_lever) = (NONE, f64x4::splat(0.0), f64x4::splat(0.0));
     for k in own..n {
         let i = pair_i[k] as usize;
         if i >= hi {
@@ -87,19 +94,35 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         if !in_contact[k] {
             continue;
         }
+        if i - lo != held {
+            // A new first slot: its line into registers (the last one's back first).
+            if held != NONE {
+                lines[held] = SumLine { force: held_force, lever: held_lever };
+            }
+            held = i - lo;
+            (held_force, held_lever) = (lines[held].force, lines[held].lever);
+            touch(held);
+        }
         let (fk, ck) = (force(k), lever(k));
-        let line = &mut lines[i - lo];
-        line.force += fk;
+        held_force += fk;
         // Both spheres turn with the same lever `c = −n × F_t` (n and F_t both flip).
-        line.lever += ck;
-        touch(i - lo);
+        held_lever += ck;
         let j = pair_j[k] as usize;
         if j < hi {
-            let line = &mut lines[j - lo];
-            line.force -= fk;
-            line.lever += ck;
-            touch(j - lo);
+            if j - lo == held {
+                // A pair of a slot with itself: the reference subtracts from the same sums.
+                held_force -= fk;
+                held_lever += ck;
+            } else {
+                let line = &mut lines[j - lo];
+                line.force -= fk;
+                line.lever += ck;
+                touch(j - lo);
+            }
         }
+    }
+    if held != NONE {
+        lines[held] = SumLine { force: held_force, lever: held_lever };
     }
     let ForceSums { fx, fy, fz, tx, ty, tz } = sums;
     let radius = &radius[..len];
