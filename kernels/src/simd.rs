@@ -149,18 +149,18 @@ impl Records {
     /// `p.len()`). Call it whenever `p` has changed (every step, after the drift), before
     /// the contact stage.
     pub fn load(&mut self, p: &Particles) {
-        let RecordColumns { pos, vel, spin, material } = self.columns_mut(p.len());
-        load_slots(pos, vel, spin, material, p, 0);
-    }
-
-    /// The record columns sized for `n` particles (entries not yet loaded are stale), to be
-    /// filled by [`load_slots`] over slot ranges, e.g. one range per thread.
-    pub fn columns_mut(&mut self, n: usize) -> RecordColumns<'_> {
-        self.pos.resize(n, Quad::default());
-        self.vel.resize(n, Quad::default());
-        self.spin.resize(n, Quad::default());
-        self.material.resize(n, 0);
-        RecordColumns { pos: &mut self.pos, vel: &mut self.vel, spin: &mut self.spin, material: &mut self.material }
+        let n = p.len();
+        let (x, y, z, radius) = (&p.x[..n], &p.y[..n], &p.z[..n], &p.radius[..n]);
+        let (vx, vy, vz, mass) = (&p.vx[..n], &p.vy[..n], &p.vz[..n], &p.mass[..n]);
+        let (wx, wy, wz) = (&p.wx[..n], &p.wy[..n], &p.wz[..n]);
+        self.pos.clear();
+        self.pos.extend((0..n).map(|k| Quad([x[k], y[k], z[k], radius[k]])));
+        self.vel.clear();
+        self.vel.extend((0..n).map(|k| Quad([vx[k], vy[k], vz[k], mass[k]])));
+        self.spin.clear();
+        self.spin.extend((0..n).map(|k| Quad([wx[k], wy[k], wz[k], 0.0])));
+        self.material.clear();
+        self.material.extend_from_slice(&p.material[..n]);
     }
 
     /// Number of particles loaded.
@@ -172,39 +172,6 @@ impl Records {
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
     }
-}
-
-/// The columns of [`Records`], borrowed for writing ([`Records::columns_mut`]).
-#[derive(Debug)]
-pub struct RecordColumns<'a> {
-    /// `[x, y, z, R]` per slot, m.
-    pub pos: &'a mut [Quad],
-    /// `[v_x, v_y, v_z, m]` per slot, m/s and kg.
-    pub vel: &'a mut [Quad],
-    /// `[ω_x, ω_y, ω_z, 0]` per slot, rad/s.
-    pub spin: &'a mut [Quad],
-    /// Material index per slot.
-    pub material: &'a mut [u16],
-}
-
-/// Loads the records of the slots `lo .. lo + pos.len()` of `p` into the given parts of the
-/// record columns (all four the same length).
-pub fn load_slots(pos: &mut [Quad], vel: &mut [Quad], spin: &mut [Quad], material: &mut [u16], p: &Particles, lo: usize) {
-    let r = lo..lo + pos.len();
-    let (x, y, z, radius) = (&p.x[r.clone()], &p.y[r.clone()], &p.z[r.clone()], &p.radius[r.clone()]);
-    let (vx, vy, vz, mass) = (&p.vx[r.clone()], &p.vy[r.clone()], &p.vz[r.clone()], &p.mass[r.clone()]);
-    let (wx, wy, wz) = (&p.wx[r.clone()], &p.wy[r.clone()], &p.wz[r.clone()]);
-    let (vel, spin, material) = (&mut vel[..r.len()], &mut spin[..r.len()], &mut material[..r.len()]);
-    for (k, q) in pos.iter_mut().enumerate() {
-        *q = Quad([x[k], y[k], z[k], radius[k]]);
-    }
-    for (k, q) in vel.iter_mut().enumerate() {
-        *q = Quad([vx[k], vy[k], vz[k], mass[k]]);
-    }
-    for (k, q) in spin.iter_mut().enumerate() {
-        *q = Quad([wx[k], wy[k], wz[k], 0.0]);
-    }
-    material.copy_from_slice(&p.material[r]);
 }
 
 /// Reusable buffers of one [`pair_forces_with_records`] call (one per thread); nothing is

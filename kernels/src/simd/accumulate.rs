@@ -17,10 +17,10 @@ struct SumLine {
     lever: f64x4,
 }
 
-/// Working memory of [`scatter_pairs_range`] for one slot range (one per thread): a
-/// [`SumLine`] per slot and a bit per slot that is set when a contact adds to it. Between
-/// calls every line is zero and every bit clear; nothing is allocated once it has grown to
-/// the longest range seen.
+/// Working memory of [`scatter_pairs_range`] for one slot range (one per thread): a 64-byte
+/// line of force and lever sums per slot, and a bit per slot that is set when a contact adds
+/// to it. Between calls every line is zero and every bit clear; nothing is allocated once it
+/// has grown to the longest range seen.
 #[derive(Clone, Debug, Default)]
 pub struct SumScratch {
     lines: Vec<SumLine>,
