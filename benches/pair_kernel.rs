@@ -20,10 +20,10 @@
 //! springs keep loading and the contacts slide (the costlier branch of the law).
 //!
 //! Throughput is in candidate pairs; the set-up prints the candidate and contact counts, so
-//! time per contact = time per candidate × candidates / contacts. The SIMD timings include
-//! loading the particle records (`records_load` alone: once per step in the world, shared by
-//! its threads); `*_kernel` entries time the kernel alone, `accumulate` the accumulation
-//! alone.
+//! time per contact = time per candidate × candidates / contacts. The `simd_x4` and `simd_x8`
+//! timings include loading the particle records (`records_load` alone); the `*_columns`
+//! entries read the particle columns instead, as the world does (`simd::Spheres`);
+//! `*_kernel` entries time the kernel alone, `accumulate` the accumulation alone.
 //!
 //! Times are CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`), not wall time:
 //! the machine is shared (two cores, often several busy processes), and time spent
