@@ -30,48 +30,45 @@ impl<const F: bool, const D: bool, const S: bool> Switches for Switch<F, D, S> {
     const SINGLE_MATERIAL: bool = S;
 }
 
-/// A pair list whose slots are all below `slots`, checked once when it is built, so that
-/// the spheres of listed particles are read without a bounds check per lane (the checks
-/// are a fifth of the instructions of the rejection pass otherwise).
-#[derive(Clone, Copy)]
-struct Pairs<'a> {
+/// A pair list checked once, when it is built, to refer only to slots of its spheres, so
+/// that the spheres of listed particles are read without a bounds check per lane (the
+/// checks are a fifth of the instructions of the rejection pass otherwise).
+struct Pairs<'a, S> {
     i: &'a [u32],
     j: &'a [u32],
-    /// Every entry of `i` and `j` is below this.
-    slots: usize,
+    /// Every entry of `i` and `j` is below `spheres.slots()`.
+    spheres: &'a S,
 }
 
-impl<'a> Pairs<'a> {
-    /// The list `(i[k], j[k])`; panics unless both have the same length and every entry is
-    /// below `slots` (as the reference would panic on indexing).
+impl<'a, S: Source> Pairs<'a, S> {
+    /// The list `(i[k], j[k])` on `spheres`; panics unless both columns have the same length
+    /// and every entry is a slot of `spheres` (as the reference would panic on indexing).
     #[inline]
-    fn new(i: &'a [u32], j: &'a [u32], slots: usize) -> Self {
+    fn new(i: &'a [u32], j: &'a [u32], spheres: &'a S) -> Self {
         assert_eq!(i.len(), j.len(), "pair list columns differ in length");
-        let top = i.iter().chain(j).fold(0u32, |m, &s| m.max(s));
+        let (top, slots) = (i.iter().chain(j).fold(0u32, |m, &s| m.max(s)), spheres.slots());
         assert!(i.is_empty() || (top as usize) < slots, "pair list refers to slot {top} of {slots}");
-        Pairs { i, j, slots }
+        Pairs { i, j, spheres }
     }
 
     /// `quantity` of the first (`second = false`) or second particle of candidates `k[l]`,
-    /// as four columns; panics if `spheres` has fewer than `slots` slots.
+    /// as four columns.
     #[inline(always)]
-    fn gather<const N: usize, V: Lanes<N>, S: Source>(&self, spheres: &S, quantity: Quantity, second: bool, k: &[u32; N]) -> [V; 4] {
-        assert!(spheres.slots() >= self.slots, "fewer particle slots than the list refers to");
+    fn gather<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, second: bool, k: &[u32; N]) -> [V; 4] {
         let side = if second { self.j } else { self.i };
         let idx: [u32; N] = per_lane(|l| side[k[l] as usize]);
-        // SAFETY: every entry of `side` is below `self.slots` (checked in `Pairs::new`, and
-        // `i`, `j` are shared borrows, so unchanged since), and `self.slots <= spheres.slots()`.
-        unsafe { spheres.columns(quantity, &idx) }
+        // SAFETY: every entry of `side` is below `self.spheres.slots()` (checked in
+        // `Pairs::new`; `i`, `j` and `spheres` are shared borrows, so unchanged since).
+        unsafe { self.spheres.columns(quantity, &idx) }
     }
 
     /// [`Self::gather`] for the candidates `c N .. c N + N`.
     #[inline(always)]
-    fn gather_chunk<const N: usize, V: Lanes<N>, S: Source>(&self, spheres: &S, quantity: Quantity, second: bool, c: usize) -> [V; 4] {
-        assert!(spheres.slots() >= self.slots, "fewer particle slots than the list refers to");
+    fn gather_chunk<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, second: bool, c: usize) -> [V; 4] {
         let side = if second { self.j } else { self.i };
         let idx: &[u32; N] = side[c * N..c * N + N].try_into().unwrap();
         // SAFETY: as in `gather`.
-        unsafe { spheres.columns(quantity, idx) }
+        unsafe { self.spheres.columns(quantity, idx) }
     }
 }
 
@@ -105,8 +102,7 @@ fn all_zero(x: &[f64]) -> bool {
 /// order (`maybe` needs room for `pairs.len() + N` entries); returns their number.
 #[inline]
 fn reject<const N: usize, V: Lanes<N>, S: Source>(
-    pairs: &Pairs,
-    spheres: &S,
+    pairs: &Pairs<S>,
     springs: &mut [Vec3],
     in_contact: &mut [bool],
     maybe: &mut [u32],
@@ -120,7 +116,7 @@ fn reject<const N: usize, V: Lanes<N>, S: Source>(
         let k0 = (c * N) as u32;
         let k: [u32; N] = per_lane(|l| k0 + l as u32);
         let pos = Quantity::Position;
-        let mask = may_touch::<N, V>(pairs.gather_chunk(spheres, pos, false, c), pairs.gather_chunk(spheres, pos, true, c));
+        let mask = may_touch::<N, V>(pairs.gather_chunk(pos, false, c), pairs.gather_chunk(pos, true, c));
         ic.fill(false);
         if mask == all {
             maybe[count..count + N].copy_from_slice(&k);
@@ -144,7 +140,7 @@ fn reject<const N: usize, V: Lanes<N>, S: Source>(
         // The tail: lanes past the end repeat the last candidate (in bounds, never stored).
         let k: [u32; N] = per_lane(|l| (full + l).min(len - 1) as u32);
         let pos = Quantity::Position;
-        let mask = may_touch::<N, V>(pairs.gather(spheres, pos, false, &k), pairs.gather(spheres, pos, true, &k));
+        let mask = may_touch::<N, V>(pairs.gather(pos, false, &k), pairs.gather(pos, true, &k));
         for (l, k) in (full..len).enumerate() {
             in_contact[k] = false;
             maybe[count] = k as u32;
@@ -260,8 +256,7 @@ struct TallyLanes<V> {
 
 /// Read-only inputs of the contact pass.
 struct Shared<'a, V, S> {
-    spheres: &'a S,
-    pairs: Pairs<'a>,
+    pairs: Pairs<'a, S>,
     laws: &'a LawTable,
     /// The law of every pair, for a single-material variant.
     single: Option<LawLanes<V>>,
@@ -297,16 +292,16 @@ fn normal_phase<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
         Some(law) if K::SINGLE_MATERIAL => law,
         _ => LawLanes::of(|l| {
             let k = c.k[l] as usize;
-            sh.laws.get(sh.spheres.material(pairs.i[k] as usize), sh.spheres.material(pairs.j[k] as usize))
+            sh.laws.get(pairs.spheres.material(pairs.i[k] as usize), pairs.spheres.material(pairs.j[k] as usize))
         }),
     };
-    let (sp, pos, vel, spin) = (sh.spheres, Quantity::Position, Quantity::Velocity, Quantity::Spin);
-    let [xi, yi, zi, ri] = pairs.gather::<N, V, S>(sp, pos, false, &c.k);
-    let [xj, yj, zj, rj] = pairs.gather::<N, V, S>(sp, pos, true, &c.k);
-    let [vxi, vyi, vzi, mi] = pairs.gather::<N, V, S>(sp, vel, false, &c.k);
-    let [vxj, vyj, vzj, mj] = pairs.gather::<N, V, S>(sp, vel, true, &c.k);
-    let [wxi, wyi, wzi, _] = pairs.gather::<N, V, S>(sp, spin, false, &c.k);
-    let [wxj, wyj, wzj, _] = pairs.gather::<N, V, S>(sp, spin, true, &c.k);
+    let (pos, vel, spin) = (Quantity::Position, Quantity::Velocity, Quantity::Spin);
+    let [xi, yi, zi, ri] = pairs.gather::<N, V>(pos, false, &c.k);
+    let [xj, yj, zj, rj] = pairs.gather::<N, V>(pos, true, &c.k);
+    let [vxi, vyi, vzi, mi] = pairs.gather::<N, V>(vel, false, &c.k);
+    let [vxj, vyj, vzj, mj] = pairs.gather::<N, V>(vel, true, &c.k);
+    let [wxi, wyi, wzi, _] = pairs.gather::<N, V>(spin, false, &c.k);
+    let [wxj, wyj, wzj, _] = pairs.gather::<N, V>(spin, true, &c.k);
 
     let (rx, ry, rz) = (xi - xj, yi - yj, zi - zj);
     let d = (rx * rx + ry * ry + rz * rz).sqrt();
@@ -553,7 +548,7 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
     scratch: &mut LaneScratch,
     mut out: PairForcesMut,
 ) -> StageTally {
-    let pairs = Pairs::new(pair_i, pair_j, spheres.slots());
+    let pairs = Pairs::new(pair_i, pair_j, spheres);
     let len = pair_i.len();
     assert_eq!(springs.len(), len, "pair list and springs differ in length");
     assert_eq!(out.len(), len, "pair list and output columns differ in length");
@@ -562,14 +557,13 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
     if maybe.len() < len + N {
         maybe.resize(len + N, 0);
     }
-    let count = reject::<N, V, S>(&pairs, spheres, springs, out.in_contact, maybe);
+    let count = reject::<N, V, S>(&pairs, springs, out.in_contact, maybe);
     let zero = V::splat(0.0);
     let mut t = TallyLanes { contacts: 0, normal_energy: zero, spring_energy: zero, tangential_damping_loss: zero };
     if count > 0 {
         // Some candidate, hence some particle, exists: slot 0 does.
         let (r0, m0) = spheres.size(0);
         let sh = Shared {
-            spheres,
             pairs,
             laws,
             single: K::SINGLE_MATERIAL.then(|| LawLanes::of(|_| &laws.laws[0])),
