@@ -20,23 +20,45 @@ fn component() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// Up to `max` contact flags with the six force and lever components of a candidate.
+fn contact_forces(max: usize) -> impl Strategy<Value = Vec<(bool, [f64; 6])>> {
+    prop::collection::vec((any::<bool>(), [component(), component(), component(), component(), component(), component()]), 0..max)
+}
+
+/// The pair forces of `len` candidates, taken from `forces` in turn (none in contact if it is
+/// empty).
+fn pair_forces(len: usize, forces: &[(bool, [f64; 6])]) -> PairForces {
+    let mut f = PairForces::default();
+    f.resize(len);
+    for (k, (touching, c)) in forces.iter().cycle().take(len).enumerate() {
+        f.in_contact[k] = *touching;
+        (f.fx[k], f.fy[k], f.fz[k], f.cx[k], f.cy[k], f.cz[k]) = (c[0], c[1], c[2], c[3], c[4], c[5]);
+    }
+    f
+}
+
+/// Every component of the six sum columns bitwise equal.
+fn same_bits(expected: &[Vec<f64>; 6], got: &[Vec<f64>; 6]) -> Result<(), TestCaseError> {
+    for (c, (e, g)) in expected.iter().zip(got).enumerate() {
+        for k in 0..e.len() {
+            prop_assert_eq!(e[k].to_bits(), g[k].to_bits(), "column {} of slot {}: {} against {}", c, k, e[k], g[k]);
+        }
+    }
+    Ok(())
+}
+
 /// `slots` particles' radii and a sorted list (`first < second`, by `first` then `second`) of
 /// candidates with contact flags and forces.
 fn case() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces, Vec<usize>)> {
     (2usize..200).prop_flat_map(|slots| {
         let pair = (0..slots as u32 - 1).prop_flat_map(move |i| (Just(i), i + 1..slots as u32));
-        let forces = prop::collection::vec((any::<bool>(), [component(), component(), component(), component(), component(), component()]), 0..120);
+        let forces = contact_forces(120);
         (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..120), forces, prop::collection::vec(0..slots, 0..4))
     })
     .prop_map(|(radius, mut pairs, forces, mut cuts)| {
         pairs.sort_unstable();
         pairs.dedup();
-        let mut f = PairForces::default();
-        f.resize(pairs.len());
-        for (k, (touching, c)) in forces.iter().cycle().take(pairs.len()).enumerate() {
-            f.in_contact[k] = *touching;
-            (f.fx[k], f.fy[k], f.fz[k], f.cx[k], f.cy[k], f.cz[k]) = (c[0], c[1], c[2], c[3], c[4], c[5]);
-        }
+        let f = pair_forces(pairs.len(), &forces);
         cuts.push(0);
         cuts.push(radius.len());
         cuts.sort_unstable();
@@ -78,11 +100,7 @@ proptest! {
             simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own, &mut scratch);
             left_clear &= scratch.is_clear();
         });
-        for (c, (e, g)) in expected.iter().zip(&got).enumerate() {
-            for k in 0..n {
-                prop_assert_eq!(e[k].to_bits(), g[k].to_bits(), "column {} of slot {}: {} against {}", c, k, e[k], g[k]);
-            }
-        }
+        same_bits(&expected, &got)?;
         prop_assert!(left_clear, "the scratch must be left clear after every call");
     }
 
@@ -101,11 +119,7 @@ proptest! {
         let got = columns(n, &[0, n], &first, |lo, sums, own| {
             simd::scatter_pairs_range(lo, sums, &radius, &first, &second, &f, own, &mut scratch);
         });
-        for (c, (e, g)) in expected.iter().zip(&got).enumerate() {
-            for k in 0..n {
-                prop_assert_eq!(e[k].to_bits(), g[k].to_bits(), "column {} of slot {}: {} against {}", c, k, e[k], g[k]);
-            }
-        }
+        same_bits(&expected, &got)?;
         prop_assert!(scratch.is_clear(), "the scratch must be left clear");
     }
 }
@@ -115,16 +129,11 @@ proptest! {
 fn any_list() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces)> {
     (1usize..12).prop_flat_map(|slots| {
         let pair = (0..slots as u32, 0..slots as u32);
-        let forces = prop::collection::vec((any::<bool>(), [component(), component(), component(), component(), component(), component()]), 0..60);
+        let forces = contact_forces(60);
         (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..60), forces)
     })
     .prop_map(|(radius, pairs, forces)| {
-        let mut f = PairForces::default();
-        f.resize(pairs.len());
-        for (k, (touching, c)) in forces.iter().cycle().take(pairs.len()).enumerate() {
-            f.in_contact[k] = *touching;
-            (f.fx[k], f.fy[k], f.fz[k], f.cx[k], f.cy[k], f.cz[k]) = (c[0], c[1], c[2], c[3], c[4], c[5]);
-        }
+        let f = pair_forces(pairs.len(), &forces);
         (radius, pairs, f)
     })
 }

@@ -40,15 +40,22 @@ fn constant_body_force_gives_the_parabola() {
     assert!((0..3).all(|d| (q[d] - (p[d] + v[d] * 1e-4)).abs() <= 1e-12 * (p[d].abs() + 1e-9)), "{q:?}");
 }
 
+/// Five 2 mm steel balls in a slightly sheared column, ball `k` falling at `k` m/s onto the
+/// ones below it with sideways speed `vx`: a frictional packing that collides within 20 µs.
+fn converging_column(vx: f64) -> Scene {
+    let mut scene = Scene::new(1e-8, 2e-5, vec![Material::steel()]);
+    for k in 0..5 {
+        scene.add_particle(0, 1e-3, [0.1e-3 * k as f64, 0.0, 2.001e-3 * k as f64], [vx, 0.0, -(k as f64)]);
+    }
+    scene.skin = 1e-4;
+    scene
+}
+
 /// A body force `m g` moves a frictional packing like the scene's gravity (to rounding: the
 /// kick adds `F/m` and `g` in a different order).
 #[test]
 fn body_force_m_g_is_gravity() {
-    let mut scene = Scene::new(1e-8, 2e-5, vec![Material::steel()]);
-    for k in 0..5 {
-        scene.add_particle(0, 1e-3, [0.1e-3 * k as f64, 0.0, 2.001e-3 * k as f64], [0.0, 0.0, -(k as f64)]);
-    }
-    scene.skin = 1e-4;
+    let scene = converging_column(0.0);
     let mut with_gravity = scene.clone();
     with_gravity.gravity = [0.0, 0.0, -9.81e3];
     let mut a = World::new(&with_gravity);
@@ -70,11 +77,7 @@ fn body_force_m_g_is_gravity() {
 /// the same positions and springs) changes no bit of what follows.
 #[test]
 fn setting_a_body_force_mid_collision_keeps_the_springs() {
-    let mut scene = Scene::new(1e-8, 2e-5, vec![Material::steel()]);
-    for k in 0..5 {
-        scene.add_particle(0, 1e-3, [0.1e-3 * k as f64, 0.0, 2.001e-3 * k as f64], [0.3, 0.0, -(k as f64)]);
-    }
-    scene.skin = 1e-4;
+    let scene = converging_column(0.3);
     let mut a = World::new(&scene);
     while a.contacts().0 == 0 {
         a.step();
