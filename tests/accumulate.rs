@@ -93,8 +93,13 @@ proptest! {
             let len = sums.fx.len();
             reference::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own);
         });
+        // A scratch used before: every line a contact of this list adds to holds stale sums,
+        // which a clear bit must hide.
         let mut scratch = SumScratch::default();
-        let mut left_clear = true;
+        columns(n, &[0, n], &first, |lo, sums, own| {
+            simd::scatter_pairs_range(lo, sums, &radius, &first, &second, &f, own, &mut scratch);
+        });
+        let mut left_clear = scratch.is_clear();
         let got = columns(n, &cuts, &first, |lo, sums, own| {
             let len = sums.fx.len();
             simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own, &mut scratch);

@@ -19,8 +19,10 @@ struct SumLine {
 
 /// Working memory of [`scatter_pairs_range`] for one slot range (one per thread): a 64-byte
 /// line of force and lever sums per slot, and a bit per slot that is set when a contact adds
-/// to it. Between calls every line is zero and every bit clear; nothing is allocated once it
-/// has grown to the longest range seen.
+/// to it. A line holds its slot's sums only while its bit is set; a clear bit means zero sums
+/// whatever the line holds, so the lines are never cleared and a slot's first contact writes
+/// its line without reading it. Between calls every bit is clear; nothing is allocated once
+/// it has grown to the longest range seen.
 #[derive(Clone, Debug, Default)]
 pub struct SumScratch {
     lines: Vec<SumLine>,
@@ -28,10 +30,23 @@ pub struct SumScratch {
 }
 
 impl SumScratch {
-    /// Whether every line is zero and every bit clear (as between calls).
+    /// Whether every bit is clear (as between calls).
     pub fn is_clear(&self) -> bool {
-        self.lines.iter().all(|l| *l == SumLine::default()) && self.touched.iter().all(|&w| w == 0)
+        self.touched.iter().all(|&w| w == 0)
     }
+}
+
+/// The sums of slot `s`: its line if its bit is set, else zero (the line is then stale). The
+/// line's address is selected, not branched on, and the zero line is in L1, so an untouched
+/// slot costs no read of its line: the first contact of a slot in a step is a store, not a
+/// load that misses (the lines of a step's earlier slots are evicted by the pair forces
+/// streaming through the cache).
+#[inline(always)]
+fn sums_of(lines: &[SumLine], touched: &[u64], s: usize, zero: &SumLine) -> SumLine {
+    let line: *const SumLine = &lines[s];
+    let source = if touched[s >> 6] >> (s & 63) & 1 != 0 { line } else { zero };
+    // SAFETY: `source` is one of two valid references just taken.
+    unsafe { *source }
 }
 
 /// [`crate::reference::scatter_pairs`] with the sums kept in `scratch`:
@@ -62,7 +77,7 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         scratch.touched.resize(words, 0);
     }
     let (lines, touched) = (&mut scratch.lines[..len], &mut scratch.touched[..words]);
-    let mut touch = |s: usize| touched[s >> 6] |= 1u64 << (s & 63);
+    let zero = SumLine::default();
     let n = pair_i.len();
     let (pair_j, in_contact) = (&pair_j[..n], &f.in_contact[..n]);
     let (fx, fy, fz, cx, cy, cz) = (&f.fx[..n], &f.fy[..n], &f.fz[..n], &f.cx[..n], &f.cy[..n], &f.cz[..n]);
@@ -74,10 +89,10 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         if j < lo || j >= hi || !in_contact[k] {
             continue;
         }
-        let line = &mut lines[j - lo];
-        line.force -= force(k);
-        line.lever += lever(k);
-        touch(j - lo);
+        let s = j - lo;
+        let line = sums_of(lines, touched, s, &zero);
+        lines[s] = SumLine { force: line.force - force(k), lever: line.lever + lever(k) };
+        touched[s >> 6] |= 1u64 << (s & 63);
     }
     // The sums of the first slot of the latest contact are held in registers while the
     // contacts of that slot follow one another (a sorted list gives each first slot one
@@ -100,8 +115,9 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
                 lines[held] = SumLine { force: held_force, lever: held_lever };
             }
             held = i - lo;
-            (held_force, held_lever) = (lines[held].force, lines[held].lever);
-            touch(held);
+            let line = sums_of(lines, touched, held, &zero);
+            (held_force, held_lever) = (line.force, line.lever);
+            touched[held >> 6] |= 1u64 << (held & 63);
         }
         let (fk, ck) = (force(k), lever(k));
         held_force += fk;
@@ -114,10 +130,10 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
                 held_force -= fk;
                 held_lever += ck;
             } else {
-                let line = &mut lines[j - lo];
-                line.force -= fk;
-                line.lever += ck;
-                touch(j - lo);
+                let s = j - lo;
+                let line = sums_of(lines, touched, s, &zero);
+                lines[s] = SumLine { force: line.force - fk, lever: line.lever + ck };
+                touched[s >> 6] |= 1u64 << (s & 63);
             }
         }
     }
@@ -141,11 +157,10 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         while *bits != 0 {
             let k = r.start + bits.trailing_zeros() as usize;
             *bits &= *bits - 1;
-            let line = &mut lines[k];
+            let line = &lines[k];
             let ([f0, f1, f2, _], [c0, c1, c2, _]) = (line.force.to_array(), line.lever.to_array());
             (fx[k], fy[k], fz[k]) = (f0, f1, f2);
             (tx[k], ty[k], tz[k]) = (c0 * radius[k], c1 * radius[k], c2 * radius[k]);
-            *line = SumLine::default();
         }
     }
 }
