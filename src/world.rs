@@ -3,7 +3,7 @@
 
 use granula_kernels::damping::damping_coefficients;
 use granula_kernels::hertz_mindlin::PairLaw;
-use granula_kernels::integrate::{drift, kick, spin_kick};
+use granula_kernels::integrate::{kick_drift_travel, kicks};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
 use granula_kernels::reference::{self, ForceSums, LawTable, PairForces, StageTally, WallBody};
@@ -713,14 +713,12 @@ impl World {
                 let r = share(n, members, t, CHUNK);
                 // SAFETY (every `range` below): the members' shares are disjoint.
                 let [x, y, z, vx, vy, vz, wx, wy, wz] = columns.each_ref().map(|c| unsafe { c.range(r.clone()) });
-                for (d, v) in [&mut *vx, &mut *vy, &mut *vz].into_iter().enumerate() {
-                    kick(v, &f[d][r.clone()], &inv_mass[r.clone()], g[d], h);
-                }
-                for (d, w) in [wx, wy, wz].into_iter().enumerate() {
-                    spin_kick(w, &torque[d][r.clone()], &inv_inertia[r.clone()], h);
-                }
+                let (force, torque) = (f.map(|c| &c[r.clone()]), torque.map(|c| &c[r.clone()]));
+                let travel = unsafe { travel.range(r.clone()) };
+                let (inv_mass, inv_inertia) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
+                kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
                 if g != [0.0; 3] {
-                    // Σ m g·Δx with Δx = v Δt, the drift below, per chunk.
+                    // Σ m g·Δx with Δx = v Δt, the drift above, per chunk.
                     let sums = unsafe { gravity_work.range(r.start / CHUNK..r.end.div_ceil(CHUNK)) };
                     for (c, sum) in sums.iter_mut().enumerate() {
                         let lo = c * CHUNK;
@@ -728,10 +726,6 @@ impl World {
                         *sum = (lo..hi).map(|k| mass[r.start + k] * (g[0] * vx[k] + g[1] * vy[k] + g[2] * vz[k])).fold(0.0, |a, b| a + b);
                     }
                 }
-                drift(x, vx, dt);
-                drift(y, vy, dt);
-                drift(z, vz, dt);
-                horizon::advance_travel(unsafe { travel.range(r.clone()) }, x, y, z, vx, vy, vz, frame, dt);
                 let v2 = (0..r.len()).map(|k| vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k]).fold(0.0f64, f64::max);
                 let slot = unsafe { max_v2.range(t..t + 1) };
                 slot[0] = v2;
@@ -755,12 +749,8 @@ impl World {
                 let r = share(n, members, t, CHUNK);
                 // SAFETY: the members' shares are disjoint.
                 let [vx, vy, vz, wx, wy, wz] = columns.each_ref().map(|c| unsafe { c.range(r.clone()) });
-                for (d, v) in [vx, vy, vz].into_iter().enumerate() {
-                    kick(v, &f[d][r.clone()], &inv_mass[r.clone()], g[d], h);
-                }
-                for (d, w) in [wx, wy, wz].into_iter().enumerate() {
-                    spin_kick(w, &torque[d][r.clone()], &inv_inertia[r.clone()], h);
-                }
+                let (force, torque) = (f.map(|c| &c[r.clone()]), torque.map(|c| &c[r.clone()]));
+                kicks([vx, vy, vz], [wx, wy, wz], force, torque, &inv_mass[r.clone()], &inv_inertia[r.clone()], g, h);
             });
         }
         self.seconds.integrate += lap(&mut clock);

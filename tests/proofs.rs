@@ -946,10 +946,10 @@ fn code_has(source: &str, file: &str, statement: &str, lemma: &str) {
 /// The statements of `kernels/src/horizon.rs` that the horizon lemmas model.
 fn horizon_statements(lemma: &str) {
     for statement in [
-        "let step = dt * (1.0 + TRAVEL_ROUNDING);",
+        "dt * (1.0 + TRAVEL_ROUNDING)",
         "let speed = (dx * dx + dy * dy + dz * dz).sqrt();",
-        "let extent = x[k].abs() + y[k].abs() + z[k].abs() + travel[k];",
-        "travel[k] += speed * step + TRAVEL_ROUNDING * extent;",
+        "let extent = x.abs() + y.abs() + z.abs() + travel;",
+        "travel + (speed * step + TRAVEL_ROUNDING * extent)",
         "let gap = distance2.sqrt() - radius_sum;",
         "let margin = HORIZON_MARGIN * radius_sum + TRAVEL_ROUNDING * travel_sum;",
         "if gap > margin {",

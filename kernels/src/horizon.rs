@@ -27,22 +27,35 @@ pub const TRAVEL_ROUNDING: f64 = 1.0 / (1u64 << 48) as f64;
 pub const ALWAYS: f64 = f64::NEG_INFINITY;
 
 /// Adds this step's displacement bound to each particle's travel, after the drift
-/// `x += v Δt` with the same velocities `v`:
-/// `u_k += |v_k − V| Δt (1 + ε) + ε (|x_k| + |y_k| + |z_k| + u_k)` with `ε = TRAVEL_ROUNDING`.
-/// The second term covers the rounding of the drift's additions (≤ ½ ulp per coordinate)
-/// and of this addition.
+/// `x += v Δt` with the same velocities `v`: [`advanced_travel`] of every particle.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn advance_travel(travel: &mut [f64], x: &[f64], y: &[f64], z: &[f64], vx: &[f64], vy: &[f64], vz: &[f64], frame: [f64; 3], dt: f64) {
     let n = travel.len();
     let (x, y, z, vx, vy, vz) = (&x[..n], &y[..n], &z[..n], &vx[..n], &vy[..n], &vz[..n]);
-    let step = dt * (1.0 + TRAVEL_ROUNDING);
+    let step = travel_step(dt);
     for k in 0..n {
-        let (dx, dy, dz) = (vx[k] - frame[0], vy[k] - frame[1], vz[k] - frame[2]);
-        let speed = (dx * dx + dy * dy + dz * dz).sqrt();
-        let extent = x[k].abs() + y[k].abs() + z[k].abs() + travel[k];
-        travel[k] += speed * step + TRAVEL_ROUNDING * extent;
+        travel[k] = advanced_travel(travel[k], [x[k], y[k], z[k]], [vx[k], vy[k], vz[k]], frame, step);
     }
+}
+
+/// The factor `Δt (1 + ε)` of [`advanced_travel`], `ε = TRAVEL_ROUNDING`.
+#[inline(always)]
+pub fn travel_step(dt: f64) -> f64 {
+    dt * (1.0 + TRAVEL_ROUNDING)
+}
+
+/// The travel `u` of a particle after a step that drifted it to `position` with `velocity`:
+/// `u + (|v − V| Δt (1 + ε) + ε (|x| + |y| + |z| + u))` with `ε = TRAVEL_ROUNDING` and
+/// `step = travel_step(Δt)`. The second term covers the rounding of the drift's additions
+/// (≤ ½ ulp per coordinate) and of this addition.
+#[inline(always)]
+pub fn advanced_travel(travel: f64, position: [f64; 3], velocity: [f64; 3], frame: [f64; 3], step: f64) -> f64 {
+    let ([x, y, z], [vx, vy, vz]) = (position, velocity);
+    let (dx, dy, dz) = (vx - frame[0], vy - frame[1], vz - frame[2]);
+    let speed = (dx * dx + dy * dy + dz * dz).sqrt();
+    let extent = x.abs() + y.abs() + z.abs() + travel;
+    travel + (speed * step + TRAVEL_ROUNDING * extent)
 }
 
 /// Horizon of candidate `(i, j)` found apart now: `u_i + u_j + g − margin`, with

@@ -29,10 +29,68 @@ pub fn drift(x: &mut [f64], v: &[f64], dt: f64) {
 /// Half kick of every particle: `v ← v + (F/m + g) h`, `ω ← ω + (T/I) h` with `h = Δt/2`.
 #[inline]
 pub fn half_kick(p: &mut crate::particles::Particles, g: [f64; 3], h: f64) {
-    kick(&mut p.vx, &p.fx, &p.inv_mass, g[0], h);
-    kick(&mut p.vy, &p.fy, &p.inv_mass, g[1], h);
-    kick(&mut p.vz, &p.fz, &p.inv_mass, g[2], h);
-    spin_kick(&mut p.wx, &p.tx, &p.inv_inertia, h);
-    spin_kick(&mut p.wy, &p.ty, &p.inv_inertia, h);
-    spin_kick(&mut p.wz, &p.tz, &p.inv_inertia, h);
+    let crate::particles::Particles { vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, .. } = p;
+    kicks([vx, vy, vz], [wx, wy, wz], [fx, fy, fz], [tx, ty, tz], inv_mass, inv_inertia, g, h);
+}
+
+/// The half kicks of [`kick`] and [`spin_kick`] of the three components in one pass over the
+/// particles (the same operations, so the same bits): `v ← v + (F/m + g) h`,
+/// `ω ← ω + (T/I) h`. All slices have the length of `inv_mass`.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn kicks(velocity: [&mut [f64]; 3], spin: [&mut [f64]; 3], force: [&[f64]; 3], torque: [&[f64]; 3], inv_mass: &[f64], inv_inertia: &[f64], g: [f64; 3], h: f64) {
+    let n = inv_mass.len();
+    let [vx, vy, vz] = velocity.map(|c| &mut c[..n]);
+    let [wx, wy, wz] = spin.map(|c| &mut c[..n]);
+    let [fx, fy, fz] = force.map(|c| &c[..n]);
+    let [tx, ty, tz] = torque.map(|c| &c[..n]);
+    let inv_inertia = &inv_inertia[..n];
+    for k in 0..n {
+        let (im, ii) = (inv_mass[k], inv_inertia[k]);
+        (vx[k], vy[k], vz[k]) = (vx[k] + (fx[k] * im + g[0]) * h, vy[k] + (fy[k] * im + g[1]) * h, vz[k] + (fz[k] * im + g[2]) * h);
+        (wx[k], wy[k], wz[k]) = (wx[k] + tx[k] * ii * h, wy[k] + ty[k] * ii * h, wz[k] + tz[k] * ii * h);
+    }
+}
+
+/// The first half of a velocity-Verlet step with the travels of [`crate::horizon`], in one
+/// pass: per particle the half kicks `v ← v + (F/m + g) h`, `ω ← ω + (T/I) h` with
+/// `h = Δt/2`, the drift `x ← x + v Δt` and [`crate::horizon::advanced_travel`]. These are
+/// the operations of [`kick`], [`spin_kick`], [`drift`] and
+/// [`crate::horizon::advance_travel`] run one after the other, so the bits are theirs; each
+/// particle's columns are read and written once instead of once per pass. `frame` is the
+/// travels' frame velocity. All slices have the length of `travel`.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn kick_drift_travel(
+    position: [&mut [f64]; 3],
+    velocity: [&mut [f64]; 3],
+    spin: [&mut [f64]; 3],
+    force: [&[f64]; 3],
+    torque: [&[f64]; 3],
+    inv_mass: &[f64],
+    inv_inertia: &[f64],
+    travel: &mut [f64],
+    g: [f64; 3],
+    frame: [f64; 3],
+    dt: f64,
+) {
+    let n = travel.len();
+    let h = 0.5 * dt;
+    let [x, y, z] = position.map(|c| &mut c[..n]);
+    let [vx, vy, vz] = velocity.map(|c| &mut c[..n]);
+    let [wx, wy, wz] = spin.map(|c| &mut c[..n]);
+    let [fx, fy, fz] = force.map(|c| &c[..n]);
+    let [tx, ty, tz] = torque.map(|c| &c[..n]);
+    let (inv_mass, inv_inertia) = (&inv_mass[..n], &inv_inertia[..n]);
+    let step = crate::horizon::travel_step(dt);
+    for k in 0..n {
+        let im = inv_mass[k];
+        let v = [vx[k] + (fx[k] * im + g[0]) * h, vy[k] + (fy[k] * im + g[1]) * h, vz[k] + (fz[k] * im + g[2]) * h];
+        (vx[k], vy[k], vz[k]) = (v[0], v[1], v[2]);
+        let ii = inv_inertia[k];
+        (wx[k], wy[k], wz[k]) = (wx[k] + tx[k] * ii * h, wy[k] + ty[k] * ii * h, wz[k] + tz[k] * ii * h);
+        let p = [x[k] + v[0] * dt, y[k] + v[1] * dt, z[k] + v[2] * dt];
+        (x[k], y[k], z[k]) = (p[0], p[1], p[2]);
+        travel[k] = crate::horizon::advanced_travel(travel[k], p, v, frame, step);
+    }
 }
