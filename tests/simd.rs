@@ -38,12 +38,15 @@
 //!   and for steel with μ = 0, with e = 1, and with both;
 //! * `underflowing_contact`: the `k_t = 0` guard; `frictionless_underflowing_tangential_force`:
 //!   with μ = 0 a contact whose `|F_t|²` underflows keeps its tangential force and torque;
-//!   `scratch_is_reusable`: one scratch for lists of changing length; `variant_choice` and
+//!   `scratch_is_reusable`: one scratch for lists of changing length;
+//!   `horizon_wake_is_the_reference`: the horizon test's fast path (`horizon::wake_into`)
+//!   against its scalar form (`horizon::wake_reference`), NaN and ties included; `variant_choice` and
 //!   `inexact_variant_is_refused`: `Variant::for_laws`, `is_exact_for`, the names, and the
 //!   refusal of an inexact variant.
 
 use granula::kernels::damping::DampingMode;
 use granula::kernels::hertz_mindlin::PairLaw;
+use granula::kernels::horizon;
 use granula::kernels::integrate::{drift, kick, spin_kick};
 use granula::kernels::material::sphere_mass;
 use granula::kernels::particles::{ParticleInit, Particles};
@@ -460,6 +463,52 @@ proptest! {
 }
 
 /// The same scratch serves lists of changing length and content (no stale state).
+/// A travel or horizon for [`horizon_wake_is_the_reference`]: mostly small multiples of one
+/// unit so that sums tie with horizons, with zeros, large values, infinities and NaN.
+fn wake_value(g: &mut Rng, unit: f64) -> f64 {
+    match (uniform(g) * 20.0) as u32 {
+        0 => 0.0,
+        1 => f64::NAN,
+        2 => f64::INFINITY,
+        3 => horizon::ALWAYS,
+        4 => 1e300,
+        _ => (uniform(g) * 8.0).floor() * unit,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    /// The horizon test's fast path (AVX2 in the pinned build: gathered travels, a lane mask
+    /// and a packing table) against its scalar form: the same woken candidates in the same
+    /// order, for lists of every tail length, slots repeated, sums equal to horizons, NaN
+    /// and infinite travels and horizons.
+    #[test]
+    fn horizon_wake_is_the_reference(len in 0usize..70, slots in 1usize..20, seed in any::<u64>()) {
+        let mut g = rng(seed);
+        let unit = 1e-6 * (1.0 + uniform(&mut g));
+        let travel: Vec<f64> = (0..slots).map(|_| wake_value(&mut g, unit)).collect();
+        let slot = |g: &mut Rng| ((uniform(g) * slots as f64) as u32).min(slots as u32 - 1);
+        let pair_i: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
+        let pair_j: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
+        let horizons: Vec<f64> = (0..len).map(|_| wake_value(&mut g, 2.0 * unit)).collect();
+        let (mut fast, mut reference) = (vec![u32::MAX; len], vec![u32::MAX; len]);
+        let count = horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &mut fast);
+        let expected = horizon::wake_reference(&travel, &pair_i, &pair_j, &horizons, &mut reference);
+        prop_assert_eq!(count, expected);
+        prop_assert_eq!(&fast[..count], &reference[..count]);
+    }
+}
+
+/// A list that refers to a slot without a travel is refused (as the scalar form's indexing
+/// refuses it), not read out of bounds.
+#[test]
+#[should_panic(expected = "pair list refers to slot 3 of 3 travels")]
+fn horizon_wake_refuses_a_slot_beyond_the_travels() {
+    let mut out = vec![0; 8];
+    horizon::wake_into(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0; 8], &mut out);
+}
+
 #[test]
 fn scratch_is_reusable() {
     let mut g = rng(11);

@@ -83,17 +83,104 @@ pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], ac
     wake_into(travel, pair_i, pair_j, horizons, &mut active[..n])
 }
 
-/// [`wake`] into a slice of at least the list's length.
+/// [`wake`] into a slice of at least the list's length. With AVX2 (the pinned x86-64-v3
+/// build) four candidates at a time: their travels gathered, the test as a lane mask, and the
+/// woken indices packed by a table and stored four at a time, which is [`wake_reference`]'s
+/// result (the same sums, comparisons and order; `tests/horizon.rs` compares the two).
 #[inline]
 pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], active: &mut [u32]) -> usize {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        let n = horizons.len();
+        let (pair_i, pair_j, out) = (&pair_i[..n], &pair_j[..n], &mut active[..n]);
+        // The gather takes signed 32-bit slot indices, checked here against `travel`.
+        let top = pair_i.iter().chain(pair_j).fold(0u32, |m, &s| m.max(s));
+        assert!(n == 0 || (top as usize) < travel.len(), "pair list refers to slot {top} of {} travels", travel.len());
+        if travel.len() <= i32::MAX as usize {
+            // SAFETY: AVX2 is enabled at compile time; every slot is below `travel.len()`
+            // (checked above) and fits an i32; the slices have length `n`.
+            let (full, count) = unsafe { wake_avx2(travel, pair_i, pair_j, horizons, out) };
+            return count + wake_reference_from(full, count, travel, pair_i, pair_j, horizons, out);
+        }
+    }
+    wake_reference(travel, pair_i, pair_j, horizons, active)
+}
+
+/// The scalar form of [`wake_into`], one candidate at a time (the oracle of its tests).
+#[inline]
+pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], active: &mut [u32]) -> usize {
     let n = horizons.len();
     let (pair_i, pair_j, out) = (&pair_i[..n], &pair_j[..n], &mut active[..n]);
-    let mut count = 0;
-    for k in 0..n {
+    wake_reference_from(0, 0, travel, pair_i, pair_j, horizons, out)
+}
+
+/// [`wake_reference`] from candidate `first` on, with `count` candidates before it already
+/// in `out`; returns the number it adds.
+#[inline(always)]
+fn wake_reference_from(first: usize, count: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], out: &mut [u32]) -> usize {
+    let n = horizons.len();
+    let mut count = count;
+    let start = count;
+    for k in first..n {
         let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize];
         // Branch-free compaction: which candidates wake is not predictable.
         out[count] = k as u32;
         count += usize::from(sum >= horizons[k]);
     }
-    count
+    count - start
+}
+
+/// Lane offsets of the set bits of a 4-bit mask, lowest first (the rest padded with 0).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+const PACKED_LANES: [[u32; 4]; 16] = {
+    let mut table = [[0u32; 4]; 16];
+    let mut mask = 0;
+    while mask < 16 {
+        let (mut lane, mut at) = (0, 0);
+        while lane < 4 {
+            if mask >> lane & 1 != 0 {
+                table[mask][at] = lane as u32;
+                at += 1;
+            }
+            lane += 1;
+        }
+        mask += 1;
+    }
+    table
+};
+
+/// The candidates `0 .. 4⌊n/4⌋` of [`wake_into`] four at a time: returns where it stopped and
+/// how many woke. Per lane `fl(u_i + u_j) ≥ h` as in [`wake_reference`] (an ordered
+/// comparison: false for NaN, as Rust's `>=`); the woken candidates' indices are packed to the
+/// front of a vector and all four lanes stored at `out[count..]` (`count ≤ k`, so in bounds;
+/// the lanes past the woken ones are overwritten later or lie past the count).
+///
+/// # Safety
+/// AVX2 must be available, every entry of `pair_i` and `pair_j` must be below
+/// `travel.len() ≤ i32::MAX`, and `pair_i`, `pair_j`, `out` must have the length of
+/// `horizons`.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline]
+unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], out: &mut [u32]) -> (usize, usize) {
+    use core::arch::x86_64::*;
+    let n = horizons.len();
+    let full = n - n % 4;
+    let mut count = 0;
+    let base = travel.as_ptr();
+    for k in (0..full).step_by(4) {
+        // SAFETY (every intrinsic below): `k + 4 ≤ n` for the loads and `count + 4 ≤ k + 4 ≤ n`
+        // for the store; the gathered slots are below `travel.len()` (the caller's contract).
+        unsafe {
+            let i = _mm_loadu_si128(pair_i.as_ptr().add(k).cast());
+            let j = _mm_loadu_si128(pair_j.as_ptr().add(k).cast());
+            let sum = _mm256_add_pd(_mm256_i32gather_pd::<8>(base, i), _mm256_i32gather_pd::<8>(base, j));
+            let reached = _mm256_cmp_pd::<_CMP_GE_OQ>(sum, _mm256_loadu_pd(horizons.as_ptr().add(k)));
+            let mask = _mm256_movemask_pd(reached) as usize;
+            let lanes = _mm_loadu_si128(PACKED_LANES[mask].as_ptr().cast());
+            let woken = _mm_add_epi32(lanes, _mm_set1_epi32(k as i32));
+            _mm_storeu_si128(out.as_mut_ptr().add(count).cast(), woken);
+            count += mask.count_ones() as usize;
+        }
+    }
+    (full, count)
 }
