@@ -5,8 +5,11 @@
 //! Compare two builds by running them alternately and comparing the best windows.
 //!
 //! `cargo run --release --example step_cost -- [threads] [steps per window] [warm steps] [dt] [lanes]`
-//! (defaults 1, 200, 100, 1e-8, 4; lanes of 8 are AVX-512 vectors in an x86-64-v4 build). `-- 1 2000 0` covers the whole 200 µs run (20 000 steps);
-//! `-- 1 200 100` is the dense start, `-- 1 200 12000` the late, scattered part.
+//! (defaults 1, 200, 100, 1e-8, 4; lanes of 8 are AVX-512 vectors in an x86-64-v4 build).
+//! Each window also shows its µs per step in the phases pair forces, accumulation,
+//! integration and list (`World::phase_seconds`). `-- 1 2000 0` covers the whole 200 µs run
+//! (20 000 steps); `-- 1 200 100` is the dense start, `-- 1 200 12000` the late, scattered
+//! part.
 
 use granula::impact::{scene, ImpactOptions};
 use granula::world::{World, WorldOptions};

@@ -40,14 +40,16 @@
 //!   with μ = 0 a contact whose `|F_t|²` underflows keeps its tangential force and torque;
 //!   `scratch_is_reusable`: one scratch for lists of changing length;
 //!   `horizon_wake_is_the_reference`: the horizon test's fast path (`horizon::wake_into`)
-//!   against its scalar form (`horizon::wake_reference`), NaN and ties included; `variant_choice` and
+//!   against its scalar form (`horizon::wake_reference`), NaN and ties included;
+//!   `one_pass_half_steps_are_the_column_passes`: the world's one-pass half-steps against
+//!   the column passes, bitwise; `variant_choice` and
 //!   `inexact_variant_is_refused`: `Variant::for_laws`, `is_exact_for`, the names, and the
 //!   refusal of an inexact variant.
 
 use granula::kernels::damping::DampingMode;
 use granula::kernels::hertz_mindlin::PairLaw;
 use granula::kernels::horizon;
-use granula::kernels::integrate::{drift, kick, spin_kick};
+use granula::kernels::integrate::{self, drift, kick, spin_kick};
 use granula::kernels::material::sphere_mass;
 use granula::kernels::particles::{ParticleInit, Particles};
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
@@ -497,6 +499,68 @@ proptest! {
         let expected = horizon::wake_reference(&travel, &pair_i, &pair_j, &horizons, &mut reference);
         prop_assert_eq!(count, expected);
         prop_assert_eq!(&fast[..count], &reference[..count]);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 500, ..ProptestConfig::default() })]
+
+    /// The one-pass half-steps of the world (`integrate::kick_drift_travel`,
+    /// `integrate::kicks`) give the bits of the column passes they replace (`kick`,
+    /// `spin_kick`, `drift`, `horizon::advance_travel`), with and without gravity.
+    #[test]
+    fn one_pass_half_steps_are_the_column_passes(n in 0usize..40, seed in any::<u64>(), gravity in any::<bool>()) {
+        let mut g = rng(seed);
+        let mut column = |scale: f64| -> Vec<f64> { (0..n).map(|_| scale * (2.0 * uniform(&mut g) - 1.0)).collect() };
+        let (x, v, w, f, t) = ([0; 3].map(|_| column(0.05)), [0; 3].map(|_| column(200.0)), [0; 3].map(|_| column(1e4)), [0; 3].map(|_| column(1e3)), [0; 3].map(|_| column(1e-2)));
+        let (inv_mass, inv_inertia, travel) = (column(3e4).iter().map(|m| m.abs()).collect::<Vec<_>>(), column(1e10).iter().map(|i| i.abs()).collect::<Vec<_>>(), column(1e-4).iter().map(|u| u.abs()).collect::<Vec<_>>());
+        let grav = if gravity { [0.3, -9.81, 1.5] } else { [0.0; 3] };
+        let (frame, dt) = ([12.0, -160.0, 3.0], 1e-8);
+        let h = 0.5 * dt;
+
+        let (mut xa, mut va, mut wa, mut ua) = (x.clone(), v.clone(), w.clone(), travel.clone());
+        for d in 0..3 {
+            kick(&mut va[d], &f[d], &inv_mass, grav[d], h);
+            spin_kick(&mut wa[d], &t[d], &inv_inertia, h);
+        }
+        for d in 0..3 {
+            drift(&mut xa[d], &va[d], dt);
+        }
+        let [ax, ay, az] = &xa;
+        let [avx, avy, avz] = &va;
+        horizon::advance_travel(&mut ua, ax, ay, az, avx, avy, avz, frame, dt);
+
+        let (mut xb, mut vb, mut wb, mut ub) = (x.clone(), v.clone(), w.clone(), travel.clone());
+        {
+            let [bx, by, bz] = &mut xb;
+            let [bvx, bvy, bvz] = &mut vb;
+            let [bwx, bwy, bwz] = &mut wb;
+            let (fc, tc) = ([&f[0][..], &f[1], &f[2]], [&t[0][..], &t[1], &t[2]]);
+            integrate::kick_drift_travel([bx, by, bz], [bvx, bvy, bvz], [bwx, bwy, bwz], fc, tc, &inv_mass, &inv_inertia, &mut ub, grav, frame, dt);
+        }
+        let bits = |c: &[f64]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for d in 0..3 {
+            prop_assert_eq!(bits(&xa[d]), bits(&xb[d]));
+            prop_assert_eq!(bits(&va[d]), bits(&vb[d]));
+            prop_assert_eq!(bits(&wa[d]), bits(&wb[d]));
+        }
+        prop_assert_eq!(bits(&ua), bits(&ub));
+
+        let (mut vc, mut wc) = (v.clone(), w.clone());
+        for d in 0..3 {
+            kick(&mut vc[d], &f[d], &inv_mass, grav[d], h);
+            spin_kick(&mut wc[d], &t[d], &inv_inertia, h);
+        }
+        let (mut vd, mut wd) = (v.clone(), w.clone());
+        {
+            let [dvx, dvy, dvz] = &mut vd;
+            let [dwx, dwy, dwz] = &mut wd;
+            integrate::kicks([dvx, dvy, dvz], [dwx, dwy, dwz], [&f[0][..], &f[1], &f[2]], [&t[0][..], &t[1], &t[2]], &inv_mass, &inv_inertia, grav, h);
+        }
+        for d in 0..3 {
+            prop_assert_eq!(bits(&vc[d]), bits(&vd[d]));
+            prop_assert_eq!(bits(&wc[d]), bits(&wd[d]));
+        }
     }
 }
 

@@ -86,7 +86,7 @@ pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], ac
 /// [`wake`] into a slice of at least the list's length. With AVX2 (the pinned x86-64-v3
 /// build) four candidates at a time: their travels gathered, the test as a lane mask, and the
 /// woken indices packed by a table and stored four at a time, which is [`wake_reference`]'s
-/// result (the same sums, comparisons and order; `tests/horizon.rs` compares the two).
+/// result (the same sums, comparisons and order; `tests/simd.rs` compares the two).
 #[inline]
 pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], active: &mut [u32]) -> usize {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
@@ -114,13 +114,12 @@ pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: 
     wake_reference_from(0, 0, travel, pair_i, pair_j, horizons, out)
 }
 
-/// [`wake_reference`] from candidate `first` on, with `count` candidates before it already
+/// [`wake_reference`] from candidate `first` on, with `start` candidates before it already
 /// in `out`; returns the number it adds.
 #[inline(always)]
-fn wake_reference_from(first: usize, count: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], out: &mut [u32]) -> usize {
+fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], out: &mut [u32]) -> usize {
     let n = horizons.len();
-    let mut count = count;
-    let start = count;
+    let mut count = start;
     for k in first..n {
         let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize];
         // Branch-free compaction: which candidates wake is not predictable.
