@@ -222,10 +222,10 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
                     horizon::horizon(r[0] * r[0] + r[1] * r[1] + r[2] * r[2], p.radius[i] + p.radius[j], 0.0)
                 })
                 .collect();
-            let travel = vec![0.0; p.len()];
+            let (travel, speeds) = (vec![0.0; p.len()], vec![0.0; horizons.len()]);
             let mut awake = Vec::new();
             group.bench_function("horizon_wake", |b| {
-                b.iter(|| assert_eq!(horizon::wake(&travel, &s.first, &s.second, &horizons, &mut awake), 0))
+                b.iter(|| assert_eq!(horizon::wake(&travel, &s.first, &s.second, &horizons, &speeds, 1e-6, &mut awake), 0))
             });
         }
         group.finish();

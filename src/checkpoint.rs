@@ -10,8 +10,9 @@
 //! bare world, the scene and the outputs' bookkeeping of a `granula run` or `granula impact`
 //! job, see [`crate::job`]) and then the world's state (`World::encode_state`): particle
 //! columns in storage (Morton) order, time and step, the contact list with its keys and
-//! tangential springs, the wall contacts and their springs, horizons and travels, the list
-//! counters, the energy ledger and tallies. What a world derives from its scene and options
+//! tangential springs, the wall contacts and their springs, horizons, travels, frame
+//! velocities and the steps since the build, the list counters, the energy ledger and
+//! tallies. What a world derives from its scene and options
 //! (laws, walls, Δt, the kernel variant, the thread team) is rebuilt from them.
 //!
 //! Reading refuses, with a message naming what is wrong, a file that is not a checkpoint,
@@ -25,8 +26,9 @@ use crate::scene::Scene;
 use crate::world::{World, WorldOptions};
 
 /// Format version; a checkpoint of another version is refused. Version 2 added the job
-/// section.
-pub const VERSION: u32 = 2;
+/// section, version 3 the particles' frame velocities and the steps since the list build
+/// (contact horizons measured in a frame per particle).
+pub const VERSION: u32 = 3;
 
 const MAGIC: &[u8] = b"GRANULA-CHECKPOINT\0";
 

@@ -288,10 +288,15 @@ pub struct World {
     ledger: EnergyLedger,
     gravity_work: f64,
     seconds: PhaseSeconds,
-    /// Velocity of the frame the travels are measured in (the initial mean velocity), m/s.
-    frame: Vec3,
+    /// Frame velocity of each slot, the one its travel is measured in: its velocity at the
+    /// last build (`granula_kernels::horizon`), m/s, in three columns.
+    frames: [Vec<f64>; 3],
     /// Travel `u_k` of each slot since the last build (`granula_kernels::horizon`), m.
     travel: Vec<f64>,
+    /// Steps since the last build: the frames' time is `horizon::frame_time` of it.
+    steps_since_build: u64,
+    /// Frame speed `|f_i − f_j|` (rounded up) of each listed candidate, m/s.
+    frame_speeds: Vec<f64>,
     /// Horizon of each listed candidate, m.
     horizons: Vec<f64>,
     /// Candidates the horizons woke at the last force evaluation: indices into the list
@@ -454,7 +459,9 @@ impl World {
             ledger: EnergyLedger::default(),
             gravity_work: 0.0,
             seconds: PhaseSeconds::default(),
-            frame: mean_velocity(scene),
+            frames: Default::default(),
+            steps_since_build: 0,
+            frame_speeds: Vec::new(),
             travel: Vec::new(),
             horizons: Vec::new(),
             awake: Vec::new(),
@@ -692,7 +699,7 @@ impl World {
     /// count.
     pub fn step(&mut self) {
         let mut clock = Instant::now();
-        let (h, g, dt, frame) = (0.5 * self.dt, self.gravity, self.dt, self.frame);
+        let (h, g, dt) = (0.5 * self.dt, self.gravity, self.dt);
         let team = self.team.clone();
         let team = team.as_deref();
         let members = team.map_or(1, Team::threads);
@@ -706,6 +713,7 @@ impl World {
             let Particles { x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, mass, inv_mass, inv_inertia, .. } = &mut self.particles;
             let columns = [x, y, z, vx, vy, vz, wx, wy, wz].map(|c| Disjoint::new(&mut c[..n]));
             let travel = Disjoint::new(&mut self.travel[..n]);
+            let frames = self.frames.each_ref().map(|c| &c[..n]);
             let gravity_work = Disjoint::new(&mut self.chunk_sums);
             let max_v2 = Disjoint::new(&mut self.member_max);
             let (f, torque, mass, inv_mass, inv_inertia) = ([&*fx, &*fy, &*fz], [&*tx, &*ty, &*tz], &*mass, &*inv_mass, &*inv_inertia);
@@ -716,6 +724,7 @@ impl World {
                 let (force, torque) = (f.map(|c| &c[r.clone()]), torque.map(|c| &c[r.clone()]));
                 let travel = unsafe { travel.range(r.clone()) };
                 let (inv_mass, inv_inertia) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
+                let frame = frames.map(|c| &c[r.clone()]);
                 kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
                 if g != [0.0; 3] {
                     // Σ m g·Δx with Δx = v Δt, the drift above, per chunk.
@@ -737,6 +746,7 @@ impl World {
         let moved = self.member_max.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt() * self.dt;
         self.stats.displacement += moved;
         self.stats.displacement_since_sort += moved;
+        self.steps_since_build += 1;
         self.seconds.integrate += lap(&mut clock);
         self.update_contacts(false);
         self.seconds.neighbour += lap(&mut clock);
@@ -813,12 +823,19 @@ impl World {
         self.search.find_with(self.team.as_deref(), Spheres::of(&self.particles), margin, &mut pairs.next_first, &mut pairs.next_second, &mut pairs.next_keys);
         pairs.commit();
         let p = &self.particles;
-        // Travels restart from the build; every candidate's horizon from its gap now. A pair
-        // apart now (a finite horizon) is skipped until it can touch, so its spring is set
-        // now to what the law gives a pair apart: zero. It may still hold the spring of the
-        // last evaluation if it parted in the drift just before this build.
+        // Travels restart from the build, in frames moving at each particle's velocity now;
+        // every candidate's horizon from its gap now. A pair apart now (a finite horizon) is
+        // skipped until it can touch, so its spring is set now to what the law gives a pair
+        // apart: zero. It may still hold the spring of the last evaluation if it parted in the
+        // drift just before this build.
         self.travel.clear();
         self.travel.resize(p.len(), 0.0);
+        for (frame, v) in self.frames.iter_mut().zip([&p.vx, &p.vy, &p.vz]) {
+            frame.clear();
+            frame.extend_from_slice(v);
+        }
+        self.steps_since_build = 0;
+        set_frame_speeds(&self.frames, &pairs.first, &pairs.second, &mut self.frame_speeds);
         self.horizons.clear();
         self.horizons.extend(pairs.first.iter().zip(&pairs.second).map(|(&i, &j)| pair_horizon(p, i, j, 0.0)));
         for (spring, &h) in pairs.springs.iter_mut().zip(&self.horizons) {
@@ -914,6 +931,7 @@ impl World {
             let awake = Disjoint::new(&mut self.awake[..len]);
             let counts = Disjoint::new(&mut self.chunk_counts);
             let (pairs, travel, horizons) = (&self.pairs, &self.travel, &self.horizons);
+            let frames = Frames { speeds: &self.frame_speeds, time: horizon::frame_time(self.steps_since_build, self.dt) };
             let use_horizons = self.options.horizons;
             run(team, &|t| {
                 let mine = share(chunks, members, t, 1);
@@ -923,7 +941,7 @@ impl World {
                     let r = c * CHUNK..((c + 1) * CHUNK).min(len);
                     let out = unsafe { awake.range(r.clone()) };
                     *count = if use_horizons {
-                        horizon::wake_into(travel, &pairs.first[r.clone()], &pairs.second[r.clone()], &horizons[r.clone()], out)
+                        horizon::wake_into(travel, &pairs.first[r.clone()], &pairs.second[r.clone()], &horizons[r.clone()], &frames.speeds[r.clone()], frames.time, out)
                     } else {
                         r.len()
                     };
@@ -972,6 +990,7 @@ impl World {
             let (variant, width) = (self.variant, self.options.lanes);
             let (balance, seconds) = (&self.kernel_balance, Disjoint::new(&mut self.member_seconds[..]));
             let (horizons, p, travel) = (Disjoint::new(&mut self.horizons[..len]), &self.particles, &self.travel);
+            let frames = Frames { speeds: &self.frame_speeds, time: horizon::frame_time(self.steps_since_build, self.dt) };
             let stage = |t: usize| {
                 let clock = Instant::now();
                 let (mine, a) = if simd_kernel {
@@ -1001,7 +1020,7 @@ impl World {
                     }
                     // Back into the list while this member's results are in cache.
                     let horizons_l = unsafe { horizons.range(list.clone()) };
-                    write_back(&awake[a], list.start, first, second, in_contact, horizons_l, p, travel);
+                    write_back(&awake[a], list.start, first, second, in_contact, horizons_l, p, travel, &frames);
                 }
                 // SAFETY: each member writes its own entry.
                 let slot = unsafe { seconds.range(t..t + 1) };
@@ -1024,7 +1043,8 @@ impl World {
             // The reference kernel ran on all awake candidates at once: back into the list.
             let awake = &self.awake[..n_awake];
             let (p, travel, f) = (&self.particles, &self.travel, &self.awake_forces);
-            write_back(awake, 0, &self.awake_first, &self.awake_second, &f.in_contact, &mut self.horizons[..len], p, travel);
+            let frames = Frames { speeds: &self.frame_speeds, time: horizon::frame_time(self.steps_since_build, self.dt) };
+            write_back(awake, 0, &self.awake_first, &self.awake_second, &f.in_contact, &mut self.horizons[..len], p, travel, &frames);
         }
         self.seconds.pair_forces += lap(clock);
         self.accumulate(team);
@@ -1149,6 +1169,10 @@ impl World {
         }
         e.f64s(&self.horizons);
         e.f64s(&self.travel);
+        for frame in &self.frames {
+            e.f64s(frame);
+        }
+        e.u64(self.steps_since_build);
         let s = &self.stats;
         for v in [s.builds, s.resorts, s.listed, s.evaluated] {
             e.u64(v);
@@ -1245,9 +1269,14 @@ impl World {
         self.forget_awake();
         self.horizons = d.f64s()?;
         self.travel = d.f64s()?;
-        if self.horizons.len() != self.pairs.first.len() || self.travel.len() != n {
-            return Err("horizons or travels do not match the contact list or the particles".into());
+        for frame in &mut self.frames {
+            *frame = d.f64s()?;
         }
+        self.steps_since_build = d.u64()?;
+        if self.horizons.len() != self.pairs.first.len() || self.travel.len() != n || self.frames.iter().any(|f| f.len() != n) {
+            return Err("horizons, travels or frames do not match the contact list or the particles".into());
+        }
+        set_frame_speeds(&self.frames, &self.pairs.first, &self.pairs.second, &mut self.frame_speeds);
         let s = &mut self.stats;
         s.builds = d.u64()?;
         s.resorts = d.u64()?;
@@ -1355,44 +1384,45 @@ fn gather_awake(
     }
 }
 
+/// The frame speeds of the list's candidates and the frames' time since the build
+/// (`granula_kernels::horizon`).
+struct Frames<'a> {
+    /// Frame speed of every listed candidate (list indices).
+    speeds: &'a [f64],
+    time: f64,
+}
+
 /// The horizons of the awake candidates `awake` (list indices; their entries, from `first`,
 /// `second`, `in_contact`) written back into the list's horizons from list index
 /// `list_start` on: a pair found apart gets its new horizon. A contact keeps the horizon it
-/// woke by (or [`horizon::ALWAYS`]): travels only grow until the next build, so it stays
+/// woke by (or [`horizon::ALWAYS`]): reaches only grow until the next build, so it stays
 /// awake.
 #[allow(clippy::too_many_arguments)]
-fn write_back(awake: &[u32], list_start: usize, first: &[u32], second: &[u32], in_contact: &[bool], horizons: &mut [f64], p: &Particles, travel: &[f64]) {
+fn write_back(awake: &[u32], list_start: usize, first: &[u32], second: &[u32], in_contact: &[bool], horizons: &mut [f64], p: &Particles, travel: &[f64], frames: &Frames) {
     for (q, &k) in awake.iter().enumerate() {
         if !in_contact[q] {
             let (i, j) = (first[q], second[q]);
-            horizons[k as usize - list_start] = pair_horizon(p, i, j, travel[i as usize] + travel[j as usize]);
+            let reach = horizon::reach(travel[i as usize], travel[j as usize], frames.speeds[k as usize], frames.time);
+            horizons[k as usize - list_start] = pair_horizon(p, i, j, reach);
         }
     }
 }
 
-/// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with the
-/// travels' sum `travel_sum`.
-fn pair_horizon(p: &Particles, i: u32, j: u32, travel_sum: f64) -> f64 {
+/// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with its
+/// reach `reach`.
+fn pair_horizon(p: &Particles, i: u32, j: u32, reach: f64) -> f64 {
     let (i, j) = (i as usize, j as usize);
     let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
-    horizon::horizon(rx * rx + ry * ry + rz * rz, p.radius[i] + p.radius[j], travel_sum)
+    horizon::horizon(rx * rx + ry * ry + rz * rz, p.radius[i] + p.radius[j], reach)
 }
 
-/// Mass-weighted mean initial velocity of the scene's particles (zero without particles), m/s.
-fn mean_velocity(scene: &Scene) -> Vec3 {
-    let (mut m, mut p) = (0.0, [0.0; 3]);
-    for s in &scene.particles {
-        let mass = sphere_mass(s.radius, scene.materials[s.material].density);
-        m += mass;
-        for d in 0..3 {
-            p[d] += mass * s.velocity[d];
-        }
-    }
-    if m > 0.0 {
-        p.map(|x| x / m)
-    } else {
-        [0.0; 3]
-    }
+/// [`horizon::frame_speed`] of every candidate `(first[k], second[k])` with the frame
+/// velocities `frames` (three columns), into `speeds`.
+fn set_frame_speeds(frames: &[Vec<f64>; 3], first: &[u32], second: &[u32], speeds: &mut Vec<f64>) {
+    let [fx, fy, fz] = frames;
+    let frame = |k: u32| [fx[k as usize], fy[k as usize], fz[k as usize]];
+    speeds.clear();
+    speeds.extend(first.iter().zip(second).map(|(&i, &j)| horizon::frame_speed(frame(i), frame(j))));
 }
 
 /// Particles (or candidates) per task of the parallel column passes. Sums over particles are

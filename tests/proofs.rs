@@ -98,6 +98,7 @@ const LEMMAS: &[Lemma] = &[
     written("skin_listed_pair", Status::Proved),
     generated("skin_per_axis_refuted", Status::Refuted, skin_per_axis_refuted),
     written("horizon_frame", Status::Proved),
+    written("horizon_frame_rounding", Status::Proved),
     generated("horizon_travel_step", Status::Proved, horizon_travel_step),
     written("horizon_relative_displacement", Status::Proved),
     written("horizon_core", Status::Proved),
@@ -954,7 +955,10 @@ fn horizon_statements(lemma: &str) {
         "let margin = HORIZON_MARGIN * radius_sum + TRAVEL_ROUNDING * travel_sum;",
         "if gap > margin {",
         "travel_sum + (gap - margin)",
-        "let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize];",
+        "let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize] + speeds[k] * time;",
+        "(dx * dx + dy * dy + dz * dz).sqrt() * (1.0 + TRAVEL_ROUNDING)",
+        "steps as f64 * dt",
+        "travel_i + travel_j + speed * time",
         "count += usize::from(sum >= horizons[k]);",
     ] {
         code_has(HORIZON_RS, "horizon.rs", statement, lemma);
@@ -1012,32 +1016,39 @@ fn horizon_safety() -> String {
 /// i's travel only (a false variant: z3 must find the counterexample).
 fn horizon_safety_lemma(both: bool) -> String {
     horizon_statements("generated/horizon_safety.smt2");
-    let skip = if both { "(< (+ ui uj) h)" } else { "(< ui (+ ui0 (- g M)))" };
+    let skip = if both { "(< (+ ui uj (* W t)) h)" } else { "(< (+ ui (* W t)) (+ ui0 (* W t0) (- g M)))" };
     format!(
         "; Lemma: horizon_safety -- a candidate skipped by its horizon is not in contact: it was
-;   found apart with |r0| = a = S + g (S = R_i + R_j, gap g) and given the horizon
-;   h = T0 + (g - M), T0 = u_i0 + u_j0, margin M = HORIZON_MARGIN S + TRAVEL_ROUNDING T0
-;   (= {hm:e} S + 2^-48 T0), only if g > M; it is skipped while u_i + u_j < h. Then each
-;   particle's frame displacement since then has |a_k| <= u_k - u_k0 (horizon_travel_step by
-;   induction), the change of r is e = a_i - a_j (horizon_frame), and |r0 + e| > S.
+;   found apart at time t0 (since the build) with |r0| = a = S + g (S = R_i + R_j, gap g)
+;   and given the horizon h = T0 + (g - M), reach T0 = u_i0 + u_j0 + W t0, margin
+;   M = HORIZON_MARGIN S + TRAVEL_ROUNDING T0 (= {hm:e} S + 2^-48 T0), only if g > M; at a
+;   time t >= t0 it is skipped while its reach u_i + u_j + W t < h. Then each particle's
+;   displacement in its own frame since then has |a_k| <= u_k - u_k0 (horizon_travel_step by
+;   induction), the change of r is e = d + y with d = a_i - a_j and y = (f_i - f_j)(t - t0)
+;   the drift of the two frames (horizon_frame), |y| <= W (t - t0) (W >= |f_i - f_j|:
+;   horizon_frame_rounding), and |r0 + e| > S.
 ;   Assembled from instances of the step lemmas over the scalar atoms they relate:
-;     N = |r0 + e|^2 = D + 2p + E, E = |e|^2 = Ai - 2q + Aj       (skin_expansion)
-;     p^2 <= D E, q^2 <= Ai Aj                                    (skin_cauchy_schwarz)
-;     p >= -a b, q >= -ni nj                                      (skin_norm_product)
-;     ni <= Ui, nj <= Uj => E <= (Ui + Uj)^2                      (horizon_relative_displacement)
-;     a >= S + g, 0 <= b < g, p >= -a b => N > S^2               (horizon_core)
-;   with a = |r0|, b = |e|, ni = |a_i|, nj = |a_j|, Uk = u_k - u_k0: the skip test gives
-;   Ui + Uj < g - M <= g. So the reference law would give the pair zero force and a zero
-;   spring, and skipping it changes no bit (its spring was zeroed when it was last found
-;   apart). Only the sum of both travels is safe: the variant that counts u_i alone is
-;   refuted (tests/proofs.rs, false_lemmas_are_not_proved).
-; Justifies: granula_kernels::horizon::{{horizon, wake}}, HORIZON_MARGIN, TRAVEL_ROUNDING, and
-;   World::compute_forces (src/world.rs: only the candidates woken by wake are evaluated;
-;   a candidate found apart gets horizon(d2, R_i + R_j, u_i + u_j), one in contact ALWAYS;
-;   at a build the travels restart at 0 and every horizon is recomputed).
+;     N = |r0 + e|^2 = D + 2p + E                                  (skin_expansion)
+;     E = |d + y|^2 = Dd + 2s + Y, Dd = |d|^2 = Ai - 2q + Aj       (skin_expansion)
+;     p^2 <= D E, q^2 <= Ai Aj, s^2 <= Dd Y                        (skin_cauchy_schwarz)
+;     p >= -a b, q >= -ni nj, s <= c m                             (skin_norm_product, for s
+;                                                                    applied to -y)
+;     ni <= Ui, nj <= Uj => Dd <= (Ui + Uj)^2                      (horizon_relative_displacement)
+;     a >= S + g, 0 <= b < g, p >= -a b => N > S^2                (horizon_core)
+;   with a = |r0|, b = |e|, c = |d|, m = |y|, ni = |a_i|, nj = |a_j|, Uk = u_k - u_k0: the
+;   skip test gives Ui + Uj + W (t - t0) < g - M <= g. So the reference law would give the
+;   pair zero force and a zero spring, and skipping it changes no bit (its spring was zeroed
+;   when it was last found apart). Only the sum of both travels is safe: the variant that
+;   counts u_i alone is refuted (tests/proofs.rs, false_lemmas_are_not_proved).
+; Justifies: granula_kernels::horizon::{{horizon, reach, wake}}, HORIZON_MARGIN,
+;   TRAVEL_ROUNDING, and World::compute_forces (src/world.rs: only the candidates woken by
+;   wake are evaluated; a candidate found apart gets horizon(d2, R_i + R_j, reach), one in
+;   contact ALWAYS; at a build the travels restart at 0, the frames at the velocities, the
+;   time at 0, and every horizon is recomputed).
 ; Assumes: real arithmetic (the rounding of d2, the gap, the margin, the horizon and the
-;   sums is covered by the margin: horizon_rounding, horizon_travel_rounding);
-;   R_i, R_j >= 0, travels >= 0.
+;   reach is covered by the margin: horizon_rounding, horizon_travel_rounding;
+;   W and t are rounded up: horizon_frame_rounding); R_i, R_j >= 0, travels >= 0, W >= 0,
+;   0 <= t0 <= t.
 ; Kind: real arithmetic (QF_NRA), 3-D statement via scalar atoms. Generated by
 ;   tests/proofs.rs from HORIZON_MARGIN, TRAVEL_ROUNDING and the statements of
 ;   kernels/src/horizon.rs; do not edit (GRANULA_BLESS_PROOFS=1 regenerates it).
@@ -1054,6 +1065,14 @@ fn horizon_safety_lemma(both: bool) -> String {
 (declare-const Ai Real)
 (declare-const Aj Real)
 (declare-const q Real)
+(declare-const c Real)
+(declare-const Dd Real)
+(declare-const m Real)
+(declare-const Y Real)
+(declare-const s Real)
+(declare-const W Real)
+(declare-const t0 Real)
+(declare-const t Real)
 (declare-const Ri Real)
 (declare-const Rj Real)
 (declare-const ui0 Real)
@@ -1064,16 +1083,19 @@ fn horizon_safety_lemma(both: bool) -> String {
 (define-fun tr () Real {tr_smt})
 (define-fun S () Real (+ Ri Rj))
 (define-fun g () Real (- a S))
-(define-fun T0 () Real (+ ui0 uj0))
+(define-fun T0 () Real (+ ui0 uj0 (* W t0)))
 (define-fun M () Real (+ (* hm S) (* tr T0)))
 (define-fun h () Real (+ T0 (- g M)))
 (define-fun Ui () Real (- ui ui0))
 (define-fun Uj () Real (- uj uj0))
 (assert (and (>= Ri 0.0) (>= Rj 0.0) (>= ui0 0.0) (>= uj0 0.0)))
+(assert (and (>= W 0.0) (>= t0 0.0) (>= t t0)))
 (assert (and (>= a 0.0) (= (* a a) D)))
 (assert (and (>= b 0.0) (= (* b b) E)))
 (assert (and (>= ni 0.0) (= (* ni ni) Ai)))
 (assert (and (>= nj 0.0) (= (* nj nj) Aj)))
+(assert (and (>= c 0.0) (= (* c c) Dd)))
+(assert (and (>= m 0.0) (= (* m m) Y)))
 ; found apart: a horizon is set only if the gap exceeds the margin
 (assert (> g M))
 ; skipped
@@ -1081,15 +1103,20 @@ fn horizon_safety_lemma(both: bool) -> String {
 ; horizon_travel_step, by induction since the horizon was set
 (assert (<= ni Ui))
 (assert (<= nj Uj))
+; horizon_frame with horizon_frame_rounding: the frames' drift since then
+(assert (<= m (* W (- t t0))))
 ; skin_expansion
 (assert (= N (+ D (* 2.0 p) E)))
-(assert (= E (+ Ai (* -2.0 q) Aj)))
+(assert (= E (+ Dd (* 2.0 s) Y)))
+(assert (= Dd (+ Ai (* -2.0 q) Aj)))
 ; skin_cauchy_schwarz
 (assert (<= (* p p) (* D E)))
 (assert (<= (* q q) (* Ai Aj)))
+(assert (<= (* s s) (* Dd Y)))
 ; skin_norm_product
 (assert (=> (<= (* p p) (* D E)) (>= p (- (* a b)))))
 (assert (=> (<= (* q q) (* Ai Aj)) (>= q (- (* ni nj)))))
+(assert (=> (<= (* s s) (* Dd Y)) (<= s (* c m))))
 ; horizon_relative_displacement
 (assert (=> (and (<= ni Ui) (<= nj Uj) (>= q (- (* ni nj)))) (<= (+ Ai (* -2.0 q) Aj) (* (+ Ui Uj) (+ Ui Uj)))))
 ; horizon_core
@@ -1185,9 +1212,14 @@ fn horizon_rounding_lemma(margin: f64) -> String {
 ;   step it is skipped. With u = 2^-53 (f64) and the standard model:
 ;     Sc = fl(R_i + R_j) = S (1 + d1); when the horizon was set: the computed distance dc0
 ;     within 4u of the exact |r0| = a0 (horizon_distance_rounding), G = fl(dc0 - Sc),
-;     T0c = fl(u_i0 + u_j0), Mc = fl(fl(HORIZON_MARGIN Sc) + TRAVEL_ROUNDING T0c) (the
+;     T0c = fl(fl(u_i0 + u_j0) + fl(W t0)) within 3u of the reach T0 (all terms >= 0),
+;     Mc = fl(fl(HORIZON_MARGIN Sc) + TRAVEL_ROUNDING T0c) (the
 ;     product by 2^-48 is exact), G > Mc, H = fl(T0c + fl(G - Mc)); when it is skipped:
-;     fl(u_i + u_j) < H, the change e of r has |e| = b <= (u_i - u_i0) + (u_j - u_j0) + dlt
+;     the computed reach of T = u_i + u_j + W t, within 3u of it, is below H, the change e
+;     of r has |e| = b <= (T - T0) + dlt + 1.01u (T + T0), the last term for the times
+;     t = fl(n dt), t0 = fl(n0 dt) (each within u of n dt, n0 dt, so the frames' exact drift
+;     |f_i - f_j| (n - n0) dt <= W (t - t0) + 1.01u W (t + t0), W >= |f_i - f_j|:
+;     horizon_frame_rounding)
 ;     (horizon_safety's chain, with the drift-rounding deficit dlt <= sqrt(3) u s < 2u s
 ;     of horizon_travel_rounding for both particles, s the skin), the exact distance
 ;     a >= a0 - b (triangle inequality), the computed distance dc within 4u of a.
@@ -1236,8 +1268,9 @@ fn horizon_rounding_lemma(margin: f64) -> String {
 (declare-const d7 Real)
 (declare-const d8 Real)
 (define-fun within ((x Real) (b Real)) Bool (<= (- b) x b))
-(assert (and (within d1 u) (within d2 u) (within d3 u) (within d4 u)))
-(assert (and (within d5 u) (within d6 u) (within d7 u) (within d8 u)))
+; d3, d8: the reach, two additions and a product of non-negative terms (< 3u)
+(assert (and (within d1 u) (within d2 u) (within d3 (* 3.0 u)) (within d4 u)))
+(assert (and (within d5 u) (within d6 u) (within d7 u) (within d8 (* 3.0 u))))
 (assert (> S 0.0))
 (assert (and (>= s 0.0) (<= s (* K S))))
 ; when the horizon was set
@@ -1254,7 +1287,7 @@ fn horizon_rounding_lemma(margin: f64) -> String {
 (assert (>= T 0.0))
 (assert (< (* T (+ 1.0 d8)) H))
 (assert (and (>= dlt 0.0) (<= dlt (* 2.0 u s))))
-(assert (and (>= b 0.0) (<= b (+ (- T T0) dlt))))
+(assert (and (>= b 0.0) (<= b (+ (- T T0) dlt (* 1.01 u (+ T T0))))))
 (assert (and (>= a 0.0) (>= a (- a0 b))))
 (assert (and (<= (* (- 1.0 (* 4.0 u)) a) dc) (<= dc (* (+ 1.0 (* 4.0 u)) a))))
 (assert (not (>= dc Sc)))

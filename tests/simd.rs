@@ -494,9 +494,12 @@ proptest! {
         let pair_i: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
         let pair_j: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
         let horizons: Vec<f64> = (0..len).map(|_| wake_value(&mut g, 2.0 * unit)).collect();
+        // Frame speeds and a time whose drifts `W t` are of the order of the unit too.
+        let time = 1e-6 * (uniform(&mut g) * 4.0).floor();
+        let speeds: Vec<f64> = (0..len).map(|_| wake_value(&mut g, 1.0)).collect();
         let (mut fast, mut reference) = (vec![u32::MAX; len], vec![u32::MAX; len]);
-        let count = horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &mut fast);
-        let expected = horizon::wake_reference(&travel, &pair_i, &pair_j, &horizons, &mut reference);
+        let count = horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut fast);
+        let expected = horizon::wake_reference(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut reference);
         prop_assert_eq!(count, expected);
         prop_assert_eq!(&fast[..count], &reference[..count]);
     }
@@ -515,7 +518,9 @@ proptest! {
         let (x, v, w, f, t) = ([0; 3].map(|_| column(0.05)), [0; 3].map(|_| column(200.0)), [0; 3].map(|_| column(1e4)), [0; 3].map(|_| column(1e3)), [0; 3].map(|_| column(1e-2)));
         let (inv_mass, inv_inertia, travel) = (column(3e4).iter().map(|m| m.abs()).collect::<Vec<_>>(), column(1e10).iter().map(|i| i.abs()).collect::<Vec<_>>(), column(1e-4).iter().map(|u| u.abs()).collect::<Vec<_>>());
         let grav = if gravity { [0.3, -9.81, 1.5] } else { [0.0; 3] };
-        let (frame, dt) = ([12.0, -160.0, 3.0], 1e-8);
+        let frames = [0; 3].map(|_| column(200.0));
+        let frame = [&frames[0][..], &frames[1], &frames[2]];
+        let dt = 1e-8;
         let h = 0.5 * dt;
 
         let (mut xa, mut va, mut wa, mut ua) = (x.clone(), v.clone(), w.clone(), travel.clone());
@@ -570,7 +575,7 @@ proptest! {
 #[should_panic(expected = "pair list refers to slot 3 of 3 travels")]
 fn horizon_wake_refuses_a_slot_beyond_the_travels() {
     let mut out = vec![0; 8];
-    horizon::wake_into(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0; 8], &mut out);
+    horizon::wake_into(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0; 8], &[0.0; 8], 0.0, &mut out);
 }
 
 #[test]

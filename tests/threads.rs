@@ -3,7 +3,10 @@
 //! bits (wall forces every step, final particle state). The sums that threads share out
 //! have a fixed order (`src/world.rs`: chunked sums, a fixed tree over the kernel's blocks,
 //! per-slot list order in the accumulation), and the horizons skip only pairs that the law
-//! would give zero force.
+//! would give zero force. The energy account is bitwise the same for any thread count; its
+//! contact tallies are summed lane by lane over the awake candidates' blocks, so another lane
+//! width or another awake set adds the same terms in another order, and the account is then
+//! compared within the bound of that reordering.
 
 use granula::kernels::simd::Width;
 use granula::packing::{fcc_block, rng, uniform};
@@ -36,9 +39,17 @@ fn impact_scene() -> Scene {
     scene
 }
 
-/// Bits of the wall forces after every step and of the final state by stable id, then of
-/// the energy account.
-fn run(scene: &Scene, options: WorldOptions) -> (Vec<u64>, Vec<u64>, usize) {
+/// What a run is compared by: the bits of the wall forces after every step and of the final
+/// state by stable id; the energy account; the candidate evaluations over the run.
+struct Run {
+    forces: Vec<u64>,
+    state: Vec<u64>,
+    energy: [f64; 5],
+    evaluations: u64,
+    max_contacts: usize,
+}
+
+fn run(scene: &Scene, options: WorldOptions) -> Run {
     let mut world = World::with_options(scene, options);
     let mut forces = Vec::new();
     let mut max_contacts = 0;
@@ -53,26 +64,46 @@ fn run(scene: &Scene, options: WorldOptions) -> (Vec<u64>, Vec<u64>, usize) {
         let row = [p.x[k], p.y[k], p.z[k], p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k], p.fx[k], p.fy[k], p.fz[k]];
         state[p.id[k] as usize] = row.map(f64::to_bits);
     }
-    // The energy sums too: the contact tallies are added in a fixed order.
     let e = world.energy();
-    let energy = [e.kinetic_translational, e.kinetic_rotational, e.elastic, e.dissipated_damping, e.dissipated_friction].map(f64::to_bits);
-    (forces, state.into_iter().flatten().chain(energy).collect(), max_contacts)
+    let energy = [e.kinetic_translational, e.kinetic_rotational, e.elastic, e.dissipated_damping, e.dissipated_friction];
+    Run { forces, state: state.into_iter().flatten().collect(), energy, evaluations: world.list_stats().evaluated, max_contacts }
+}
+
+/// `γ_n = n u / (1 − n u)`, `u = 2⁻⁵³`: any order of summing `n` terms is within `γ_n` of their
+/// absolute sum (Higham, *Accuracy and Stability of Numerical Algorithms*, §4.2).
+fn gamma(n: u64) -> f64 {
+    let nu = n as f64 * f64::EPSILON / 2.0;
+    nu / (1.0 - nu)
 }
 
 #[test]
 fn threads_lane_widths_and_horizons_change_no_bit() {
     let scene = impact_scene();
     let base = WorldOptions { threads: 1, lanes: Width::X4, ..WorldOptions::default() };
-    let (forces, state, contacts) = run(&scene, base);
-    assert!(contacts > 2000, "the run must be a dense impact, got {contacts} contacts");
-    assert!(forces.iter().any(|&f| f64::from_bits(f) != 0.0), "the balls must hit the rod");
+    let b = run(&scene, base);
+    assert!(b.max_contacts > 2000, "the run must be a dense impact, got {} contacts", b.max_contacts);
+    assert!(b.forces.iter().any(|&f| f64::from_bits(f) != 0.0), "the balls must hit the rod");
     for threads in [1, 2, 3] {
         for lanes in [Width::X4, Width::X8] {
             for horizons in [true, false] {
                 let options = WorldOptions { threads, lanes, horizons, ..base };
-                let (f, s, _) = run(&scene, options);
-                assert!(f == forces, "wall forces differ with {threads} threads, {lanes:?}, horizons {horizons}");
-                assert!(s == state, "final state differs with {threads} threads, {lanes:?}, horizons {horizons}");
+                let r = run(&scene, options);
+                assert!(r.forces == b.forces, "wall forces differ with {threads} threads, {lanes:?}, horizons {horizons}");
+                assert!(r.state == b.state, "final state differs with {threads} threads, {lanes:?}, horizons {horizons}");
+                if lanes == base.lanes && horizons == base.horizons {
+                    // The same lanes and blocks: the energy account's sums in the same order.
+                    let bits = |e: &[f64; 5]| e.map(f64::to_bits);
+                    assert!(bits(&r.energy) == bits(&b.energy), "energy account differs with {threads} threads");
+                } else {
+                    // Other lanes or other awake blocks group the contact tallies' terms
+                    // differently (a lane sums its own contacts): the same terms in another
+                    // order, so within γ_N of the account's scale, N the evaluations of both.
+                    let scale: f64 = b.energy.iter().chain(&r.energy).map(|e| e.abs()).sum();
+                    let bound = 2.0 * gamma(b.evaluations + r.evaluations) * scale;
+                    for (k, (x, y)) in r.energy.iter().zip(&b.energy).enumerate() {
+                        assert!((x - y).abs() <= bound, "energy term {k} differs by {:e} (bound {bound:e}) with {threads} threads, {lanes:?}, horizons {horizons}", (x - y).abs());
+                    }
+                }
             }
         }
     }

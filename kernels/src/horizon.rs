@@ -1,18 +1,22 @@
 //! Contact horizons: which listed candidate pairs cannot be touching yet, so that the contact
 //! law is evaluated only where it can give a force (work proportional to live contacts).
 //!
-//! Each particle carries its *travel* `u_k`, an upper bound on how far it has moved relative
-//! to a frame moving at a fixed velocity `V` since the last list build:
-//! `|Δx_k − V Δt_total| ≤ u_k` (triangle inequality over the steps, plus a rounding allowance:
-//! [`advance_travel`]). When a candidate `(i, j)` is found apart with a gap
-//! `g = |r| − (R_i + R_j) > 0`, it gets the horizon `h = u_i + u_j + g − margin`. While
-//! `u_i + u_j < h` the two centres are still more than `R_i + R_j` apart — the skin lemma
-//! with the list's skin replaced by the pair's own gap and the common frame displacement
-//! cancelling in `r = x_i − x_j` (`proofs/`, "horizon") — so the pair is not in contact and
-//! the reference law would give it zero force and a zero spring: skipping it changes no bit.
+//! Each particle `k` carries a *frame velocity* `f_k` (the world takes its velocity at the last
+//! list build) and its *travel* `u_k`, an upper bound on how far it has moved relative to
+//! that frame since the build: `|Δx_k − f_k t| ≤ u_k` after a time `t` (triangle inequality
+//! over the steps, plus a rounding allowance: [`advance_travel`]). Relative to each other the
+//! two frames of a candidate `(i, j)` drift at most at its *frame speed*
+//! `W ≥ |f_i − f_j|` ([`frame_speed`]), so its *reach* `T = u_i + u_j + W t` ([`reach`])
+//! bounds how much its separation `r = x_i − x_j` can have changed since the build. When the
+//! candidate is found apart with a gap `g = |r| − (R_i + R_j) > 0`, it gets the horizon
+//! `h = T + g − margin`. While `T < h` the two centres are still more than `R_i + R_j` apart
+//! — the skin lemma with the list's skin replaced by the pair's own gap (`proofs/`,
+//! "horizon") — so the pair is not in contact and the reference law would give it zero force
+//! and a zero spring: skipping it changes no bit.
 //!
-//! The frame velocity is free; the world uses the particles' initial mean velocity, so that a
-//! packing thrown as a whole (the impact benchmark) has `u ≈ 0` where it is undisturbed.
+//! The frames are free; a frame per particle, its velocity at the build, makes `u ≈ 0` for
+//! every ball that has not been accelerated since: a packing thrown as a whole where it is
+//! undisturbed, and balls flying off together after an impact (`W ≈ 0` between them).
 
 /// Relative rounding allowance of the horizon: `margin = HORIZON_MARGIN (R_i + R_j)` plus
 /// [`TRAVEL_ROUNDING`] of the travels. It dominates the rounding of the gap (a few ulp of
@@ -27,16 +31,43 @@ pub const TRAVEL_ROUNDING: f64 = 1.0 / (1u64 << 48) as f64;
 pub const ALWAYS: f64 = f64::NEG_INFINITY;
 
 /// Adds this step's displacement bound to each particle's travel, after the drift
-/// `x += v Δt` with the same velocities `v`: [`advanced_travel`] of every particle.
+/// `x += v Δt` with the same velocities `v`: [`advanced_travel`] of every particle, with its
+/// frame velocity from the columns `frame`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn advance_travel(travel: &mut [f64], x: &[f64], y: &[f64], z: &[f64], vx: &[f64], vy: &[f64], vz: &[f64], frame: [f64; 3], dt: f64) {
+pub fn advance_travel(travel: &mut [f64], x: &[f64], y: &[f64], z: &[f64], vx: &[f64], vy: &[f64], vz: &[f64], frame: [&[f64]; 3], dt: f64) {
     let n = travel.len();
     let (x, y, z, vx, vy, vz) = (&x[..n], &y[..n], &z[..n], &vx[..n], &vy[..n], &vz[..n]);
+    let [fx, fy, fz] = frame.map(|c| &c[..n]);
     let step = travel_step(dt);
     for k in 0..n {
-        travel[k] = advanced_travel(travel[k], [x[k], y[k], z[k]], [vx[k], vy[k], vz[k]], frame, step);
+        travel[k] = advanced_travel(travel[k], [x[k], y[k], z[k]], [vx[k], vy[k], vz[k]], [fx[k], fy[k], fz[k]], step);
     }
+}
+
+/// The frame speed of a candidate whose particles have the frame velocities `a` and `b`:
+/// `|a − b| (1 + ε)` with `ε = TRAVEL_ROUNDING`, which is at least the exact `|a − b|` (the
+/// factor exceeds the few roundings of the difference, squares, sum and root: `proofs/`,
+/// `horizon_frame_rounding`).
+#[inline]
+pub fn frame_speed(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let (dx, dy, dz) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+    (dx * dx + dy * dy + dz * dz).sqrt() * (1.0 + TRAVEL_ROUNDING)
+}
+
+/// The time since the build after `steps` steps of `dt`, `fl(steps Δt)` (within half an ulp
+/// of the exact time; `horizon_rounding` charges the difference of two such times to the
+/// margin).
+#[inline]
+pub fn frame_time(steps: u64, dt: f64) -> f64 {
+    steps as f64 * dt
+}
+
+/// The reach `T = u_i + u_j + W t` of a candidate with travels `u_i`, `u_j`, frame speed `W`
+/// and time `t` since the build: a bound on the change of its separation since the build.
+#[inline]
+pub fn reach(travel_i: f64, travel_j: f64, speed: f64, time: f64) -> f64 {
+    travel_i + travel_j + speed * time
 }
 
 /// The factor `Δt (1 + ε)` of [`advanced_travel`], `ε = TRAVEL_ROUNDING`.
@@ -45,8 +76,9 @@ pub fn travel_step(dt: f64) -> f64 {
     dt * (1.0 + TRAVEL_ROUNDING)
 }
 
-/// The travel `u` of a particle after a step that drifted it to `position` with `velocity`:
-/// `u + (|v − V| Δt (1 + ε) + ε (|x| + |y| + |z| + u))` with `ε = TRAVEL_ROUNDING` and
+/// The travel `u` of a particle after a step that drifted it to `position` with `velocity`,
+/// its frame velocity being `frame` (`f`):
+/// `u + (|v − f| Δt (1 + ε) + ε (|x| + |y| + |z| + u))` with `ε = TRAVEL_ROUNDING` and
 /// `step = travel_step(Δt)`. The second term covers the rounding of the drift's additions
 /// (≤ ½ ulp per coordinate) and of this addition.
 #[inline(always)]
@@ -58,8 +90,8 @@ pub fn advanced_travel(travel: f64, position: [f64; 3], velocity: [f64; 3], fram
     travel + (speed * step + TRAVEL_ROUNDING * extent)
 }
 
-/// Horizon of candidate `(i, j)` found apart now: `u_i + u_j + g − margin`, with
-/// `g = √(r·r) − (R_i + R_j)`; [`ALWAYS`] unless the gap exceeds the margin.
+/// Horizon of candidate `(i, j)` found apart now: `T + g − margin`, with its reach `T`
+/// ([`reach`]) and `g = √(r·r) − (R_i + R_j)`; [`ALWAYS`] unless the gap exceeds the margin.
 #[inline]
 pub fn horizon(distance2: f64, radius_sum: f64, travel_sum: f64) -> f64 {
     let gap = distance2.sqrt() - radius_sum;
@@ -72,15 +104,16 @@ pub fn horizon(distance2: f64, radius_sum: f64, travel_sum: f64) -> f64 {
 }
 
 /// Writes to `active` every candidate `k` whose horizon has been reached,
-/// `u[i[k]] + u[j[k]] ≥ horizons[k]`, in list order, and returns their number (`active` is
-/// grown to the list length; entries past the count are unspecified).
+/// `u[i[k]] + u[j[k]] + speeds[k] time ≥ horizons[k]` ([`reach`], `time` from
+/// [`frame_time`]), in list order, and returns their number (`active` is grown to the list
+/// length; entries past the count are unspecified).
 #[inline]
-pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], active: &mut Vec<u32>) -> usize {
+pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, active: &mut Vec<u32>) -> usize {
     let n = horizons.len();
     if active.len() < n {
         active.resize(n, 0);
     }
-    wake_into(travel, pair_i, pair_j, horizons, &mut active[..n])
+    wake_into(travel, pair_i, pair_j, horizons, speeds, time, &mut active[..n])
 }
 
 /// [`wake`] into a slice of at least the list's length. With AVX2 (the pinned x86-64-v3
@@ -88,40 +121,41 @@ pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], ac
 /// woken indices packed by a table and stored four at a time, which is [`wake_reference`]'s
 /// result (the same sums, comparisons and order; `tests/simd.rs` compares the two).
 #[inline]
-pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], active: &mut [u32]) -> usize {
+pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, active: &mut [u32]) -> usize {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
         let n = horizons.len();
-        let (pair_i, pair_j, out) = (&pair_i[..n], &pair_j[..n], &mut active[..n]);
+        let (pair_i, pair_j, speeds, out) = (&pair_i[..n], &pair_j[..n], &speeds[..n], &mut active[..n]);
         // The gather takes signed 32-bit slot indices, checked here against `travel`.
         let top = pair_i.iter().chain(pair_j).fold(0u32, |m, &s| m.max(s));
         assert!(n == 0 || (top as usize) < travel.len(), "pair list refers to slot {top} of {} travels", travel.len());
         if travel.len() <= i32::MAX as usize {
             // SAFETY: AVX2 is enabled at compile time; every slot is below `travel.len()`
             // (checked above) and fits an i32; the slices have length `n`.
-            let (full, count) = unsafe { wake_avx2(travel, pair_i, pair_j, horizons, out) };
-            return count + wake_reference_from(full, count, travel, pair_i, pair_j, horizons, out);
+            let (full, count) = unsafe { wake_avx2(travel, pair_i, pair_j, horizons, speeds, time, out) };
+            return count + wake_reference_from(full, count, travel, pair_i, pair_j, horizons, speeds, time, out);
         }
     }
-    wake_reference(travel, pair_i, pair_j, horizons, active)
+    wake_reference(travel, pair_i, pair_j, horizons, speeds, time, active)
 }
 
 /// The scalar form of [`wake_into`], one candidate at a time (the oracle of its tests).
 #[inline]
-pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], active: &mut [u32]) -> usize {
+pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, active: &mut [u32]) -> usize {
     let n = horizons.len();
-    let (pair_i, pair_j, out) = (&pair_i[..n], &pair_j[..n], &mut active[..n]);
-    wake_reference_from(0, 0, travel, pair_i, pair_j, horizons, out)
+    let (pair_i, pair_j, speeds, out) = (&pair_i[..n], &pair_j[..n], &speeds[..n], &mut active[..n]);
+    wake_reference_from(0, 0, travel, pair_i, pair_j, horizons, speeds, time, out)
 }
 
 /// [`wake_reference`] from candidate `first` on, with `start` candidates before it already
 /// in `out`; returns the number it adds.
 #[inline(always)]
-fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], out: &mut [u32]) -> usize {
+#[allow(clippy::too_many_arguments)]
+fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, out: &mut [u32]) -> usize {
     let n = horizons.len();
     let mut count = start;
     for k in first..n {
-        let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize];
+        let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize] + speeds[k] * time;
         // Branch-free compaction: which candidates wake is not predictable.
         out[count] = k as u32;
         count += usize::from(sum >= horizons[k]);
@@ -149,30 +183,34 @@ const PACKED_LANES: [[u32; 4]; 16] = {
 };
 
 /// The candidates `0 .. 4⌊n/4⌋` of [`wake_into`] four at a time: returns where it stopped and
-/// how many woke. Per lane `fl(u_i + u_j) ≥ h` as in [`wake_reference`] (an ordered
-/// comparison: false for NaN, as Rust's `>=`); the woken candidates' indices are packed to the
-/// front of a vector and all four lanes stored at `out[count..]` (`count ≤ k`, so in bounds;
-/// the lanes past the woken ones are overwritten later or lie past the count).
+/// how many woke. Per lane `fl(fl(u_i + u_j) + fl(W t)) ≥ h` as in [`wake_reference`] (an
+/// ordered comparison: false for NaN, as Rust's `>=`); the woken candidates' indices are
+/// packed to the front of a vector and all four lanes stored at `out[count..]` (`count ≤ k`,
+/// so in bounds; the lanes past the woken ones are overwritten later or lie past the count).
 ///
 /// # Safety
 /// AVX2 must be available, every entry of `pair_i` and `pair_j` must be below
-/// `travel.len() ≤ i32::MAX`, and `pair_i`, `pair_j`, `out` must have the length of
+/// `travel.len() ≤ i32::MAX`, and `pair_i`, `pair_j`, `speeds`, `out` must have the length of
 /// `horizons`.
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline]
-unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], out: &mut [u32]) -> (usize, usize) {
+#[allow(clippy::too_many_arguments)]
+unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, out: &mut [u32]) -> (usize, usize) {
     use core::arch::x86_64::*;
     let n = horizons.len();
     let full = n - n % 4;
     let mut count = 0;
     let base = travel.as_ptr();
+    // SAFETY: AVX is available (the caller's contract).
+    let time = unsafe { _mm256_set1_pd(time) };
     for k in (0..full).step_by(4) {
         // SAFETY (every intrinsic below): `k + 4 ≤ n` for the loads and `count + 4 ≤ k + 4 ≤ n`
         // for the store; the gathered slots are below `travel.len()` (the caller's contract).
         unsafe {
             let i = _mm_loadu_si128(pair_i.as_ptr().add(k).cast());
             let j = _mm_loadu_si128(pair_j.as_ptr().add(k).cast());
-            let sum = _mm256_add_pd(_mm256_i32gather_pd::<8>(base, i), _mm256_i32gather_pd::<8>(base, j));
+            let travels = _mm256_add_pd(_mm256_i32gather_pd::<8>(base, i), _mm256_i32gather_pd::<8>(base, j));
+            let sum = _mm256_add_pd(travels, _mm256_mul_pd(_mm256_loadu_pd(speeds.as_ptr().add(k)), time));
             let reached = _mm256_cmp_pd::<_CMP_GE_OQ>(sum, _mm256_loadu_pd(horizons.as_ptr().add(k)));
             let mask = _mm256_movemask_pd(reached) as usize;
             let lanes = _mm_loadu_si128(PACKED_LANES[mask].as_ptr().cast());

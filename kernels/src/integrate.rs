@@ -57,8 +57,8 @@ pub fn kicks(velocity: [&mut [f64]; 3], spin: [&mut [f64]; 3], force: [&[f64]; 3
 /// `h = Δt/2`, the drift `x ← x + v Δt` and [`crate::horizon::advanced_travel`]. These are
 /// the operations of [`kick`], [`spin_kick`], [`drift`] and
 /// [`crate::horizon::advance_travel`] run one after the other, so the bits are theirs; each
-/// particle's columns are read and written once instead of once per pass. `frame` is the
-/// travels' frame velocity. All slices have the length of `travel`.
+/// particle's columns are read and written once instead of once per pass. `frame` holds the
+/// particles' frame velocities (three columns). All slices have the length of `travel`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn kick_drift_travel(
@@ -71,7 +71,7 @@ pub fn kick_drift_travel(
     inv_inertia: &[f64],
     travel: &mut [f64],
     g: [f64; 3],
-    frame: [f64; 3],
+    frame: [&[f64]; 3],
     dt: f64,
 ) {
     let n = travel.len();
@@ -82,6 +82,7 @@ pub fn kick_drift_travel(
     let [fx, fy, fz] = force.map(|c| &c[..n]);
     let [tx, ty, tz] = torque.map(|c| &c[..n]);
     let (inv_mass, inv_inertia) = (&inv_mass[..n], &inv_inertia[..n]);
+    let [frame_x, frame_y, frame_z] = frame.map(|c| &c[..n]);
     let step = crate::horizon::travel_step(dt);
     for k in 0..n {
         let im = inv_mass[k];
@@ -91,6 +92,6 @@ pub fn kick_drift_travel(
         (wx[k], wy[k], wz[k]) = (wx[k] + tx[k] * ii * h, wy[k] + ty[k] * ii * h, wz[k] + tz[k] * ii * h);
         let p = [x[k] + v[0] * dt, y[k] + v[1] * dt, z[k] + v[2] * dt];
         (x[k], y[k], z[k]) = (p[0], p[1], p[2]);
-        travel[k] = crate::horizon::advanced_travel(travel[k], p, v, frame, step);
+        travel[k] = crate::horizon::advanced_travel(travel[k], p, v, [frame_x[k], frame_y[k], frame_z[k]], step);
     }
 }

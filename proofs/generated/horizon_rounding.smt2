@@ -3,9 +3,14 @@
 ;   step it is skipped. With u = 2^-53 (f64) and the standard model:
 ;     Sc = fl(R_i + R_j) = S (1 + d1); when the horizon was set: the computed distance dc0
 ;     within 4u of the exact |r0| = a0 (horizon_distance_rounding), G = fl(dc0 - Sc),
-;     T0c = fl(u_i0 + u_j0), Mc = fl(fl(HORIZON_MARGIN Sc) + TRAVEL_ROUNDING T0c) (the
+;     T0c = fl(fl(u_i0 + u_j0) + fl(W t0)) within 3u of the reach T0 (all terms >= 0),
+;     Mc = fl(fl(HORIZON_MARGIN Sc) + TRAVEL_ROUNDING T0c) (the
 ;     product by 2^-48 is exact), G > Mc, H = fl(T0c + fl(G - Mc)); when it is skipped:
-;     fl(u_i + u_j) < H, the change e of r has |e| = b <= (u_i - u_i0) + (u_j - u_j0) + dlt
+;     the computed reach of T = u_i + u_j + W t, within 3u of it, is below H, the change e
+;     of r has |e| = b <= (T - T0) + dlt + 1.01u (T + T0), the last term for the times
+;     t = fl(n dt), t0 = fl(n0 dt) (each within u of n dt, n0 dt, so the frames' exact drift
+;     |f_i - f_j| (n - n0) dt <= W (t - t0) + 1.01u W (t + t0), W >= |f_i - f_j|:
+;     horizon_frame_rounding)
 ;     (horizon_safety's chain, with the drift-rounding deficit dlt <= sqrt(3) u s < 2u s
 ;     of horizon_travel_rounding for both particles, s the skin), the exact distance
 ;     a >= a0 - b (triangle inequality), the computed distance dc within 4u of a.
@@ -54,8 +59,9 @@
 (declare-const d7 Real)
 (declare-const d8 Real)
 (define-fun within ((x Real) (b Real)) Bool (<= (- b) x b))
-(assert (and (within d1 u) (within d2 u) (within d3 u) (within d4 u)))
-(assert (and (within d5 u) (within d6 u) (within d7 u) (within d8 u)))
+; d3, d8: the reach, two additions and a product of non-negative terms (< 3u)
+(assert (and (within d1 u) (within d2 u) (within d3 (* 3.0 u)) (within d4 u)))
+(assert (and (within d5 u) (within d6 u) (within d7 u) (within d8 (* 3.0 u))))
 (assert (> S 0.0))
 (assert (and (>= s 0.0) (<= s (* K S))))
 ; when the horizon was set
@@ -72,7 +78,7 @@
 (assert (>= T 0.0))
 (assert (< (* T (+ 1.0 d8)) H))
 (assert (and (>= dlt 0.0) (<= dlt (* 2.0 u s))))
-(assert (and (>= b 0.0) (<= b (+ (- T T0) dlt))))
+(assert (and (>= b 0.0) (<= b (+ (- T T0) dlt (* 1.01 u (+ T T0))))))
 (assert (and (>= a 0.0) (>= a (- a0 b))))
 (assert (and (<= (* (- 1.0 (* 4.0 u)) a) dc) (<= dc (* (+ 1.0 (* 4.0 u)) a))))
 (assert (not (>= dc Sc)))
