@@ -969,12 +969,13 @@ fn horizon_travel_step() -> String {
     horizon_statements("generated/horizon_travel_step.smt2");
     format!(
         "; Lemma: horizon_travel_step -- induction step of the travel bound: if particle k's
-;   displacement in the moving frame since the horizon was set, a (horizon_frame), has
+;   displacement in its frame (moving at its velocity f at the last build) since the horizon
+;   was set, a (horizon_frame), has
 ;   |a| <= U (its travel since then), then after a drift with velocity v the new
-;   displacement a' = a + w, w = (v - V) dt, has |a'| <= U', where U' adds the increment of
-;   advance_travel, |v - V| dt (1 + eps) + eps (|x| + |y| + |z| + u), eps = TRAVEL_ROUNDING
+;   displacement a' = a + w, w = (v - f) dt, has |a'| <= U', where U' adds the increment of
+;   advance_travel, |v - f| dt (1 + eps) + eps (|x| + |y| + |z| + u), eps = TRAVEL_ROUNDING
 ;   = 2^-48 (its eps terms are the rounding allowance, >= 0 in real arithmetic). Stated over
-;   scalars: A = |a|^2 <= U^2, B = |w|^2 = s^2 dt^2 (s = |v - V|), C = a.w with
+;   scalars: A = |a|^2 <= U^2, B = |w|^2 = s^2 dt^2 (s = |v - f|), C = a.w with
 ;   C^2 <= A B (skin_cauchy_schwarz) and |a + w|^2 = A + 2C + B (skin_expansion). Base:
 ;   a = 0 when the horizon is set, with U = u_k - u_k0 = 0; so by induction over the steps
 ;   |a| <= u_k - u_k0 at every later step (the travels only grow).
