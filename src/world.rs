@@ -916,6 +916,7 @@ impl World {
         let members = team.map_or(1, Team::threads);
         let len = self.pairs.len();
         let simd_kernel = self.options.kernel == Kernel::Simd;
+        let frames = Frames { speeds: &self.frame_speeds, time: horizon::frame_time(self.steps_since_build, self.dt) };
         // Which candidates wake (only those whose horizon has been reached can touch:
         // `granula_kernels::horizon`; the others keep zero force and a zero spring), per
         // chunk of the list.
@@ -931,7 +932,6 @@ impl World {
             let awake = Disjoint::new(&mut self.awake[..len]);
             let counts = Disjoint::new(&mut self.chunk_counts);
             let (pairs, travel, horizons) = (&self.pairs, &self.travel, &self.horizons);
-            let frames = Frames { speeds: &self.frame_speeds, time: horizon::frame_time(self.steps_since_build, self.dt) };
             let use_horizons = self.options.horizons;
             run(team, &|t| {
                 let mine = share(chunks, members, t, 1);
@@ -990,7 +990,6 @@ impl World {
             let (variant, width) = (self.variant, self.options.lanes);
             let (balance, seconds) = (&self.kernel_balance, Disjoint::new(&mut self.member_seconds[..]));
             let (horizons, p, travel) = (Disjoint::new(&mut self.horizons[..len]), &self.particles, &self.travel);
-            let frames = Frames { speeds: &self.frame_speeds, time: horizon::frame_time(self.steps_since_build, self.dt) };
             let stage = |t: usize| {
                 let clock = Instant::now();
                 let (mine, a) = if simd_kernel {
@@ -1043,7 +1042,6 @@ impl World {
             // The reference kernel ran on all awake candidates at once: back into the list.
             let awake = &self.awake[..n_awake];
             let (p, travel, f) = (&self.particles, &self.travel, &self.awake_forces);
-            let frames = Frames { speeds: &self.frame_speeds, time: horizon::frame_time(self.steps_since_build, self.dt) };
             write_back(awake, 0, &self.awake_first, &self.awake_second, &f.in_contact, &mut self.horizons[..len], p, travel, &frames);
         }
         self.seconds.pair_forces += lap(clock);

@@ -955,7 +955,7 @@ fn horizon_statements(lemma: &str) {
         "let margin = HORIZON_MARGIN * radius_sum + TRAVEL_ROUNDING * travel_sum;",
         "if gap > margin {",
         "travel_sum + (gap - margin)",
-        "let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize] + speeds[k] * time;",
+        "let sum = reach(travel[pair_i[k] as usize], travel[pair_j[k] as usize], speeds[k], time);",
         "(dx * dx + dy * dy + dz * dz).sqrt() * (1.0 + TRAVEL_ROUNDING)",
         "steps as f64 * dt",
         "travel_i + travel_j + speed * time",

@@ -155,7 +155,7 @@ fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32
     let n = horizons.len();
     let mut count = start;
     for k in first..n {
-        let sum = travel[pair_i[k] as usize] + travel[pair_j[k] as usize] + speeds[k] * time;
+        let sum = reach(travel[pair_i[k] as usize], travel[pair_j[k] as usize], speeds[k], time);
         // Branch-free compaction: which candidates wake is not predictable.
         out[count] = k as u32;
         count += usize::from(sum >= horizons[k]);

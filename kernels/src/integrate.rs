@@ -2,11 +2,31 @@
 //! (MODEL.md, "Equations of motion": half kick, drift, force, half kick, as LIGGGHTS's
 //! `fix nve/sphere`).
 
+/// One velocity component after a half kick: `v + (f/m + g) h`. Every kick below is made of
+/// this operation (and [`spun`], [`drifted`]), so the column passes and the one-pass
+/// half-steps give the same bits.
+#[inline(always)]
+fn kicked(v: f64, f: f64, inv_mass: f64, g: f64, h: f64) -> f64 {
+    v + (f * inv_mass + g) * h
+}
+
+/// One angular velocity component after a half kick: `ω + (T/I) h`.
+#[inline(always)]
+fn spun(w: f64, t: f64, inv_inertia: f64, h: f64) -> f64 {
+    w + t * inv_inertia * h
+}
+
+/// One position component after a drift: `x + v Δt`.
+#[inline(always)]
+fn drifted(x: f64, v: f64, dt: f64) -> f64 {
+    x + v * dt
+}
+
 /// Half kick of one velocity column: `v ← v + (f/m + g) h` with `h = Δt/2`.
 #[inline]
 pub fn kick(v: &mut [f64], f: &[f64], inv_mass: &[f64], g: f64, h: f64) {
     for ((v, &f), &im) in v.iter_mut().zip(f).zip(inv_mass) {
-        *v += (f * im + g) * h;
+        *v = kicked(*v, f, im, g, h);
     }
 }
 
@@ -14,7 +34,7 @@ pub fn kick(v: &mut [f64], f: &[f64], inv_mass: &[f64], g: f64, h: f64) {
 #[inline]
 pub fn spin_kick(w: &mut [f64], t: &[f64], inv_inertia: &[f64], h: f64) {
     for ((w, &t), &ii) in w.iter_mut().zip(t).zip(inv_inertia) {
-        *w += t * ii * h;
+        *w = spun(*w, t, ii, h);
     }
 }
 
@@ -22,7 +42,7 @@ pub fn spin_kick(w: &mut [f64], t: &[f64], inv_inertia: &[f64], h: f64) {
 #[inline]
 pub fn drift(x: &mut [f64], v: &[f64], dt: f64) {
     for (x, &v) in x.iter_mut().zip(v) {
-        *x += v * dt;
+        *x = drifted(*x, v, dt);
     }
 }
 
@@ -47,8 +67,8 @@ pub fn kicks(velocity: [&mut [f64]; 3], spin: [&mut [f64]; 3], force: [&[f64]; 3
     let inv_inertia = &inv_inertia[..n];
     for k in 0..n {
         let (im, ii) = (inv_mass[k], inv_inertia[k]);
-        (vx[k], vy[k], vz[k]) = (vx[k] + (fx[k] * im + g[0]) * h, vy[k] + (fy[k] * im + g[1]) * h, vz[k] + (fz[k] * im + g[2]) * h);
-        (wx[k], wy[k], wz[k]) = (wx[k] + tx[k] * ii * h, wy[k] + ty[k] * ii * h, wz[k] + tz[k] * ii * h);
+        (vx[k], vy[k], vz[k]) = (kicked(vx[k], fx[k], im, g[0], h), kicked(vy[k], fy[k], im, g[1], h), kicked(vz[k], fz[k], im, g[2], h));
+        (wx[k], wy[k], wz[k]) = (spun(wx[k], tx[k], ii, h), spun(wy[k], ty[k], ii, h), spun(wz[k], tz[k], ii, h));
     }
 }
 
@@ -85,12 +105,11 @@ pub fn kick_drift_travel(
     let [frame_x, frame_y, frame_z] = frame.map(|c| &c[..n]);
     let step = crate::horizon::travel_step(dt);
     for k in 0..n {
-        let im = inv_mass[k];
-        let v = [vx[k] + (fx[k] * im + g[0]) * h, vy[k] + (fy[k] * im + g[1]) * h, vz[k] + (fz[k] * im + g[2]) * h];
+        let (im, ii) = (inv_mass[k], inv_inertia[k]);
+        let v = [kicked(vx[k], fx[k], im, g[0], h), kicked(vy[k], fy[k], im, g[1], h), kicked(vz[k], fz[k], im, g[2], h)];
         (vx[k], vy[k], vz[k]) = (v[0], v[1], v[2]);
-        let ii = inv_inertia[k];
-        (wx[k], wy[k], wz[k]) = (wx[k] + tx[k] * ii * h, wy[k] + ty[k] * ii * h, wz[k] + tz[k] * ii * h);
-        let p = [x[k] + v[0] * dt, y[k] + v[1] * dt, z[k] + v[2] * dt];
+        (wx[k], wy[k], wz[k]) = (spun(wx[k], tx[k], ii, h), spun(wy[k], ty[k], ii, h), spun(wz[k], tz[k], ii, h));
+        let p = [drifted(x[k], v[0], dt), drifted(y[k], v[1], dt), drifted(z[k], v[2], dt)];
         (x[k], y[k], z[k]) = (p[0], p[1], p[2]);
         travel[k] = crate::horizon::advanced_travel(travel[k], p, v, [frame_x[k], frame_y[k], frame_z[k]], step);
     }

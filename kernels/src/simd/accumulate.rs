@@ -49,6 +49,15 @@ fn sums_of(lines: &[SumLine], touched: &[u64], s: usize, zero: &SumLine) -> SumL
     unsafe { *source }
 }
 
+/// Subtracts `force` from and adds `lever` to the sums of slot `s` (a pair's second sphere),
+/// and marks the slot touched.
+#[inline(always)]
+fn add_to_second(lines: &mut [SumLine], touched: &mut [u64], s: usize, force: f64x4, lever: f64x4, zero: &SumLine) {
+    let line = sums_of(lines, touched, s, zero);
+    lines[s] = SumLine { force: line.force - force, lever: line.lever + lever };
+    touched[s >> 6] |= 1u64 << (s & 63);
+}
+
 /// [`crate::reference::scatter_pairs`] with the sums kept in `scratch`:
 /// [`scatter_pairs_range`] over every slot.
 pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces, scratch: &mut SumScratch) {
@@ -89,10 +98,7 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         if j < lo || j >= hi || !in_contact[k] {
             continue;
         }
-        let s = j - lo;
-        let line = sums_of(lines, touched, s, &zero);
-        lines[s] = SumLine { force: line.force - force(k), lever: line.lever + lever(k) };
-        touched[s >> 6] |= 1u64 << (s & 63);
+        add_to_second(lines, touched, j - lo, force(k), lever(k), &zero);
     }
     // The sums of the first slot of the latest contact are held in registers while the
     // contacts of that slot follow one another (a sorted list gives each first slot one
@@ -130,10 +136,7 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
                 held_force -= fk;
                 held_lever += ck;
             } else {
-                let s = j - lo;
-                let line = sums_of(lines, touched, s, &zero);
-                lines[s] = SumLine { force: line.force - fk, lever: line.lever + ck };
-                touched[s >> 6] |= 1u64 << (s & 63);
+                add_to_second(lines, touched, j - lo, fk, ck, &zero);
             }
         }
     }
