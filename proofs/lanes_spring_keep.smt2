@@ -4,12 +4,14 @@
 ;   (1) bit is 0 or 1, and 1 exactly when bit l of the mask is set;
 ;   (2) bit = 0: x & keep = 0, the bits of +0.0, for every spring component x;
 ;   (3) bit = 1: x & keep = x (the spring of a candidate that may touch is unchanged).
-;   A chunk whose mask is 0 is written with [0.0; 3] (+0.0) unless all_zero reports its
-;   springs zero already (lanes_all_zero); a chunk whose mask is all ones is not written.
+;   A chunk whose mask is 0 is written with [0.0; 3] (+0.0) unless its springs are zero
+;   already (in order: all_zero, lanes_all_zero; kept in a list's table: each spring
+;   compared with [0.0; 3], which IEEE equality makes the same test, x == 0.0 iff x is +-0);
+;   a chunk whose mask is all ones is not written.
 ; Justifies: granula_kernels::simd kernel.rs `reject` (`let bit = mask >> l & 1;`,
 ;   `let keep = 0u64.wrapping_sub(u64::from(bit));`,
-;   `*s = s.map(|x| f64::from_bits(x.to_bits() & keep));`): a masked-out lane leaves its
-;   spring zero.
+;   `springs.set(kl as usize, s.map(|x| f64::from_bits(x.to_bits() & keep)));`, the spring
+;   read with `springs.get(kl as usize)`): a masked-out lane leaves its spring zero.
 ; Assumes: nothing beyond the bit-vector semantics of u32/u64 and that f64::from_bits(0)
 ;   is +0.0 (checked below in QF_FP terms).
 ; Kind: bit vectors and floating point (QF_BVFP), one lane.

@@ -300,21 +300,16 @@ pub struct World {
     /// Horizon of each listed candidate, m.
     horizons: Vec<f64>,
     /// Candidates the horizons woke at the last force evaluation: indices into the list
-    /// (the first `awake_first.len()` entries), then their columns. Their springs are the
-    /// current ones; the list's springs are current for every other candidate, and are
-    /// brought up to date before the list is rebuilt or saved ([`World::sync_springs`]).
-    /// Keeping the springs with the awake candidates from one evaluation to the next spares
-    /// a gather and a write-back of every contact's spring through the whole list per step.
+    /// (the first `awake_first.len()` entries), then their slots and forces. Their springs
+    /// stay in the list, which the SIMD kernel updates in place ([`simd::ListedSprings`]),
+    /// so the list holds every current spring at all times.
     awake: Vec<u32>,
     awake_first: Vec<u32>,
     awake_second: Vec<u32>,
-    awake_springs: Vec<Vec3>,
     awake_forces: PairForces,
-    /// The awake candidates of the evaluation before, while the next set is gathered.
-    last_awake: Vec<u32>,
-    last_first: Vec<u32>,
-    last_second: Vec<u32>,
-    last_springs: Vec<Vec3>,
+    /// The awake candidates' springs in their order, for the reference kernel (gathered
+    /// from the list and written back within the force evaluation).
+    awake_springs: Vec<Vec3>,
 }
 
 /// `Σ w_n d_n` with trapezoid weights: 1 inside, ½ for the first and the latest term.
@@ -467,12 +462,8 @@ impl World {
             awake: Vec::new(),
             awake_first: Vec::new(),
             awake_second: Vec::new(),
-            awake_springs: Vec::new(),
             awake_forces: PairForces::default(),
-            last_awake: Vec::new(),
-            last_first: Vec::new(),
-            last_second: Vec::new(),
-            last_springs: Vec::new(),
+            awake_springs: Vec::new(),
         };
         world.variant = match options.variant {
             Some(v) if v.is_exact_for(&world.laws) => v,
@@ -619,15 +610,10 @@ impl World {
         let mut clock = Instant::now();
         // Re-evaluating the same state: the springs must not advance (Δt = 0) and the
         // ledger must not book this evaluation.
-        // The list holds every spring while they are saved; the awake candidates of the
-        // re-evaluation then take theirs back from it.
-        self.sync_springs();
+        // The list holds every spring: saved, then restored.
         let (springs, wall_springs, ledger) = (self.pairs.springs.clone(), self.wall_contacts.springs.clone(), self.ledger);
         self.compute_forces(0.0, &mut clock);
         (self.pairs.springs, self.wall_contacts.springs, self.ledger) = (springs, wall_springs, ledger);
-        for (spring, &k) in self.awake_springs.iter_mut().zip(&self.awake) {
-            *spring = self.pairs.springs[k as usize];
-        }
     }
 
     /// Steps for `duration` seconds (`round(duration / Δt)` steps), calling `observe` after
@@ -796,22 +782,14 @@ impl World {
         self.awake_forces.resize(0);
     }
 
-    /// Writes the awake candidates' springs into the list, which then holds every current
-    /// spring, and empties the awake set.
-    fn sync_springs(&mut self) {
-        overlay_awake_springs(&self.awake, &self.awake_springs, &mut self.pairs.springs);
-        self.forget_awake();
-    }
-
-    /// Empties the awake set without writing its springs anywhere (the list's are current).
+    /// Empties the awake set (its springs are the list's).
     fn forget_awake(&mut self) {
         self.awake_first.clear();
         self.awake_second.clear();
-        self.awake_springs.clear();
     }
 
     fn rebuild(&mut self, initial: bool) {
-        self.sync_springs();
+        self.forget_awake();
         if self.resort_due(initial) {
             self.resort();
         }
@@ -921,10 +899,6 @@ impl World {
         // `granula_kernels::horizon`; the others keep zero force and a zero spring), per
         // chunk of the list.
         let chunks = len.div_ceil(CHUNK);
-        std::mem::swap(&mut self.awake, &mut self.last_awake);
-        std::mem::swap(&mut self.awake_first, &mut self.last_first);
-        std::mem::swap(&mut self.awake_second, &mut self.last_second);
-        std::mem::swap(&mut self.awake_springs, &mut self.last_springs);
         self.awake.resize(len, 0);
         self.chunk_counts.clear();
         self.chunk_counts.resize(chunks, 0);
@@ -960,7 +934,6 @@ impl World {
         self.stats.evaluated += n_awake as u64;
         self.awake_first.resize(n_awake, 0);
         self.awake_second.resize(n_awake, 0);
-        self.awake_springs.resize(n_awake, [0.0; 3]);
         self.awake_forces.resize(n_awake);
         let blocks = n_awake.div_ceil(KERNEL_BLOCK);
         self.block_tallies.clear();
@@ -970,18 +943,16 @@ impl World {
         }
         self.member_seconds.clear();
         self.member_seconds.resize(members, 0.0);
-        // Each member: the awake candidates of its blocks gathered from the last evaluation's
-        // or, if they just woke, from the list (their entries lie in a range of the list of
-        // its own: the awake indices ascend), and their forces.
+        // Each member: the slots of the awake candidates of its blocks gathered from the list,
+        // and their forces, with their springs updated in the list (their entries lie in a
+        // range of the list of its own: the awake indices ascend).
         {
             let awake = &self.awake[..n_awake];
-            let n_last = self.last_first.len();
-            let last = (&self.last_awake[..n_last], &self.last_first[..], &self.last_second[..], &self.last_springs[..]);
             let list_cut = |a: usize| list_cut(awake, len, a);
             let ContactList { first: list_first, second: list_second, springs: list_springs, .. } = &mut self.pairs;
             let (list_first, list_second) = (&*list_first, &*list_second);
             let list_springs = Disjoint::new(&mut list_springs[..len]);
-            let gathered = (Disjoint::new(&mut self.awake_first[..]), Disjoint::new(&mut self.awake_second[..]), Disjoint::new(&mut self.awake_springs[..]));
+            let gathered = (Disjoint::new(&mut self.awake_first[..]), Disjoint::new(&mut self.awake_second[..]));
             let PairForces { in_contact, fx, fy, fz, cx, cy, cz } = &mut self.awake_forces;
             let out = (Disjoint::new(&mut in_contact[..]), [fx, fy, fz, cx, cy, cz].map(|c| Disjoint::new(&mut c[..])));
             let tallies = Disjoint::new(&mut self.block_tallies[..]);
@@ -1002,12 +973,12 @@ impl World {
                 let list = list_cut(a.start)..list_cut(a.end);
                 // SAFETY (every `range` below): the members' block ranges are disjoint, so
                 // are their awake ranges `a`, their list ranges `list`, and `t`.
-                let springs_l = unsafe { list_springs.range(list.clone()) };
-                let (first, second, springs) = unsafe { (gathered.0.range(a.clone()), gathered.1.range(a.clone()), gathered.2.range(a.clone())) };
-                gather_awake(&awake[a.clone()], list.clone(), list_first, list_second, springs_l, last, first, second, springs);
+                let (first, second) = unsafe { (gathered.0.range(a.clone()), gathered.1.range(a.clone())) };
+                gather_slots(&awake[a.clone()], list_first, list_second, first, second);
                 let in_contact = unsafe { out.0.range(a.clone()) };
                 let [fx, fy, fz, cx, cy, cz] = out.1.each_ref().map(|c| unsafe { c.range(a.clone()) });
                 if simd_kernel {
+                    let springs_l = unsafe { list_springs.range(list.clone()) };
                     let tallies = unsafe { tallies.range(mine.clone()) };
                     let scratch = &mut unsafe { scratch.range(t..t + 1) }[0];
                     let mut forces = PairForcesMut::from_columns(&mut *in_contact, fx, fy, fz, cx, cy, cz);
@@ -1015,7 +986,8 @@ impl World {
                         let block = b * KERNEL_BLOCK - a.start..((b + 1) * KERNEL_BLOCK).min(n_awake) - a.start;
                         let (these, rest) = forces.split_at(block.len());
                         forces = rest;
-                        *tally = simd::pair_forces_variant(variant, width, p, &first[block.clone()], &second[block.clone()], laws, &mut springs[block], spring_dt, scratch, these);
+                        let springs = simd::ListedSprings::new(springs_l, &awake[a.start + block.start..a.start + block.end], list.start);
+                        *tally = simd::pair_forces_variant(variant, width, p, &first[block.clone()], &second[block], laws, springs, spring_dt, scratch, these);
                     }
                     // Back into the list while this member's results are in cache.
                     let horizons_l = unsafe { horizons.range(list.clone()) };
@@ -1036,7 +1008,14 @@ impl World {
         self.pair_tally = if simd_kernel {
             tree_sum(&self.block_tallies)
         } else {
-            reference::pair_forces(&self.particles, &self.awake_first, &self.awake_second, &self.laws, &mut self.awake_springs, spring_dt, &mut self.awake_forces)
+            let (awake, springs) = (&self.awake[..n_awake], &mut self.pairs.springs);
+            self.awake_springs.clear();
+            self.awake_springs.extend(awake.iter().map(|&k| springs[k as usize]));
+            let tally = reference::pair_forces(&self.particles, &self.awake_first, &self.awake_second, &self.laws, &mut self.awake_springs, spring_dt, &mut self.awake_forces);
+            for (&k, &spring) in awake.iter().zip(&self.awake_springs) {
+                springs[k as usize] = spring;
+            }
+            tally
         };
         if !simd_kernel {
             // The reference kernel ran on all awake candidates at once: back into the list.
@@ -1156,10 +1135,7 @@ impl World {
         e.u32s(&p.id);
         e.f64(self.time);
         e.u64(self.step);
-        // The pair list's springs with the awake candidates' (see `sync_springs`).
-        let mut springs = self.pairs.springs.clone();
-        overlay_awake_springs(&self.awake, &self.awake_springs, &mut springs);
-        for (list, springs) in [(&self.pairs, &springs), (&self.wall_contacts, &self.wall_contacts.springs)] {
+        for (list, springs) in [(&self.pairs, &self.pairs.springs), (&self.wall_contacts, &self.wall_contacts.springs)] {
             e.u32s(&list.first);
             e.u32s(&list.second);
             e.u64s(&list.keys);
@@ -1335,50 +1311,11 @@ impl World {
     }
 }
 
-/// `springs[awake[q]] = awake_springs[q]` for every awake candidate `q`.
-fn overlay_awake_springs(awake: &[u32], awake_springs: &[Vec3], springs: &mut [Vec3]) {
-    for (&k, &spring) in awake.iter().zip(awake_springs) {
-        springs[k as usize] = spring;
-    }
-}
-
-/// The columns of the awake candidates `awake` (list indices, ascending, all in the list
-/// range `list`) into `first`, `second`, `springs`: a candidate also awake at the last
-/// evaluation (`last`: its indices, ascending, then its columns) takes its spring from
-/// there, one that just woke from the list (`list_springs`, the range `list` of the list's
-/// springs). A candidate of the last evaluation in `list` that is not awake now was found
-/// apart then, so its spring is the law's zero; that is written into the list, which holds
-/// the spring of every candidate not awake.
-#[allow(clippy::too_many_arguments)]
-fn gather_awake(
-    awake: &[u32],
-    list: std::ops::Range<usize>,
-    list_first: &[u32],
-    list_second: &[u32],
-    list_springs: &mut [[f64; 3]],
-    last: (&[u32], &[u32], &[u32], &[[f64; 3]]),
-    first: &mut [u32],
-    second: &mut [u32],
-    springs: &mut [[f64; 3]],
-) {
-    let (last_awake, last_first, last_second, last_springs) = last;
-    let mut p = last_awake.partition_point(|&k| (k as usize) < list.start);
-    let end = last_awake.partition_point(|&k| (k as usize) < list.end);
-    for (q, &k) in awake.iter().enumerate() {
-        while p < end && last_awake[p] < k {
-            list_springs[last_awake[p] as usize - list.start] = last_springs[p];
-            p += 1;
-        }
-        if p < end && last_awake[p] == k {
-            (first[q], second[q], springs[q]) = (last_first[p], last_second[p], last_springs[p]);
-            p += 1;
-        } else {
-            let k = k as usize;
-            (first[q], second[q], springs[q]) = (list_first[k], list_second[k], list_springs[k - list.start]);
-        }
-    }
-    for p in p..end {
-        list_springs[last_awake[p] as usize - list.start] = last_springs[p];
+/// The slots `first[q] = list_first[awake[q]]`, `second[q] = list_second[awake[q]]` of the
+/// awake candidates `awake` (list indices).
+fn gather_slots(awake: &[u32], list_first: &[u32], list_second: &[u32], first: &mut [u32], second: &mut [u32]) {
+    for ((&k, i), j) in awake.iter().zip(first).zip(second) {
+        (*i, *j) = (list_first[k as usize], list_second[k as usize]);
     }
 }
 

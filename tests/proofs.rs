@@ -265,7 +265,7 @@ fn lane_masking_lemmas() {
     let modelled = [
         (KERNEL_RS, "simd/kernel.rs", "lanes_spring_keep", "let bit = mask >> l & 1;"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_spring_keep", "let keep = 0u64.wrapping_sub(u64::from(bit));"),
-        (KERNEL_RS, "simd/kernel.rs", "lanes_spring_keep", "*s = s.map(|x| f64::from_bits(x.to_bits() & keep));"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_spring_keep", "springs.set(kl as usize, s.map(|x| f64::from_bits(x.to_bits() & keep)));"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_compaction", "maybe[count] = k[l];"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_compaction", "count += bit as usize;"),
         (HORIZON_RS, "horizon.rs", "lanes_compaction", "out[count] = k as u32;"),

@@ -18,9 +18,11 @@
 //!
 //! The kernels compared ([`Kernel`]): every variant exact for the law table (the general one
 //! always) at 4 and 8 lanes on loaded `Records`, the narrowest one at 4 and 8 lanes on the
-//! particle columns (`simd::Spheres::Columns`, as the world runs it), the dispatching
-//! `simd::pair_forces`, and the list split into three uneven parts run on three threads over
-//! one shared `Records`.
+//! particle columns (`simd::Spheres::Columns`), the narrowest one at 4 and 8 lanes on the
+//! columns with the springs kept in a longer table at every other entry from an offset
+//! (`simd::ListedSprings`, as the world runs it: the entries between must stay untouched),
+//! the dispatching `simd::pair_forces`, and the list split into three uneven parts run on
+//! three threads over one shared `Records`.
 //!
 //! Cases:
 //! * `random_candidates`: 3000 random lists of lengths 0..40 (every tail length of both lane
@@ -69,6 +71,9 @@ enum Kernel {
     Lanes(Variant, Width),
     /// `simd::pair_forces_variant` with this variant, on the particle columns.
     Columns(Variant, Width),
+    /// As `Columns`, with candidate `k`'s spring at entry `2k + 1` of a longer table that
+    /// starts at list index 3 (`simd::ListedSprings`).
+    Listed(Variant, Width),
     /// `simd::pair_forces`, which loads its own records.
     Dispatch,
     /// `simd::pair_forces_with_records` on three uneven parts of the list, one thread each,
@@ -97,6 +102,7 @@ fn kernels_for(laws: &LawTable) -> Vec<Kernel> {
         k.push(Kernel::Lanes(Variant::GENERAL, w));
         k.extend(all_variants().filter(|v| *v != Variant::GENERAL && v.is_exact_for(laws)).map(|v| Kernel::Lanes(v, w)));
         k.push(Kernel::Columns(Variant::for_laws(laws), w));
+        k.push(Kernel::Listed(Variant::for_laws(laws), w));
     }
     k.extend([Kernel::Dispatch, Kernel::Threads]);
     k
@@ -126,6 +132,26 @@ fn run(
         Kernel::Columns(v, w) => {
             out.resize(len);
             simd::pair_forces_variant(v, w, p, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
+        }
+        Kernel::Listed(v, w) => {
+            out.resize(len);
+            // Entries between the candidates' hold a value no candidate has.
+            let untouched: Vec3 = [f64::NAN, -7.0, f64::INFINITY];
+            let mut table = vec![untouched; 2 * len + 1];
+            for (k, spring) in springs.iter().enumerate() {
+                table[2 * k + 1] = *spring;
+            }
+            let offset = 3;
+            let slots: Vec<u32> = (0..len).map(|k| (2 * k + 1 + offset) as u32).collect();
+            let listed = simd::ListedSprings::new(&mut table, &slots, offset);
+            let tally = simd::pair_forces_variant(v, w, p, pair_i, pair_j, laws, listed, dt, &mut s.lanes[0], PairForcesMut::new(out));
+            for (k, spring) in springs.iter_mut().enumerate() {
+                *spring = table[2 * k + 1];
+            }
+            for e in (0..table.len()).step_by(2) {
+                assert!(table[e].map(f64::to_bits) == untouched.map(f64::to_bits), "{kernel:?}: table entry {e}, no candidate's, was written");
+            }
+            tally
         }
         Kernel::Threads => {
             out.resize(len);
@@ -228,7 +254,7 @@ fn check(
     {
         return Err(format!("{kernel:?}: tally {tally:?}\n  reference {t:?}"));
     }
-    if let Kernel::Lanes(v, w) | Kernel::Columns(v, w) = kernel {
+    if let Kernel::Lanes(v, w) | Kernel::Columns(v, w) | Kernel::Listed(v, w) = kernel {
         if v == Variant::GENERAL && matches!(kernel, Kernel::Lanes(..)) {
             general.retain(|(gw, _)| *gw != w);
             general.push((w, *tally));
@@ -628,7 +654,7 @@ fn frictionless_underflowing_tangential_force() {
         }
         let (pair_i, pair_j, springs) = (vec![0u32; 5], vec![1u32; 5], vec![[0.0; 3]; 5]);
         let kernels = kernels_for(&laws);
-        assert_eq!(kernels.len(), if e == 1.0 { 2 * 9 + 2 } else { 2 * 5 + 2 });
+        assert_eq!(kernels.len(), if e == 1.0 { 2 * 10 + 2 } else { 2 * 6 + 2 });
         let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels, &mut Scratch::default()).unwrap();
         assert_eq!(e.tally.contacts, 5);
         let (f, c, s) = (e.out.fy[0], e.out.cz[0], e.springs[0]);
@@ -675,6 +701,26 @@ fn inexact_variant_is_refused() {
     let mut out = PairForces::default();
     let (records, mut lanes) = (Records::default(), LaneScratch::default());
     simd::pair_forces_variant(frictionless, Width::X4, &records, &[], &[], &laws, &mut [], 1e-8, &mut lanes, PairForcesMut::new(&mut out));
+}
+
+/// A spring table is refused where two candidates would share a spring or one lies outside
+/// it (each case its own message).
+#[test]
+fn listed_springs_refuse_shared_or_outside_slots() {
+    let mut table = vec![[0.0; 3]; 4];
+    let refused = |slots: &'static [u32], offset: usize, table: &mut Vec<Vec3>| {
+        let mut table = std::mem::take(table);
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            simd::ListedSprings::new(&mut table, slots, offset);
+        }));
+        r.err().and_then(|e| e.downcast_ref::<String>().cloned().or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string())))
+    };
+    assert_eq!(refused(&[11, 12, 13], 10, &mut table.clone()), None);
+    assert_eq!(refused(&[10, 13], 10, &mut table.clone()), None);
+    assert!(refused(&[11, 11], 10, &mut table.clone()).is_some_and(|m| m.contains("do not increase strictly")));
+    assert!(refused(&[12, 11], 10, &mut table.clone()).is_some_and(|m| m.contains("do not increase strictly")));
+    assert!(refused(&[9, 11], 10, &mut table.clone()).is_some_and(|m| m.contains("outside the table")));
+    assert!(refused(&[11, 14], 10, &mut table).is_some_and(|m| m.contains("outside the table")));
 }
 
 /// Whether `a` and `b` hold the same bits in every column.

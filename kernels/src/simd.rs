@@ -118,6 +118,7 @@ mod accumulate;
 mod kernel;
 mod lanes;
 mod spheres;
+mod springs;
 
 use core::fmt;
 
@@ -130,6 +131,7 @@ use crate::vec3::Vec3;
 pub use accumulate::{scatter_pairs, scatter_pairs_range, SumScratch};
 pub use lanes::Quad;
 pub use spheres::Spheres;
+pub use springs::{ListedSprings, SpringsMut};
 
 /// The particles as the SIMD kernel reads them: one 32-byte aligned record of four `f64`
 /// per particle and quantity, `[x, y, z, R]`, `[v_x, v_y, v_z, m]`, `[ω_x, ω_y, ω_z, 0]`, and
@@ -329,25 +331,26 @@ pub enum Width {
 /// The contact stage of [`crate::reference::pair_forces`] for the candidates
 /// `(pair_i[k], pair_j[k])` on `spheres` (loaded [`Records`] or the [`Particles`] themselves:
 /// the same results, see [`Spheres`] for which is faster when), with the terms of `variant`
-/// in lanes of `width`: updates `springs[k]` and writes candidate `k` to `out` (`springs` and
-/// `out` have the list's length; see the module documentation for the results). Panics if
-/// the lengths differ, the list refers to a slot not loaded, or `variant` leaves out a term
-/// that is not zero for `laws` ([`Variant::is_exact_for`]).
+/// in lanes of `width`: updates candidate `k`'s spring (`springs[k]`, or where a
+/// [`ListedSprings`] keeps it: [`SpringsMut`], the same results) and writes candidate `k` to
+/// `out` (`springs` and `out` have the list's length; see the module documentation for the
+/// results). Panics if the lengths differ, the list refers to a slot not loaded, or `variant`
+/// leaves out a term that is not zero for `laws` ([`Variant::is_exact_for`]).
 #[allow(clippy::too_many_arguments)]
-pub fn pair_forces_variant<'a>(
+pub fn pair_forces_variant<'a, 'b>(
     variant: Variant,
     width: Width,
     spheres: impl Into<Spheres<'a>>,
     pair_i: &[u32],
     pair_j: &[u32],
     laws: &LawTable,
-    springs: &mut [Vec3],
+    springs: impl Into<SpringsMut<'b>>,
     dt: f64,
     scratch: &mut LaneScratch,
     out: PairForcesMut<'_>,
 ) -> StageTally {
     assert!(variant.is_exact_for(laws), "the {variant} kernel leaves out terms that these laws need");
-    let spheres = spheres.into();
+    let (spheres, springs) = (spheres.into(), springs.into());
     match width {
         Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
         Width::X8 => kernel::pair_forces_variant::<8, f64x8>(variant, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),

@@ -3,6 +3,7 @@
 
 use super::lanes::{per_lane, Lanes};
 use super::spheres::{Quantity, Source};
+use super::springs::{SpringStore, SpringsMut};
 use super::{LaneScratch, PairForcesMut, Spheres, Variant};
 use crate::hertz_mindlin::PairLaw;
 use crate::reference::{LawTable, StageTally};
@@ -90,20 +91,20 @@ fn may_touch<const N: usize, V: Lanes<N>>(i: [V; 4], j: [V; 4]) -> u32 {
 
 /// Whether every entry of `x` is `±0` (in vectors of four; `x.len()` is a multiple of 4).
 #[inline(always)]
-fn all_zero(x: &[f64]) -> bool {
+pub(super) fn all_zero(x: &[f64]) -> bool {
     let any = x.chunks_exact(4).fold(f64x4::splat(0.0), |a, c| a | f64x4::from(c));
     any.simd_ne(f64x4::splat(0.0)).to_bitmask() == 0
 }
 
-/// Rejection pass over the candidates `k`: `in_contact[k] = false` for all, `springs[k] = 0` for
+/// Rejection pass over the candidates `k`: `in_contact[k] = false` for all, spring `k` = 0 for
 /// every candidate that cannot touch ([`may_touch`]; the springs of a chunk are written only
 /// if one is not zero already, which spares the memory traffic of rewriting the zero
 /// springs of a sparse packing), and the indices of the others appended to `maybe` in list
 /// order (`maybe` needs room for `pairs.len() + N` entries); returns their number.
 #[inline]
-fn reject<const N: usize, V: Lanes<N>, S: Source>(
+fn reject<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(
     pairs: &Pairs<S>,
-    springs: &mut [Vec3],
+    springs: &mut T,
     in_contact: &mut [bool],
     maybe: &mut [u32],
 ) -> usize {
@@ -111,10 +112,9 @@ fn reject<const N: usize, V: Lanes<N>, S: Source>(
     let full = len - len % N;
     let all = (1u32 << N) - 1;
     let mut count = 0;
-    let chunks = springs[..full].chunks_exact_mut(N).zip(in_contact[..full].chunks_exact_mut(N));
-    for (c, (sp, ic)) in chunks.enumerate() {
-        let k0 = (c * N) as u32;
-        let k: [u32; N] = per_lane(|l| k0 + l as u32);
+    for (c, ic) in in_contact[..full].chunks_exact_mut(N).enumerate() {
+        let k0 = c * N;
+        let k: [u32; N] = per_lane(|l| (k0 + l) as u32);
         let pos = Quantity::Position;
         let mask = may_touch::<N, V>(pairs.gather_chunk(pos, false, c), pairs.gather_chunk(pos, true, c));
         ic.fill(false);
@@ -122,17 +122,16 @@ fn reject<const N: usize, V: Lanes<N>, S: Source>(
             maybe[count..count + N].copy_from_slice(&k);
             count += N;
         } else if mask == 0 {
-            if !all_zero(sp.as_flattened()) {
-                sp.fill([0.0; 3]);
-            }
+            springs.clear_run::<N>(k0);
         } else {
             // Branch-free: a random mix of lanes would mispredict per lane.
-            for (l, s) in sp.iter_mut().enumerate() {
+            for (l, &kl) in k.iter().enumerate() {
                 let bit = mask >> l & 1;
                 maybe[count] = k[l];
                 count += bit as usize;
                 let keep = 0u64.wrapping_sub(u64::from(bit));
-                *s = s.map(|x| f64::from_bits(x.to_bits() & keep));
+                let s = springs.get(kl as usize);
+                springs.set(kl as usize, s.map(|x| f64::from_bits(x.to_bits() & keep)));
             }
         }
     }
@@ -145,7 +144,7 @@ fn reject<const N: usize, V: Lanes<N>, S: Source>(
             in_contact[k] = false;
             maybe[count] = k as u32;
             if mask >> l & 1 == 0 {
-                springs[k] = [0.0; 3];
+                springs.set(k, [0.0; 3]);
             } else {
                 count += 1;
             }
@@ -462,9 +461,9 @@ fn cap_phase<const N: usize, V: Lanes<N>, K: Switches>(a: &Normal<V>, t: &Trial<
 /// zeros). Chunks of consecutive candidates (the usual case in a dense packing) are read
 /// and written with contiguous accesses, any other chunk lane by lane.
 #[inline]
-fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
+fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
     sh: &Shared<V, S>,
-    springs: &mut [Vec3],
+    springs: &mut T,
     maybe: &[u32],
     out: &mut PairForcesMut,
     tally: &mut TallyLanes<V>,
@@ -494,13 +493,7 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
             (*a, *t) = normal_phase::<N, V, K, S>(sh, c, lanes(c), tally);
         }
         for ((c, a), t) in chunks[..nc].iter().zip(&normals[..nc]).zip(&mut trials[..nc]) {
-            let spring = if c.run {
-                let k0 = c.k[0] as usize;
-                let run: &[Vec3; N] = springs[k0..k0 + N].try_into().unwrap();
-                *run
-            } else {
-                per_lane(|l| springs[c.k[l] as usize])
-            };
+            let spring = if c.run { springs.run::<N>(c.k[0] as usize) } else { per_lane(|l| springs.get(c.k[l] as usize)) };
             *t = trial_phase::<N, V, K>(a, spring, sh.dt);
         }
         for (((c, a), t), &bits) in chunks[..nc].iter().zip(&normals[..nc]).zip(&trials[..nc]).zip(&touching[..nc]) {
@@ -517,14 +510,12 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
                 for (col, v) in [&mut *fx, &mut *fy, &mut *fz, &mut *cx, &mut *cy, &mut *cz].into_iter().zip(&cols) {
                     col[run.clone()].copy_from_slice(v);
                 }
-                for (l, s) in springs[run].iter_mut().enumerate() {
-                    *s = [s0[l], s1[l], s2[l]];
-                }
+                springs.set_run::<N>(run.start, per_lane(|l| [s0[l], s1[l], s2[l]]));
             } else {
                 for (l, &k) in c.k.iter().enumerate().take(c.valid) {
                     let k = k as usize;
                     in_contact[k] = bits >> l & 1 != 0;
-                    springs[k] = [s0[l], s1[l], s2[l]];
+                    springs.set(k, [s0[l], s1[l], s2[l]]);
                     for (col, v) in [&mut *fx, &mut *fy, &mut *fz, &mut *cx, &mut *cy, &mut *cz].into_iter().zip(&cols) {
                         col[k] = v[l];
                     }
@@ -538,12 +529,12 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
 /// with the terms of `K`: see [`super::pair_forces_variant`].
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
+fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
     spheres: &S,
     pair_i: &[u32],
     pair_j: &[u32],
     laws: &LawTable,
-    springs: &mut [Vec3],
+    springs: &mut T,
     dt: f64,
     scratch: &mut LaneScratch,
     mut out: PairForcesMut,
@@ -557,7 +548,7 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
     if maybe.len() < len + N {
         maybe.resize(len + N, 0);
     }
-    let count = reject::<N, V, S>(&pairs, springs, out.in_contact, maybe);
+    let count = reject::<N, V, S, T>(&pairs, springs, out.in_contact, maybe);
     let zero = V::splat(0.0);
     let mut t = TallyLanes { contacts: 0, normal_energy: zero, spring_energy: zero, tangential_damping_loss: zero };
     if count > 0 {
@@ -575,7 +566,7 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
             },
             dt: V::splat(dt),
         };
-        contacts::<N, V, K, S>(&sh, springs, &maybe[..count], &mut out, &mut t);
+        contacts::<N, V, K, S, T>(&sh, springs, &maybe[..count], &mut out, &mut t);
     }
     let sum = |v: V| v.to_array().iter().sum::<f64>();
     StageTally {
@@ -586,8 +577,8 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
     }
 }
 
-/// [`pair_forces`] with the switches of `variant` on `spheres` (monomorphised for each of
-/// the eight variants and both layouts).
+/// [`pair_forces`] with the switches of `variant` on `spheres` with `springs` (monomorphised
+/// for each of the eight variants, both sphere layouts and both spring layouts).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     variant: Variant,
@@ -595,16 +586,18 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     pair_i: &[u32],
     pair_j: &[u32],
     laws: &LawTable,
-    springs: &mut [Vec3],
+    springs: SpringsMut<'_>,
     dt: f64,
     scratch: &mut LaneScratch,
     out: PairForcesMut,
 ) -> StageTally {
     macro_rules! with {
         ($f:literal, $d:literal, $s:literal) => {
-            match spheres {
-                Spheres::Records(r) => pair_forces::<N, V, Switch<$f, $d, $s>, _>(r, pair_i, pair_j, laws, springs, dt, scratch, out),
-                Spheres::Columns(p) => pair_forces::<N, V, Switch<$f, $d, $s>, _>(p, pair_i, pair_j, laws, springs, dt, scratch, out),
+            match (spheres, springs) {
+                (Spheres::Records(r), SpringsMut::InOrder(sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(r, pair_i, pair_j, laws, sp, dt, scratch, out),
+                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(r, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
+                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(p, pair_i, pair_j, laws, sp, dt, scratch, out),
+                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(p, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
             }
         };
     }
