@@ -42,7 +42,8 @@
 //!   with μ = 0 a contact whose `|F_t|²` underflows keeps its tangential force and torque;
 //!   `scratch_is_reusable`: one scratch for lists of changing length;
 //!   `horizon_wake_is_the_reference`: the horizon test's fast path (`horizon::wake_into`)
-//!   against its scalar form (`horizon::wake_reference`), NaN and ties included;
+//!   against its scalar form (`horizon::wake_reference`), NaN and ties included, and
+//!   `horizon_wake_refuses_a_bad_slot_anywhere`: a slot without a travel refused wherever it is;
 //!   `one_pass_half_steps_are_the_column_passes`: the world's one-pass half-steps against
 //!   the column passes, bitwise; `variant_choice` and
 //!   `inexact_variant_is_refused`: `Variant::for_laws`, `is_exact_for`, the names, and the
@@ -602,6 +603,28 @@ proptest! {
 fn horizon_wake_refuses_a_slot_beyond_the_travels() {
     let mut out = vec![0; 8];
     horizon::wake_into(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0; 8], &[0.0; 8], 0.0, &mut out);
+}
+
+/// Wherever the bad slot is (in a chunk of four, in the tail, a slot that is negative as an
+/// i32, no travels at all), the horizon test refuses it with its message.
+#[test]
+fn horizon_wake_refuses_a_bad_slot_anywhere() {
+    let refused = |travels: usize, i: Vec<u32>, j: Vec<u32>| {
+        let n = i.len();
+        let r = std::panic::catch_unwind(|| horizon::wake_into(&vec![0.0; travels], &i, &j, &vec![1.0; n], &vec![0.0; n], 0.0, &mut vec![0; n]));
+        r.err().and_then(|e| e.downcast_ref::<String>().cloned())
+    };
+    let ok: Vec<u32> = (0..7).map(|k| k % 3).collect();
+    assert_eq!(refused(3, ok.clone(), ok.clone()), None);
+    for (at, slot) in [(0, 3), (2, u32::MAX), (4, 7), (6, 1 << 31)] {
+        let mut bad = ok.clone();
+        bad[at] = slot;
+        for (i, j) in [(bad.clone(), ok.clone()), (ok.clone(), bad.clone())] {
+            let message = refused(3, i, j);
+            assert_eq!(message.as_deref(), Some(format!("pair list refers to slot {slot} of 3 travels").as_str()), "slot {slot} at {at}");
+        }
+    }
+    assert_eq!(refused(0, vec![0, 2], vec![1, 0]).as_deref(), Some("pair list refers to slot 1 of 0 travels"));
 }
 
 #[test]

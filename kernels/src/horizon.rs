@@ -119,20 +119,22 @@ pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], sp
 /// [`wake`] into a slice of at least the list's length. With AVX2 (the pinned x86-64-v3
 /// build) four candidates at a time: their travels gathered, the test as a lane mask, and the
 /// woken indices packed by a table and stored four at a time, which is [`wake_reference`]'s
-/// result (the same sums, comparisons and order; `tests/simd.rs` compares the two).
+/// result (the same sums, comparisons and order; `tests/simd.rs` compares the two). Panics
+/// if the list refers to a slot without a travel, as the scalar form's indexing does.
 #[inline]
 pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, active: &mut [u32]) -> usize {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
         let n = horizons.len();
         let (pair_i, pair_j, speeds, out) = (&pair_i[..n], &pair_j[..n], &speeds[..n], &mut active[..n]);
-        // The gather takes signed 32-bit slot indices, checked here against `travel`.
-        let top = pair_i.iter().chain(pair_j).fold(0u32, |m, &s| m.max(s));
-        assert!(n == 0 || (top as usize) < travel.len(), "pair list refers to slot {top} of {} travels", travel.len());
-        if travel.len() <= i32::MAX as usize {
-            // SAFETY: AVX2 is enabled at compile time; every slot is below `travel.len()`
-            // (checked above) and fits an i32; the slices have length `n`.
-            let (full, count) = unsafe { wake_avx2(travel, pair_i, pair_j, horizons, speeds, time, out) };
+        assert!(n == 0 || !travel.is_empty(), "pair list refers to slot {} of 0 travels", pair_i[0].max(pair_j[0]));
+        // The gather takes signed 32-bit slot indices below `travel.len()`.
+        if !travel.is_empty() && travel.len() <= i32::MAX as usize {
+            // SAFETY: AVX2 is enabled at compile time; `travel` is not empty and its length
+            // fits an i32; the slices have length `n`.
+            let (full, count, top) = unsafe { wake_avx2(travel, pair_i, pair_j, horizons, speeds, time, out) };
+            let top = pair_i[full..].iter().chain(&pair_j[full..]).fold(top, |m, &s| m.max(s));
+            assert!((top as usize) < travel.len(), "pair list refers to slot {top} of {} travels", travel.len());
             return count + wake_reference_from(full, count, travel, pair_i, pair_j, horizons, speeds, time, out);
         }
     }
@@ -182,33 +184,38 @@ const PACKED_LANES: [[u32; 4]; 16] = {
     table
 };
 
-/// The candidates `0 .. 4⌊n/4⌋` of [`wake_into`] four at a time: returns where it stopped and
-/// how many woke. Per lane `fl(fl(u_i + u_j) + fl(W t)) ≥ h` as in [`wake_reference`] (an
-/// ordered comparison: false for NaN, as Rust's `>=`); the woken candidates' indices are
-/// packed to the front of a vector and all four lanes stored at `out[count..]` (`count ≤ k`,
-/// so in bounds; the lanes past the woken ones are overwritten later or lie past the count).
+/// The candidates `0 .. 4⌊n/4⌋` of [`wake_into`] four at a time: returns where it stopped,
+/// how many woke and the largest slot of those candidates. Per lane
+/// `fl(fl(u_i + u_j) + fl(W t)) ≥ h` as in [`wake_reference`] (an ordered comparison: false
+/// for NaN, as Rust's `>=`); the woken candidates' indices are packed to the front of a vector
+/// and all four lanes stored at `out[count..]` (`count ≤ k`, so in bounds; the lanes past the
+/// woken ones are overwritten later or lie past the count). The slots are clamped to the last
+/// travel before the gathers, so nothing is read out of bounds whatever the list holds; the
+/// results are [`wake_reference`]'s only if the largest slot returned is a travel's, which the
+/// caller checks (in the same pass as the test: no separate pass over the list).
 ///
 /// # Safety
-/// AVX2 must be available, every entry of `pair_i` and `pair_j` must be below
-/// `travel.len() ≤ i32::MAX`, and `pair_i`, `pair_j`, `speeds`, `out` must have the length of
-/// `horizons`.
+/// AVX2 must be available, `1 ≤ travel.len() ≤ i32::MAX`, and `pair_i`, `pair_j`, `speeds`,
+/// `out` must have the length of `horizons`.
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline]
 #[allow(clippy::too_many_arguments)]
-unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, out: &mut [u32]) -> (usize, usize) {
+unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, out: &mut [u32]) -> (usize, usize, u32) {
     use core::arch::x86_64::*;
     let n = horizons.len();
     let full = n - n % 4;
     let mut count = 0;
     let base = travel.as_ptr();
-    // SAFETY: AVX is available (the caller's contract).
-    let time = unsafe { _mm256_set1_pd(time) };
+    // SAFETY: AVX2 is available (the caller's contract).
+    let (time, last, mut top) = unsafe { (_mm256_set1_pd(time), _mm_set1_epi32((travel.len() - 1) as i32), _mm_setzero_si128()) };
     for k in (0..full).step_by(4) {
         // SAFETY (every intrinsic below): `k + 4 ≤ n` for the loads and `count + 4 ≤ k + 4 ≤ n`
-        // for the store; the gathered slots are below `travel.len()` (the caller's contract).
+        // for the store; the gathered slots are clamped to `travel.len() − 1`, which fits an
+        // i32 (the caller's contract).
         unsafe {
-            let i = _mm_loadu_si128(pair_i.as_ptr().add(k).cast());
-            let j = _mm_loadu_si128(pair_j.as_ptr().add(k).cast());
+            let (i, j) = (_mm_loadu_si128(pair_i.as_ptr().add(k).cast()), _mm_loadu_si128(pair_j.as_ptr().add(k).cast()));
+            top = _mm_max_epu32(top, _mm_max_epu32(i, j));
+            let (i, j) = (_mm_min_epu32(i, last), _mm_min_epu32(j, last));
             let travels = _mm256_add_pd(_mm256_i32gather_pd::<8>(base, i), _mm256_i32gather_pd::<8>(base, j));
             let sum = _mm256_add_pd(travels, _mm256_mul_pd(_mm256_loadu_pd(speeds.as_ptr().add(k)), time));
             let reached = _mm256_cmp_pd::<_CMP_GE_OQ>(sum, _mm256_loadu_pd(horizons.as_ptr().add(k)));
@@ -219,5 +226,7 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
             count += mask.count_ones() as usize;
         }
     }
-    (full, count)
+    // SAFETY: `top` is a vector of four u32 lanes.
+    let lanes: [u32; 4] = unsafe { core::mem::transmute(top) };
+    (full, count, lanes.into_iter().fold(0, u32::max))
 }
