@@ -67,6 +67,32 @@ fn case() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces, Vec<u
     })
 }
 
+/// [`case`] with every slot touching: the chain `(k, k + 1)` in contact among the pairs.
+fn dense_case() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces, Vec<usize>)> {
+    (64usize..200).prop_flat_map(|slots| {
+        let pair = (0..slots as u32 - 1).prop_flat_map(move |i| (Just(i), i + 1..slots as u32));
+        (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..60), contact_forces(120), prop::collection::vec(0..slots, 0..4))
+    })
+    .prop_map(|(radius, mut pairs, forces, mut cuts)| {
+        let slots = radius.len() as u32;
+        let chain: Vec<(u32, u32)> = (0..slots - 1).map(|k| (k, k + 1)).collect();
+        pairs.extend(&chain);
+        pairs.sort_unstable();
+        pairs.dedup();
+        let mut f = pair_forces(pairs.len(), &forces);
+        for (k, p) in pairs.iter().enumerate() {
+            if p.1 == p.0 + 1 {
+                f.in_contact[k] = true;
+            }
+        }
+        cuts.push(0);
+        cuts.push(radius.len());
+        cuts.sort_unstable();
+        cuts.dedup();
+        (radius, pairs, f, cuts)
+    })
+}
+
 /// The six sum columns over all slots, each range summed by `sum(range start, sums, own)`.
 fn columns(n: usize, cuts: &[usize], first: &[u32], mut sum: impl FnMut(usize, ForceSums<'_>, usize)) -> [Vec<f64>; 6] {
     let mut cols = [(); 6].map(|_| vec![f64::NAN; n]);
@@ -107,6 +133,26 @@ proptest! {
         });
         same_bits(&expected, &got)?;
         prop_assert!(left_clear, "the scratch must be left clear after every call");
+    }
+
+    /// Lists where every slot touches (a chain `(k, k + 1)` in contact, with more pairs), so
+    /// that whole 64-slot words of touched bits are full: the path that writes each entry once.
+    #[test]
+    fn packed_accumulation_of_dense_lists_is_the_reference_bit_for_bit((radius, pairs, f, cuts) in dense_case()) {
+        let n = radius.len();
+        let first: Vec<u32> = pairs.iter().map(|p| p.0).collect();
+        let second: Vec<u32> = pairs.iter().map(|p| p.1).collect();
+        let expected = columns(n, &cuts, &first, |lo, sums, own| {
+            let len = sums.fx.len();
+            reference::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own);
+        });
+        let mut scratch = SumScratch::default();
+        let got = columns(n, &cuts, &first, |lo, sums, own| {
+            let len = sums.fx.len();
+            simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own, &mut scratch);
+        });
+        same_bits(&expected, &got)?;
+        prop_assert!(scratch.is_clear(), "the scratch must be left clear");
     }
 
     /// Any list over one range: unsorted, first slots in several runs, pairs of a slot with

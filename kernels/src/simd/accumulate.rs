@@ -71,9 +71,9 @@ pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &Pair
 /// (a lane-wise vector addition is the scalar one per lane), so the bits are the
 /// reference's. A slot that no contact added to gets the reference's value without its line
 /// being read: force `+0` and torque `0 R` (which is `+0` for any positive radius), written
-/// 64 slots at a time before the touched ones of those 64 are read by their bits, so a range
-/// where few particles touch (a packing that has broken up) costs little more than writing
-/// its columns.
+/// 64 slots at a time before the touched ones of those 64 are read by their bits (not at all
+/// where all 64 are touched), so a range where few particles touch (a packing that has broken
+/// up) costs little more than writing its columns.
 #[allow(clippy::too_many_arguments)]
 pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pair_j: &[u32], f: &PairForces, own: usize, scratch: &mut SumScratch) {
     let len = sums.fx.len();
@@ -148,12 +148,15 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
     let (fx, fy, fz, tx, ty, tz) = (&mut fx[..len], &mut fy[..len], &mut fz[..len], &mut tx[..len], &mut ty[..len], &mut tz[..len]);
     for (w, bits) in touched.iter_mut().enumerate() {
         let r = w * 64..(w * 64 + 64).min(len);
-        for c in [&mut *fx, &mut *fy, &mut *fz] {
-            c[r.clone()].fill(0.0);
-        }
-        for c in [&mut *tx, &mut *ty, &mut *tz] {
-            for (t, &radius) in c[r.clone()].iter_mut().zip(&radius[r.clone()]) {
-                *t = 0.0 * radius;
+        // A word with every slot touched (most of a dense packing's) writes each entry once.
+        if *bits != u64::MAX {
+            for c in [&mut *fx, &mut *fy, &mut *fz] {
+                c[r.clone()].fill(0.0);
+            }
+            for c in [&mut *tx, &mut *ty, &mut *tz] {
+                for (t, &radius) in c[r.clone()].iter_mut().zip(&radius[r.clone()]) {
+                    *t = 0.0 * radius;
+                }
             }
         }
         // Then the touched slots, lowest first.
