@@ -5,7 +5,9 @@
 //! force and torque component must be bitwise equal, and the scratch (lines and touched bits)
 //! must be clear again after each call. Both add the same terms in the same order, so nothing
 //! looser is right. Up to 200 slots and 120 candidates: ranges span several 64-slot words of
-//! the touched bits, some with no contact at all (the path that does not read the lines).
+//! the touched bits, some with no contact at all (the path that does not read the lines), and
+//! dense lists (a chain in contact through every slot) fill whole words (the path that writes
+//! each entry once).
 
 use granula::kernels::reference::{self, ForceSums, PairForces};
 use granula::kernels::simd::{self, SumScratch};
@@ -107,52 +109,45 @@ fn columns(n: usize, cuts: &[usize], first: &[u32], mut sum: impl FnMut(usize, F
     cols
 }
 
+/// The SIMD accumulation of `pairs` over the slot ranges between `cuts` against the
+/// reference's, bitwise, on a scratch used before (every line a contact of this list adds to
+/// holds stale sums, which a clear bit must hide), which must be left clear after each call.
+fn ranges_are_the_reference(radius: &[f64], pairs: &[(u32, u32)], f: &PairForces, cuts: &[usize]) -> Result<(), TestCaseError> {
+    let n = radius.len();
+    let first: Vec<u32> = pairs.iter().map(|p| p.0).collect();
+    let second: Vec<u32> = pairs.iter().map(|p| p.1).collect();
+    let expected = columns(n, cuts, &first, |lo, sums, own| {
+        let len = sums.fx.len();
+        reference::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, f, own);
+    });
+    let mut scratch = SumScratch::default();
+    columns(n, &[0, n], &first, |lo, sums, own| {
+        simd::scatter_pairs_range(lo, sums, radius, &first, &second, f, own, &mut scratch);
+    });
+    let mut left_clear = scratch.is_clear();
+    let got = columns(n, cuts, &first, |lo, sums, own| {
+        let len = sums.fx.len();
+        simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, f, own, &mut scratch);
+        left_clear &= scratch.is_clear();
+    });
+    same_bits(&expected, &got)?;
+    prop_assert!(left_clear, "the scratch must be left clear after every call");
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
     #[test]
     fn packed_accumulation_is_the_reference_bit_for_bit((radius, pairs, f, cuts) in case()) {
-        let n = radius.len();
-        let first: Vec<u32> = pairs.iter().map(|p| p.0).collect();
-        let second: Vec<u32> = pairs.iter().map(|p| p.1).collect();
-        let expected = columns(n, &cuts, &first, |lo, sums, own| {
-            let len = sums.fx.len();
-            reference::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own);
-        });
-        // A scratch used before: every line a contact of this list adds to holds stale sums,
-        // which a clear bit must hide.
-        let mut scratch = SumScratch::default();
-        columns(n, &[0, n], &first, |lo, sums, own| {
-            simd::scatter_pairs_range(lo, sums, &radius, &first, &second, &f, own, &mut scratch);
-        });
-        let mut left_clear = scratch.is_clear();
-        let got = columns(n, &cuts, &first, |lo, sums, own| {
-            let len = sums.fx.len();
-            simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own, &mut scratch);
-            left_clear &= scratch.is_clear();
-        });
-        same_bits(&expected, &got)?;
-        prop_assert!(left_clear, "the scratch must be left clear after every call");
+        ranges_are_the_reference(&radius, &pairs, &f, &cuts)?;
     }
 
     /// Lists where every slot touches (a chain `(k, k + 1)` in contact, with more pairs), so
     /// that whole 64-slot words of touched bits are full: the path that writes each entry once.
     #[test]
     fn packed_accumulation_of_dense_lists_is_the_reference_bit_for_bit((radius, pairs, f, cuts) in dense_case()) {
-        let n = radius.len();
-        let first: Vec<u32> = pairs.iter().map(|p| p.0).collect();
-        let second: Vec<u32> = pairs.iter().map(|p| p.1).collect();
-        let expected = columns(n, &cuts, &first, |lo, sums, own| {
-            let len = sums.fx.len();
-            reference::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own);
-        });
-        let mut scratch = SumScratch::default();
-        let got = columns(n, &cuts, &first, |lo, sums, own| {
-            let len = sums.fx.len();
-            simd::scatter_pairs_range(lo, sums, &radius[lo..lo + len], &first, &second, &f, own, &mut scratch);
-        });
-        same_bits(&expected, &got)?;
-        prop_assert!(scratch.is_clear(), "the scratch must be left clear");
+        ranges_are_the_reference(&radius, &pairs, &f, &cuts)?;
     }
 
     /// Any list over one range: unsorted, first slots in several runs, pairs of a slot with
