@@ -36,8 +36,12 @@
 //!    for 12 250 particles here, `pair_kernel`'s `records_load`); the `World` reads the
 //!    columns, which measured as fast or faster over the whole impact even at its densest
 //!    (README, "Performance"). The pair list's slots are checked once per call
-//!    (`Pairs::new`) so that the spheres are read without a bounds check per lane (the only
-//!    `unsafe`, with its proof beside it).
+//!    (`Pairs::new`) so that the spheres are read without a bounds check per lane (an
+//!    `unsafe` with its proof beside it). The springs are read and written either in the
+//!    candidates' order or where a longer table keeps them ([`SpringsMut`],
+//!    [`ListedSprings`]: the `World` lets the kernel update its list's springs in place; the
+//!    table's slots are checked once per call, so it too is read without a check per
+//!    access).
 //! 2. **Rejection pass** over all candidates in lanes: the conservative but exact test
 //!    `fl(r·r) ≤ fl((R_i + R_j)²)` (positions and radii only; `may_touch` proves it exact) writes
 //!    `in_contact = false`, zeroes the springs of the candidates that cannot touch (a chunk's
