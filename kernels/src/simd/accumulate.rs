@@ -148,7 +148,7 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
     let (fx, fy, fz, tx, ty, tz) = (&mut fx[..len], &mut fy[..len], &mut fz[..len], &mut tx[..len], &mut ty[..len], &mut tz[..len]);
     for (w, bits) in touched.iter_mut().enumerate() {
         let r = w * 64..(w * 64 + 64).min(len);
-        // A word with every slot touched (most of a dense packing's) writes each entry once.
+        // A word with every slot touched writes each entry once.
         if *bits != u64::MAX {
             for c in [&mut *fx, &mut *fy, &mut *fz] {
                 c[r.clone()].fill(0.0);
