@@ -22,7 +22,8 @@
 //! Throughput is in candidate pairs; the set-up prints the candidate and contact counts, so
 //! time per contact = time per candidate × candidates / contacts. The `simd_x4` and `simd_x8`
 //! timings include loading the particle records (`records_load` alone); the `*_columns`
-//! entries read the particle columns instead, as the world does (`simd::Spheres`);
+//! entries read the particle columns instead (`simd::Spheres`), and the `*_touching` entries
+//! read them without the rejection pass, as the world does (`simd::Candidates::Touching`);
 //! `*_kernel` entries time the kernel alone, `accumulate` the accumulation alone.
 //!
 //! Times are CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`), not wall time:
@@ -39,7 +40,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use granula::kernels::particles::Particles;
 use granula::kernels::horizon;
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
-use granula::kernels::simd::{self, LaneScratch, PairForcesMut, Records, Variant, Width};
+use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, Variant, Width};
 use granula::kernels::vec3::Vec3;
 use granula::packing::{fcc_block, rng, uniform};
 use granula::scene::Material;
@@ -150,14 +151,15 @@ impl Simd {
         out.resize(s.first.len());
         self.records.load(&s.particles);
         let out = PairForcesMut::new(out);
-        simd::pair_forces_variant(variant, width, &self.records, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
+        simd::pair_forces_variant(variant, width, Candidates::Listed, &self.records, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
     }
 
-    /// [`Self::run`] reading the particle columns (no records loaded).
-    fn run_on_columns(&mut self, s: &mut Stage, variant: Variant, width: Width, out: &mut PairForces) -> StageTally {
+    /// [`Self::run`] reading the particle columns (no records loaded), with the candidates
+    /// scheduled as `candidates` says.
+    fn run_on_columns(&mut self, s: &mut Stage, variant: Variant, width: Width, candidates: Candidates, out: &mut PairForces) -> StageTally {
         out.resize(s.first.len());
         let out = PairForcesMut::new(out);
-        simd::pair_forces_variant(variant, width, &s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
+        simd::pair_forces_variant(variant, width, candidates, &s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
     }
 
     fn accumulate(&mut self, s: &mut Stage, out: &PairForces) {
@@ -194,14 +196,21 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
         for (kname, width) in widths {
             group.bench_function(format!("{kname}_columns"), |b| {
                 b.iter(|| {
-                    simd.run_on_columns(&mut s, narrowest, width, &mut out);
+                    simd.run_on_columns(&mut s, narrowest, width, Candidates::Listed, &mut out);
+                    simd.accumulate(&mut s, &out);
+                })
+            });
+            group.bench_function(format!("{kname}_touching"), |b| {
+                b.iter(|| {
+                    simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, &mut out);
                     simd.accumulate(&mut s, &out);
                 })
             });
         }
         for (kname, width) in widths {
             group.bench_function(format!("{kname}_kernel"), |b| b.iter(|| simd.run(&mut s, narrowest, width, &mut out)));
-            group.bench_function(format!("{kname}_columns_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, &mut out)));
+            group.bench_function(format!("{kname}_columns_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Listed, &mut out)));
+            group.bench_function(format!("{kname}_touching_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, &mut out)));
         }
         group.bench_function("accumulate", |b| b.iter(|| simd.accumulate(&mut s, &out)));
         group.bench_function("reference_accumulate", |b| {

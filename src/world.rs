@@ -959,6 +959,10 @@ impl World {
             let scratch = Disjoint::new(&mut self.lane_scratch[..]);
             let laws = &self.laws;
             let (variant, width) = (self.variant, self.options.lanes);
+            // With horizons the awake candidates are nearly all contacts (the horizons leave
+            // out those apart): no rejection pass before the law. Without, about half of a
+            // dense packing's listed candidates are apart.
+            let candidates = if self.options.horizons { simd::Candidates::Touching } else { simd::Candidates::Listed };
             let (balance, seconds) = (&self.kernel_balance, Disjoint::new(&mut self.member_seconds[..]));
             let (horizons, p, travel) = (Disjoint::new(&mut self.horizons[..len]), &self.particles, &self.travel);
             let stage = |t: usize| {
@@ -987,7 +991,7 @@ impl World {
                         let (these, rest) = forces.split_at(block.len());
                         forces = rest;
                         let springs = simd::ListedSprings::new(springs_l, &awake[a.start + block.start..a.start + block.end], list.start);
-                        *tally = simd::pair_forces_variant(variant, width, p, &first[block.clone()], &second[block], laws, springs, spring_dt, scratch, these);
+                        *tally = simd::pair_forces_variant(variant, width, candidates, p, &first[block.clone()], &second[block], laws, springs, spring_dt, scratch, these);
                     }
                     // Back into the list while this member's results are in cache.
                     let horizons_l = unsafe { horizons.range(list.clone()) };

@@ -20,7 +20,9 @@
 //! always) at 4 and 8 lanes on loaded `Records`, the narrowest one at 4 and 8 lanes on the
 //! particle columns (`simd::Spheres::Columns`), the narrowest one at 4 and 8 lanes on the
 //! columns with the springs kept in a longer table at every other entry from an offset
-//! (`simd::ListedSprings`, as the world runs it: the entries between must stay untouched),
+//! (`simd::ListedSprings`: the entries between must stay untouched), the same without the
+//! rejection pass (`simd::Candidates::Touching`, as the world runs it: its tally's lanes
+//! hold other candidates, so it is checked against the reference's by the order bound only),
 //! the dispatching `simd::pair_forces`, and the list split into three uneven parts run on
 //! three threads over one shared `Records`.
 //!
@@ -56,7 +58,7 @@ use granula::kernels::integrate::{self, drift, kick, spin_kick};
 use granula::kernels::material::sphere_mass;
 use granula::kernels::particles::{ParticleInit, Particles};
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
-use granula::kernels::simd::{self, LaneScratch, PairForcesMut, Records, SimdScratch, Variant, Width};
+use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, SimdScratch, Variant, Width};
 use granula::kernels::vec3::{add, dot, norm, scale, sub, Vec3};
 use granula::neighbour::Csr;
 use granula::packing::{fcc_block, rng, uniform, Rng};
@@ -75,6 +77,9 @@ enum Kernel {
     /// As `Columns`, with candidate `k`'s spring at entry `2k + 1` of a longer table that
     /// starts at list index 3 (`simd::ListedSprings`).
     Listed(Variant, Width),
+    /// As `Listed`, without the rejection pass (`simd::Candidates::Touching`): the world's
+    /// kernel.
+    Touching(Variant, Width),
     /// `simd::pair_forces`, which loads its own records.
     Dispatch,
     /// `simd::pair_forces_with_records` on three uneven parts of the list, one thread each,
@@ -104,6 +109,7 @@ fn kernels_for(laws: &LawTable) -> Vec<Kernel> {
         k.extend(all_variants().filter(|v| *v != Variant::GENERAL && v.is_exact_for(laws)).map(|v| Kernel::Lanes(v, w)));
         k.push(Kernel::Columns(Variant::for_laws(laws), w));
         k.push(Kernel::Listed(Variant::for_laws(laws), w));
+        k.push(Kernel::Touching(Variant::for_laws(laws), w));
     }
     k.extend([Kernel::Dispatch, Kernel::Threads]);
     k
@@ -128,13 +134,14 @@ fn run(
         Kernel::Lanes(v, w) => {
             out.resize(len);
             s.records.load(p);
-            simd::pair_forces_variant(v, w, &s.records, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
+            simd::pair_forces_variant(v, w, Candidates::Listed, &s.records, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
         }
         Kernel::Columns(v, w) => {
             out.resize(len);
-            simd::pair_forces_variant(v, w, p, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
+            simd::pair_forces_variant(v, w, Candidates::Listed, p, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
         }
-        Kernel::Listed(v, w) => {
+        Kernel::Listed(v, w) | Kernel::Touching(v, w) => {
+            let candidates = if matches!(kernel, Kernel::Touching(..)) { Candidates::Touching } else { Candidates::Listed };
             out.resize(len);
             // Entries between the candidates' hold a value no candidate has.
             let untouched: Vec3 = [f64::NAN, -7.0, f64::INFINITY];
@@ -145,7 +152,7 @@ fn run(
             let offset = 3;
             let slots: Vec<u32> = (0..len).map(|k| (2 * k + 1 + offset) as u32).collect();
             let listed = simd::ListedSprings::new(&mut table, &slots, offset);
-            let tally = simd::pair_forces_variant(v, w, p, pair_i, pair_j, laws, listed, dt, &mut s.lanes[0], PairForcesMut::new(out));
+            let tally = simd::pair_forces_variant(v, w, candidates, p, pair_i, pair_j, laws, listed, dt, &mut s.lanes[0], PairForcesMut::new(out));
             for (k, spring) in springs.iter_mut().enumerate() {
                 *spring = table[2 * k + 1];
             }
@@ -677,7 +684,7 @@ fn frictionless_underflowing_tangential_force() {
         }
         let (pair_i, pair_j, springs) = (vec![0u32; 5], vec![1u32; 5], vec![[0.0; 3]; 5]);
         let kernels = kernels_for(&laws);
-        assert_eq!(kernels.len(), if e == 1.0 { 2 * 10 + 2 } else { 2 * 6 + 2 });
+        assert_eq!(kernels.len(), if e == 1.0 { 2 * 11 + 2 } else { 2 * 7 + 2 });
         let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels, &mut Scratch::default()).unwrap();
         assert_eq!(e.tally.contacts, 5);
         let (f, c, s) = (e.out.fy[0], e.out.cz[0], e.springs[0]);
@@ -723,7 +730,7 @@ fn inexact_variant_is_refused() {
     let frictionless = Variant { friction: false, ..Variant::GENERAL };
     let mut out = PairForces::default();
     let (records, mut lanes) = (Records::default(), LaneScratch::default());
-    simd::pair_forces_variant(frictionless, Width::X4, &records, &[], &[], &laws, &mut [], 1e-8, &mut lanes, PairForcesMut::new(&mut out));
+    simd::pair_forces_variant(frictionless, Width::X4, Candidates::Listed, &records, &[], &[], &laws, &mut [], 1e-8, &mut lanes, PairForcesMut::new(&mut out));
 }
 
 /// A spring table is refused where two candidates would share a spring or one lies outside

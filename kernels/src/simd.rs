@@ -42,12 +42,16 @@
 //!    [`ListedSprings`]: the `World` lets the kernel update its list's springs in place; the
 //!    table's slots are checked once per call, so it too is read without a check per
 //!    access).
-//! 2. **Rejection pass** over all candidates in lanes: the conservative but exact test
+//! 2. **Rejection pass** over all candidates in lanes, for a neighbour list's candidates
+//!    ([`Candidates::Listed`]): the conservative but exact test
 //!    `fl(r·r) ≤ fl((R_i + R_j)²)` (positions and radii only; `may_touch` proves it exact) writes
 //!    `in_contact = false`, zeroes the springs of the candidates that cannot touch (a chunk's
 //!    springs are only written if one is not zero already) and appends the others to a
-//!    compacted list (one vector store for a chunk that passes whole).
-//! 3. **Contact pass** over the compacted list in lanes, in blocks of 16 chunks
+//!    compacted list (one vector store for a chunk that passes whole). Candidates that nearly
+//!    all touch ([`Candidates::Touching`], the `World`'s awake candidates) skip it: the
+//!    contact pass decides contact exactly anyway, and the rejection pass would read every
+//!    candidate's positions and radii a second time to leave out a few per cent.
+//! 3. **Contact pass** over the compacted list (or every candidate) in lanes, in blocks of 16 chunks
 //!    and three phases per block (kinematics and normal force, spring rotation and trial
 //!    force, Coulomb cap and stores). Per contact the law needs ten correctly rounded square
 //!    roots and divisions when sliding (seven when sticking), and they are the bound: the
@@ -184,7 +188,8 @@ impl Records {
 /// allocated once they have grown to the longest pair list seen.
 #[derive(Clone, Debug, Default)]
 pub struct LaneScratch {
-    /// Candidates that pass the rejection test, in list order.
+    /// The candidates the law runs on (those that pass the rejection test, or all), in
+    /// list order.
     maybe: Vec<u32>,
 }
 
@@ -332,8 +337,25 @@ pub enum Width {
     X8,
 }
 
+/// What the candidates of a [`pair_forces_variant`] call are, which decides whether the
+/// kernel first leaves out those that cannot touch. Either way every candidate gets the
+/// same `in_contact`, spring and (for a contact) force and lever; only the tally's lane sums
+/// add the same terms in another order (a candidate's lane is its place among the
+/// candidates the law runs on).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Candidates {
+    /// A neighbour list's candidates, many of them apart (about half of a Verlet skin list
+    /// on a dense packing): a rejection pass that reads only positions and radii leaves out
+    /// those that cannot touch, and the law runs on the others, packed into lanes.
+    Listed,
+    /// Candidates that nearly all touch, such as those a contact horizon wakes
+    /// ([`crate::horizon`]): the law runs on every candidate in list order, without the
+    /// rejection pass (which would read the positions and radii once more to leave out few).
+    Touching,
+}
+
 /// The contact stage of [`crate::reference::pair_forces`] for the candidates
-/// `(pair_i[k], pair_j[k])` on `spheres` (loaded [`Records`] or the [`Particles`] themselves:
+/// `(pair_i[k], pair_j[k])` (scheduled as `candidates` says) on `spheres` (loaded [`Records`] or the [`Particles`] themselves:
 /// the same results, see [`Spheres`] for which is faster when), with the terms of `variant`
 /// in lanes of `width`: updates candidate `k`'s spring (`springs[k]`, or where a
 /// [`ListedSprings`] keeps it: [`SpringsMut`], the same results) and writes candidate `k` to
@@ -344,6 +366,7 @@ pub enum Width {
 pub fn pair_forces_variant<'a, 'b>(
     variant: Variant,
     width: Width,
+    candidates: Candidates,
     spheres: impl Into<Spheres<'a>>,
     pair_i: &[u32],
     pair_j: &[u32],
@@ -356,13 +379,13 @@ pub fn pair_forces_variant<'a, 'b>(
     assert!(variant.is_exact_for(laws), "the {variant} kernel leaves out terms that these laws need");
     let (spheres, springs) = (spheres.into(), springs.into());
     match width {
-        Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
-        Width::X8 => kernel::pair_forces_variant::<8, f64x8>(variant, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
+        Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
+        Width::X8 => kernel::pair_forces_variant::<8, f64x8>(variant, candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
     }
 }
 
 /// [`pair_forces_variant`] with the narrowest exact variant ([`Variant::for_laws`]) in
-/// lanes of 4.
+/// lanes of 4, on a neighbour list's candidates ([`Candidates::Listed`]).
 #[allow(clippy::too_many_arguments)]
 pub fn pair_forces_with_records(
     records: &Records,
@@ -374,7 +397,7 @@ pub fn pair_forces_with_records(
     scratch: &mut LaneScratch,
     out: PairForcesMut<'_>,
 ) -> StageTally {
-    pair_forces_variant(Variant::for_laws(laws), Width::X4, records, pair_i, pair_j, laws, springs, dt, scratch, out)
+    pair_forces_variant(Variant::for_laws(laws), Width::X4, Candidates::Listed, records, pair_i, pair_j, laws, springs, dt, scratch, out)
 }
 
 /// The contact stage of [`crate::reference::pair_forces`] (same arguments plus reusable

@@ -1,10 +1,10 @@
-//! The contact pass in lanes: rejection, then the law in three phases (see the module
-//! documentation of [`crate::simd`]).
+//! The contact pass in lanes: rejection (for [`Candidates::Listed`]), then the law in three
+//! phases (see the module documentation of [`crate::simd`]).
 
 use super::lanes::{per_lane, Lanes};
 use super::spheres::{Quantity, Source};
 use super::springs::{SpringStore, SpringsMut};
-use super::{LaneScratch, PairForcesMut, Spheres, Variant};
+use super::{Candidates, LaneScratch, PairForcesMut, Spheres, Variant};
 use crate::hertz_mindlin::PairLaw;
 use crate::reference::{LawTable, StageTally};
 use crate::vec3::Vec3;
@@ -526,10 +526,16 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
 }
 
 /// The contact stage of [`crate::reference::pair_forces`] in lanes of `N` on `spheres`,
-/// with the terms of `K`: see [`super::pair_forces_variant`].
+/// with the terms of `K`: see [`super::pair_forces_variant`]. [`Candidates::Listed`] runs
+/// the law on the candidates that pass [`reject`]; [`Candidates::Touching`] on every
+/// candidate, in list order: the same operations on each candidate, so the same results
+/// (the law's second test decides contact exactly, and writes `in_contact` and a zero
+/// spring for a candidate apart as [`reject`] does), with the tally's lanes holding other
+/// candidates.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
+    candidates: Candidates,
     spheres: &S,
     pair_i: &[u32],
     pair_j: &[u32],
@@ -548,7 +554,15 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringSto
     if maybe.len() < len + N {
         maybe.resize(len + N, 0);
     }
-    let count = reject::<N, V, S, T>(&pairs, springs, out.in_contact, maybe);
+    let count = match candidates {
+        Candidates::Listed => reject::<N, V, S, T>(&pairs, springs, out.in_contact, maybe),
+        Candidates::Touching => {
+            for (m, k) in maybe[..len].iter_mut().zip(0u32..) {
+                *m = k;
+            }
+            len
+        }
+    };
     let zero = V::splat(0.0);
     let mut t = TallyLanes { contacts: 0, normal_energy: zero, spring_energy: zero, tangential_damping_loss: zero };
     if count > 0 {
@@ -582,6 +596,7 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringSto
 #[allow(clippy::too_many_arguments)]
 pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     variant: Variant,
+    candidates: Candidates,
     spheres: Spheres<'_>,
     pair_i: &[u32],
     pair_j: &[u32],
@@ -594,10 +609,10 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     macro_rules! with {
         ($f:literal, $d:literal, $s:literal) => {
             match (spheres, springs) {
-                (Spheres::Records(r), SpringsMut::InOrder(sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(r, pair_i, pair_j, laws, sp, dt, scratch, out),
-                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(r, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
-                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(p, pair_i, pair_j, laws, sp, dt, scratch, out),
-                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(p, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
+                (Spheres::Records(r), SpringsMut::InOrder(sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(candidates, r, pair_i, pair_j, laws, sp, dt, scratch, out),
+                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(candidates, r, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
+                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(candidates, p, pair_i, pair_j, laws, sp, dt, scratch, out),
+                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(candidates, p, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
             }
         };
     }
