@@ -8,8 +8,8 @@
 //! [`PairForcesMut`]) give, for every candidate `k`, the
 //! reference's `in_contact[k]`; for a contact its force, lever `c = −n × F_t` and updated
 //! spring bitwise equal to the reference's (up to the sign of zeros); for a non-contact a
-//! zero spring (its force columns are not written: [`crate::reference::accumulate_pairs`]
-//! skips them). The tally has the reference's contact count and its energy sums up to
+//! zero spring (its force columns are unspecified, written or not:
+//! [`crate::reference::accumulate_pairs`] skips them). The tally has the reference's contact count and its energy sums up to
 //! summation order (lane-wise partial sums). Every [`Variant`] gives the general kernel's
 //! results of the same width, tally included bitwise (see "Variants").
 //!
