@@ -1,7 +1,9 @@
 //! Checkpoints (issue 9, library part): a frictional dense impact run N steps straight and
 //! N/2 steps + checkpoint file + a world read back from it + N/2 steps end bitwise equal
 //! (state, wall forces every step, energies), with 1 and 2 threads, and when continued with
-//! another kernel variant, lane width and thread count; truncated, bit-flipped,
+//! another kernel variant, lane width and thread count (state and wall forces bitwise, the
+//! energy account within the bound of the reordering that another lane width makes of the
+//! contact tallies' sums, as in `tests/threads.rs`); truncated, bit-flipped,
 //! foreign and other-scene checkpoints are refused with a message saying which; a failed
 //! write leaves the previous checkpoint readable.
 
@@ -31,13 +33,36 @@ fn impact_scene() -> Scene {
 }
 
 fn same_state(a: &World, b: &World) {
+    same_state_but_energy(a, b);
+    let (ea, eb) = (a.energy(), b.energy());
+    assert_eq!(format!("{ea:?}"), format!("{eb:?}"), "energies differ");
+}
+
+/// Everything of [`same_state`] bitwise but the energy account.
+fn same_state_but_energy(a: &World, b: &World) {
     assert_eq!(a.particles, b.particles, "particles differ");
     assert_eq!(a.wall_forces(), b.wall_forces(), "wall forces differ");
     assert_eq!(a.steps(), b.steps());
     assert_eq!(a.time().to_bits(), b.time().to_bits());
-    let (ea, eb) = (a.energy(), b.energy());
-    assert_eq!(format!("{ea:?}"), format!("{eb:?}"), "energies differ");
     assert_eq!(a.list_stats(), b.list_stats());
+}
+
+/// The energy accounts of `a` and `b`, whose contact tallies were summed in lanes of different
+/// widths: the same terms in another order, so within `2 γ_N` of the accounts' scale, with
+/// `γ_N = N u / (1 − N u)`, `u = 2⁻⁵³` and `N` the candidate evaluations of both runs (Higham,
+/// *Accuracy and Stability of Numerical Algorithms*, §4.2).
+fn energies_within_reordering(a: &World, b: &World) {
+    let terms = |w: &World| {
+        let e = w.energy();
+        [e.kinetic_translational, e.kinetic_rotational, e.elastic, e.dissipated_damping, e.dissipated_friction]
+    };
+    let (ta, tb) = (terms(a), terms(b));
+    let nu = (a.list_stats().evaluated + b.list_stats().evaluated) as f64 * f64::EPSILON / 2.0;
+    let scale: f64 = ta.iter().chain(&tb).map(|e| e.abs()).sum();
+    let bound = 2.0 * nu / (1.0 - nu) * scale;
+    for (k, (x, y)) in ta.iter().zip(&tb).enumerate() {
+        assert!((x - y).abs() <= bound, "energy term {k} differs by {:e} (bound {bound:e})", (x - y).abs());
+    }
 }
 
 #[test]
@@ -72,10 +97,11 @@ fn resumed_run_is_bitwise_the_uninterrupted_run() {
 }
 
 /// A checkpoint of the narrowest kernel variant in lanes of 4 on one thread, continued with
-/// the general variant in lanes of 8 on two threads (or the reverse), ends bitwise as the
-/// straight run: the variant, the lane width and the thread count change no bit.
+/// the general variant in lanes of 8 on two threads (or the reverse), ends as the straight
+/// run: the variant, the lane width and the thread count change no bit of the state, and the
+/// energy account only by the order in which the lanes sum the contact tallies.
 #[test]
-fn resumed_with_another_variant_width_and_thread_count_is_bitwise_the_same() {
+fn resumed_with_another_variant_width_and_thread_count_continues_the_run() {
     use granula::kernels::simd::{Variant, Width};
     let scene = impact_scene();
     let steps = scene.steps();
@@ -95,7 +121,8 @@ fn resumed_with_another_variant_width_and_thread_count_is_bitwise_the_same() {
         for _ in steps / 2..steps {
             resumed.step();
         }
-        same_state(&straight, &resumed);
+        same_state_but_energy(&straight, &resumed);
+        energies_within_reordering(&straight, &resumed);
     }
 }
 
