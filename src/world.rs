@@ -779,13 +779,14 @@ impl World {
     /// after particles were moved by hand.
     pub fn rebuild_contacts(&mut self) {
         self.rebuild(false);
-        self.awake_forces.resize(0);
     }
 
-    /// Empties the awake set (its springs are the list's).
+    /// Empties the awake set and its forces ([`World::pair_contacts`]; its springs are the
+    /// list's): their slots are stale once the list is rebuilt or replaced.
     fn forget_awake(&mut self) {
         self.awake_first.clear();
         self.awake_second.clear();
+        self.awake_forces.resize(0);
     }
 
     fn rebuild(&mut self, initial: bool) {
@@ -1243,8 +1244,6 @@ impl World {
                 return Err("a contact list refers to a particle or wall that does not exist".into());
             }
         }
-        // Every spring is in the list now: no candidate is awake.
-        self.forget_awake();
         self.horizons = d.f64s()?;
         self.travel = d.f64s()?;
         for frame in &mut self.frames {
@@ -1291,9 +1290,7 @@ impl World {
         }
         self.wall_force = wall_force;
         // Buffers of the last evaluation (pair_contacts): empty until the next step.
-        self.awake_first.clear();
-        self.awake_second.clear();
-        self.awake_forces.resize(0);
+        self.forget_awake();
         Ok(())
     }
 
