@@ -49,50 +49,50 @@ fn same_bits(expected: &[Vec<f64>; 6], got: &[Vec<f64>; 6]) -> Result<(), TestCa
     Ok(())
 }
 
-/// `slots` particles' radii and a sorted list (`first < second`, by `first` then `second`) of
-/// candidates with contact flags and forces.
-fn case() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces, Vec<usize>)> {
-    (2usize..200).prop_flat_map(|slots| {
-        let pair = (0..slots as u32 - 1).prop_flat_map(move |i| (Just(i), i + 1..slots as u32));
-        let forces = contact_forces(120);
-        (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..120), forces, prop::collection::vec(0..slots, 0..4))
-    })
-    .prop_map(|(radius, mut pairs, forces, mut cuts)| {
-        pairs.sort_unstable();
-        pairs.dedup();
-        let f = pair_forces(pairs.len(), &forces);
-        cuts.push(0);
-        cuts.push(radius.len());
-        cuts.sort_unstable();
-        cuts.dedup();
-        (radius, pairs, f, cuts)
-    })
+/// Radii of the slots, a sorted candidate list (`first < second`, by `first` then `second`),
+/// its contact flags and forces, and the cuts of the slot ranges (from 0 to the slot count).
+type Case = (Vec<f64>, Vec<(u32, u32)>, PairForces, Vec<usize>);
+
+/// A [`Case`] of `slots` particles with up to `max_pairs` random candidates and, if `chain`,
+/// the chain `(k, k + 1)` among them in contact, so that every slot touches.
+fn sorted_case(slots: std::ops::Range<usize>, max_pairs: usize, chain: bool) -> impl Strategy<Value = Case> {
+    slots
+        .prop_flat_map(move |slots| {
+            let pair = (0..slots as u32 - 1).prop_flat_map(move |i| (Just(i), i + 1..slots as u32));
+            let forces = contact_forces(120);
+            (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..max_pairs), forces, prop::collection::vec(0..slots, 0..4))
+        })
+        .prop_map(move |(radius, mut pairs, forces, mut cuts)| {
+            let slots = radius.len() as u32;
+            if chain {
+                pairs.extend((0..slots - 1).map(|k| (k, k + 1)));
+            }
+            pairs.sort_unstable();
+            pairs.dedup();
+            let mut f = pair_forces(pairs.len(), &forces);
+            if chain {
+                for (k, p) in pairs.iter().enumerate() {
+                    if p.1 == p.0 + 1 {
+                        f.in_contact[k] = true;
+                    }
+                }
+            }
+            cuts.push(0);
+            cuts.push(radius.len());
+            cuts.sort_unstable();
+            cuts.dedup();
+            (radius, pairs, f, cuts)
+        })
+}
+
+/// Up to 200 slots and 120 random candidates.
+fn case() -> impl Strategy<Value = Case> {
+    sorted_case(2..200, 120, false)
 }
 
 /// [`case`] with every slot touching: the chain `(k, k + 1)` in contact among the pairs.
-fn dense_case() -> impl Strategy<Value = (Vec<f64>, Vec<(u32, u32)>, PairForces, Vec<usize>)> {
-    (64usize..200).prop_flat_map(|slots| {
-        let pair = (0..slots as u32 - 1).prop_flat_map(move |i| (Just(i), i + 1..slots as u32));
-        (prop::collection::vec(1e-4f64..1e-2, slots), prop::collection::vec(pair, 0..60), contact_forces(120), prop::collection::vec(0..slots, 0..4))
-    })
-    .prop_map(|(radius, mut pairs, forces, mut cuts)| {
-        let slots = radius.len() as u32;
-        let chain: Vec<(u32, u32)> = (0..slots - 1).map(|k| (k, k + 1)).collect();
-        pairs.extend(&chain);
-        pairs.sort_unstable();
-        pairs.dedup();
-        let mut f = pair_forces(pairs.len(), &forces);
-        for (k, p) in pairs.iter().enumerate() {
-            if p.1 == p.0 + 1 {
-                f.in_contact[k] = true;
-            }
-        }
-        cuts.push(0);
-        cuts.push(radius.len());
-        cuts.sort_unstable();
-        cuts.dedup();
-        (radius, pairs, f, cuts)
-    })
+fn dense_case() -> impl Strategy<Value = Case> {
+    sorted_case(64..200, 60, true)
 }
 
 /// The six sum columns over all slots, each range summed by `sum(range start, sums, own)`.
