@@ -737,20 +737,19 @@ fn inexact_variant_is_refused() {
 /// it (each case its own message).
 #[test]
 fn listed_springs_refuse_shared_or_outside_slots() {
-    let mut table = vec![[0.0; 3]; 4];
-    let refused = |slots: &'static [u32], offset: usize, table: &mut Vec<Vec3>| {
-        let mut table = std::mem::take(table);
-        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            simd::ListedSprings::new(&mut table, slots, offset);
-        }));
+    // A fresh table of four springs (entries 10..14 of a list from offset 10) per case.
+    let refused = |slots: &[u32], offset: usize| {
+        let r = std::panic::catch_unwind(|| {
+            simd::ListedSprings::new(&mut [[0.0; 3]; 4], slots, offset);
+        });
         r.err().and_then(|e| e.downcast_ref::<String>().cloned().or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string())))
     };
-    assert_eq!(refused(&[11, 12, 13], 10, &mut table.clone()), None);
-    assert_eq!(refused(&[10, 13], 10, &mut table.clone()), None);
-    assert!(refused(&[11, 11], 10, &mut table.clone()).is_some_and(|m| m.contains("do not increase strictly")));
-    assert!(refused(&[12, 11], 10, &mut table.clone()).is_some_and(|m| m.contains("do not increase strictly")));
-    assert!(refused(&[9, 11], 10, &mut table.clone()).is_some_and(|m| m.contains("outside the table")));
-    assert!(refused(&[11, 14], 10, &mut table).is_some_and(|m| m.contains("outside the table")));
+    assert_eq!(refused(&[11, 12, 13], 10), None);
+    assert_eq!(refused(&[10, 13], 10), None);
+    assert!(refused(&[11, 11], 10).is_some_and(|m| m.contains("do not increase strictly")));
+    assert!(refused(&[12, 11], 10).is_some_and(|m| m.contains("do not increase strictly")));
+    assert!(refused(&[9, 11], 10).is_some_and(|m| m.contains("outside the table")));
+    assert!(refused(&[11, 14], 10).is_some_and(|m| m.contains("outside the table")));
 }
 
 /// Whether `a` and `b` hold the same bits in every column.
