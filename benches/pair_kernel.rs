@@ -212,6 +212,8 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
             group.bench_function(format!("{kname}_columns_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Listed, &mut out)));
             group.bench_function(format!("{kname}_touching_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, &mut out)));
         }
+        // The forces the accumulation entries sum, whichever entries a filter let run before.
+        reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out);
         group.bench_function("accumulate", |b| b.iter(|| simd.accumulate(&mut s, &out)));
         group.bench_function("reference_accumulate", |b| {
             b.iter(|| reference::scatter_pairs(&mut s.particles, &s.first, &s.second, &out))

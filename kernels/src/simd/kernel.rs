@@ -1,13 +1,14 @@
 //! The contact pass in lanes: rejection (for [`Candidates::Listed`]), then the law in three
 //! phases (see the module documentation of [`crate::simd`]).
 
-use super::lanes::{per_lane, Lanes};
+use super::lanes::{per_lane, Lanes, Near};
 use super::spheres::{Quantity, Source};
 use super::springs::{SpringStore, SpringsMut};
 use super::{Candidates, LaneScratch, PairForcesMut, Spheres, Variant};
 use crate::hertz_mindlin::PairLaw;
 use crate::reference::{LawTable, StageTally};
 use crate::vec3::Vec3;
+use core::mem::MaybeUninit;
 use wide::f64x4;
 
 /// The compile-time form of a [`Variant`]: which terms of the law the contact pass
@@ -39,6 +40,8 @@ struct Pairs<'a, S> {
     j: &'a [u32],
     /// Every entry of `i` and `j` is below `spheres.slots()`.
     spheres: &'a S,
+    /// `spheres.slots()`.
+    slots: usize,
 }
 
 impl<'a, S: Source> Pairs<'a, S> {
@@ -49,7 +52,28 @@ impl<'a, S: Source> Pairs<'a, S> {
         assert_eq!(i.len(), j.len(), "pair list columns differ in length");
         let (top, slots) = (i.iter().chain(j).fold(0u32, |m, &s| m.max(s)), spheres.slots());
         assert!(i.is_empty() || (top as usize) < slots, "pair list refers to slot {top} of {slots}");
-        Pairs { i, j, spheres }
+        Pairs { i, j, spheres, slots }
+    }
+
+    /// The first spheres' slots of candidates `k[l]`, and the run they lie in if the spheres
+    /// are read faster by runs ([`Lanes::near`]).
+    #[inline(always)]
+    fn first_slots<const N: usize, V: Lanes<N>>(&self, k: &[u32; N]) -> ([u32; N], Option<Near>) {
+        let idx: [u32; N] = per_lane(|l| self.i[k[l] as usize]);
+        (idx, if S::NEAR_RUNS { V::near(&idx, self.slots) } else { None })
+    }
+
+    /// `quantity` of the first spheres whose slots and run [`Self::first_slots`] gave.
+    #[inline(always)]
+    fn gather_first<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, slots: &([u32; N], Option<Near>)) -> [V; 4] {
+        // SAFETY: every entry of `self.i` is below `self.spheres.slots()` (checked in
+        // `Pairs::new`), and a run from `Lanes::near` ends within `self.slots`, which is that.
+        unsafe {
+            match slots.1 {
+                Some(near) => self.spheres.near_columns(quantity, near),
+                None => self.spheres.columns(quantity, &slots.0),
+            }
+        }
     }
 
     /// `quantity` of the first (`second = false`) or second particle of candidates `k[l]`,
@@ -295,11 +319,12 @@ fn normal_phase<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
         }),
     };
     let (pos, vel, spin) = (Quantity::Position, Quantity::Velocity, Quantity::Spin);
-    let [xi, yi, zi, ri] = pairs.gather::<N, V>(pos, false, &c.k);
+    let first = pairs.first_slots::<N, V>(&c.k);
+    let [xi, yi, zi, ri] = pairs.gather_first::<N, V>(pos, &first);
     let [xj, yj, zj, rj] = pairs.gather::<N, V>(pos, true, &c.k);
-    let [vxi, vyi, vzi, mi] = pairs.gather::<N, V>(vel, false, &c.k);
+    let [vxi, vyi, vzi, mi] = pairs.gather_first::<N, V>(vel, &first);
     let [vxj, vyj, vzj, mj] = pairs.gather::<N, V>(vel, true, &c.k);
-    let [wxi, wyi, wzi, _] = pairs.gather::<N, V>(spin, false, &c.k);
+    let [wxi, wyi, wzi, _] = pairs.gather_first::<N, V>(spin, &first);
     let [wxj, wyj, wzj, _] = pairs.gather::<N, V>(spin, true, &c.k);
 
     let (rx, ry, rz) = (xi - xj, yi - yj, zi - zj);
@@ -453,6 +478,16 @@ fn cap_phase<const N: usize, V: Lanes<N>, K: Switches>(a: &Normal<V>, t: &Trial<
     }
 }
 
+/// The touching bits of up to eight lanes as bytes: byte `l` is bit `l` of `bits` (0 or 1).
+/// Four bits spread to four bytes in one multiplication (bit `l` of `b · 0x00204081` is bit
+/// `l` of `b` shifted by `7 l`, so lands at `8 l`; the shifted copies do not overlap for
+/// `b < 16`, hence no carries).
+#[inline(always)]
+fn flag_bytes(bits: u32) -> u64 {
+    let spread = |b: u32| u64::from((b & 15) * 0x0020_4081 & 0x0101_0101);
+    spread(bits) | spread(bits >> 4) << 32
+}
+
 /// Contact pass: the full law for the candidates `maybe` (strictly increasing) in lanes of
 /// `N`, block by block in three phases ([`normal_phase`], [`trial_phase`], [`cap_phase`]);
 /// writes `in_contact`, force, lever and spring of each and adds to `tally`. With the
@@ -475,9 +510,11 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
     let zero = V::splat(0.0);
     let all = zero.le(zero);
     let lane_index = V::from_array(per_lane(|l| l as f64));
-    let blank_normal = Normal { n: [zero; 3], v_t: [zero; 3], f_n: zero, k_t: zero, c_t: zero, limit: zero, live: zero };
-    let mut normals = [blank_normal; BLOCK_CHUNKS];
-    let mut trials = [Trial { f_t: [zero; 3], xi: [zero; 3], f_t_len2: zero, sliding: zero }; BLOCK_CHUNKS];
+    // A block's intermediates, each written by its phase before the next phase reads it:
+    // left uninitialised, since filling them was a 10 kB memset per call (the world calls
+    // once per block of awake candidates), 1.5 % of a profile of the impact.
+    let mut normals = [MaybeUninit::<Normal<V>>::uninit(); BLOCK_CHUNKS];
+    let mut trials = [MaybeUninit::<Trial<V>>::uninit(); BLOCK_CHUNKS];
     let mut touching = [0u32; BLOCK_CHUNKS];
     let mut chunks = [Chunk { k: [0u32; N], valid: 0, run: false }; BLOCK_CHUNKS];
     for block in maybe.chunks(N * BLOCK_CHUNKS) {
@@ -490,13 +527,19 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
         }
         let lanes = |c: &Chunk<N>| if c.valid == N { all } else { V::splat(c.valid as f64).gt(lane_index) };
         for ((c, a), t) in chunks[..nc].iter().zip(&mut normals[..nc]).zip(&mut touching[..nc]) {
-            (*a, *t) = normal_phase::<N, V, K, S>(sh, c, lanes(c), tally);
+            let (normal, bits) = normal_phase::<N, V, K, S>(sh, c, lanes(c), tally);
+            a.write(normal);
+            *t = bits;
         }
         for ((c, a), t) in chunks[..nc].iter().zip(&normals[..nc]).zip(&mut trials[..nc]) {
+            // SAFETY: the first loop wrote `normals[..nc]`.
+            let a = unsafe { a.assume_init_ref() };
             let spring = if c.run { springs.run::<N>(c.k[0] as usize) } else { per_lane(|l| springs.get(c.k[l] as usize)) };
-            *t = trial_phase::<N, V, K>(a, spring, sh.dt);
+            t.write(trial_phase::<N, V, K>(a, spring, sh.dt));
         }
         for (((c, a), t), &bits) in chunks[..nc].iter().zip(&normals[..nc]).zip(&trials[..nc]).zip(&touching[..nc]) {
+            // SAFETY: the first two loops wrote `normals[..nc]` and `trials[..nc]`.
+            let (a, t) = unsafe { (a.assume_init_ref(), t.assume_init_ref()) };
             let o = cap_phase::<N, V, K>(a, t, sh.dt, lanes(c), tally);
             let [f0, f1, f2] = o.force;
             let [l0, l1, l2] = o.lever;
@@ -504,9 +547,10 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
             let (s0, s1, s2) = (o.spring[0].to_array(), o.spring[1].to_array(), o.spring[2].to_array());
             if c.run {
                 let run = c.k[0] as usize..c.k[0] as usize + N;
-                for (l, v) in in_contact[run.clone()].iter_mut().enumerate() {
-                    *v = bits >> l & 1 != 0;
-                }
+                const { assert!(N <= 8, "flag_bytes spreads at most eight lanes") };
+                let flags = &mut in_contact[run.clone()];
+                // SAFETY: `flags` is `N ≤ 8` bools, and every byte written is 0 or 1.
+                unsafe { flags.as_mut_ptr().cast::<u8>().copy_from_nonoverlapping(flag_bytes(bits).to_le_bytes().as_ptr(), N) };
                 for (col, v) in [&mut *fx, &mut *fy, &mut *fz, &mut *cx, &mut *cy, &mut *cz].into_iter().zip(&cols) {
                     col[run.clone()].copy_from_slice(v);
                 }
@@ -625,5 +669,18 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
         (false, true, false) => with!(false, true, false),
         (false, false, true) => with!(false, false, true),
         (false, false, false) => with!(false, false, false),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::flag_bytes;
+
+    #[test]
+    fn flag_bytes_spread_each_lane_bit_to_its_byte() {
+        for bits in 0u32..256 {
+            let expected: [u8; 8] = core::array::from_fn(|l| (bits >> l & 1) as u8);
+            assert_eq!(flag_bytes(bits).to_le_bytes(), expected, "bits {bits:#010b}");
+        }
     }
 }

@@ -28,6 +28,17 @@ pub(super) trait Lanes<const N: usize>:
     /// # Safety
     /// Every `idx[l] < records.len()`.
     unsafe fn columns(records: &[Quad], idx: &[u32; N]) -> [Self; 4];
+    /// Where the slots `idx` lie within `N` consecutive slots from `idx[0]` (which then
+    /// holds the lowest) and that run ends below `slots`: the run's start and the lanes'
+    /// offsets in it, so that a column's values at `idx` are one load of the run and a lane
+    /// permutation ([`Lanes::near_column`]) instead of one load per lane. `None` otherwise,
+    /// or where the lane width has no such permutation.
+    fn near(idx: &[u32; N], slots: usize) -> Option<Near>;
+    /// `column[idx[l]]` in lane `l` for the `idx` that gave `near`.
+    ///
+    /// # Safety
+    /// `near` came from [`Lanes::near`] for a `slots` at most `column.len()`.
+    unsafe fn near_column(column: &[f64], near: Near) -> Self;
     fn sqrt(self) -> Self;
     /// `self > rhs ? self : rhs` (`vmaxpd`): `rhs` where `self` is NaN, so `f64::max` for a
     /// non-NaN `rhs` (up to the sign of a zero result).
@@ -86,8 +97,60 @@ macro_rules! lanes_common {
     };
 }
 
+/// A run of four slots that a chunk's slots lie in: its first slot, and each lane's slot as
+/// the pair of 32-bit halves `2 d, 2 d + 1` of its offset `d < 4` in the run (the index
+/// vector of a 32-bit lane permutation of the run's four `f64`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Near {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    start: usize,
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    halves: core::arch::x86_64::__m256i,
+}
+
 impl Lanes<4> for f64x4 {
     lanes_common!(f64x4, 4);
+    #[inline(always)]
+    fn near(idx: &[u32; 4], slots: usize) -> Option<Near> {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+        {
+            use core::arch::x86_64::*;
+            let start = idx[0];
+            let d = idx.map(|s| s.wrapping_sub(start));
+            // Unsigned: a slot below `start` wraps to a large offset.
+            if (d[0] | d[1] | d[2] | d[3]) > 3 || start as usize + 4 > slots {
+                return None;
+            }
+            let h = |l: usize| (2 * d[l]) as i32;
+            // SAFETY: AVX2 is enabled at compile time.
+            let halves = unsafe { _mm256_setr_epi32(h(0), h(0) + 1, h(1), h(1) + 1, h(2), h(2) + 1, h(3), h(3) + 1) };
+            Some(Near { start: start as usize, halves })
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+        {
+            let _ = (idx, slots);
+            None
+        }
+    }
+    #[inline(always)]
+    unsafe fn near_column(column: &[f64], near: Near) -> Self {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+        {
+            use core::arch::x86_64::*;
+            // SAFETY: `near.start + 4 <= slots <= column.len()` (`near`'s and the caller's
+            // guarantees); AVX2 is enabled at compile time.
+            unsafe {
+                let run = _mm256_castpd_ps(_mm256_loadu_pd(column.as_ptr().add(near.start)));
+                f64x4::from(_mm256_castps_pd(_mm256_permutevar8x32_ps(run, near.halves)))
+            }
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+        {
+            // `near` never returns a run without AVX2.
+            let _ = (column, near);
+            unreachable!()
+        }
+    }
     #[inline(always)]
     unsafe fn columns(records: &[Quad], idx: &[u32; 4]) -> [Self; 4] {
         // SAFETY: the caller guarantees `idx[l] < records.len()`.
@@ -98,6 +161,14 @@ impl Lanes<4> for f64x4 {
 
 impl Lanes<8> for f64x8 {
     lanes_common!(f64x8, 8);
+    #[inline(always)]
+    fn near(_: &[u32; 8], _: usize) -> Option<Near> {
+        None
+    }
+    #[inline(always)]
+    unsafe fn near_column(_: &[f64], _: Near) -> Self {
+        unreachable!("f64x8 has no near runs")
+    }
     #[inline(always)]
     unsafe fn columns(records: &[Quad], idx: &[u32; 8]) -> [Self; 4] {
         // SAFETY: the caller guarantees `idx[l] < records.len()`.
@@ -121,4 +192,44 @@ pub(super) fn per_lane<const N: usize, T: Copy + Default>(mut f: impl FnMut(usiz
         *x = f(l);
     }
     a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every chunk of four slots within one slot below to four above its first: a run is
+    /// found exactly when all lie in the four slots from the first and those four exist (with
+    /// AVX2; never without), and its lanes are the slots' values bit for bit.
+    #[test]
+    fn near_runs_are_found_exactly_and_read_each_lanes_slot() {
+        let column: Vec<f64> = (0..11).map(|k| (k as f64 + 0.5).sqrt()).collect();
+        let slots = column.len();
+        let offsets = -1i64..=4;
+        for start in 0..slots as i64 {
+            for a in offsets.clone() {
+                for b in offsets.clone() {
+                    for c in offsets.clone() {
+                        let idx = [0, a, b, c].map(|d| start + d);
+                        if idx.iter().any(|&s| s < 0 || s >= slots as i64) {
+                            continue;
+                        }
+                        let idx = idx.map(|s| s as u32);
+                        let expected = cfg!(all(target_arch = "x86_64", target_feature = "avx2"))
+                            && [a, b, c].iter().all(|d| (0..=3).contains(d))
+                            && start as usize + 4 <= slots;
+                        let near = <f64x4 as Lanes<4>>::near(&idx, slots);
+                        assert_eq!(near.is_some(), expected, "slots {idx:?} of {slots}");
+                        if let Some(near) = near {
+                            // SAFETY: `near` is from `Lanes::near` for `slots == column.len()`.
+                            let lanes = unsafe { <f64x4 as Lanes<4>>::near_column(&column, near) }.to_array();
+                            let gathered = idx.map(|s| column[s as usize]);
+                            assert_eq!(lanes.map(f64::to_bits), gathered.map(f64::to_bits), "slots {idx:?}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(<f64x8 as Lanes<8>>::near(&[0, 1, 2, 3, 4, 5, 6, 7], 16).is_none());
+    }
 }

@@ -1,7 +1,7 @@
 //! Where the contact pass reads the spheres: the step's [`Records`], or the particle columns
 //! themselves ([`Spheres`]). Both give the kernel the same values, hence the same bits.
 
-use super::lanes::{per_lane, Lanes, Quad};
+use super::lanes::{per_lane, Lanes, Near, Quad};
 use super::Records;
 use crate::particles::Particles;
 
@@ -56,6 +56,16 @@ pub(super) trait Source: Sync {
     /// Every `idx[l] < self.slots()`.
     unsafe fn columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, idx: &[u32; N]) -> [V; 4];
 
+    /// Whether [`Source::near_columns`] reads a run of slots faster than [`Source::columns`]
+    /// reads them lane by lane.
+    const NEAR_RUNS: bool;
+
+    /// [`Source::columns`] for slots that lie in the run `near` ([`Lanes::near`]).
+    ///
+    /// # Safety
+    /// `near` came from [`Lanes::near`] of some slots for at most `self.slots()`.
+    unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, near: Near) -> [V; 4];
+
     /// Material index of `slot` (panics unless `slot < self.slots()`).
     fn material(&self, slot: usize) -> u16;
 
@@ -78,6 +88,13 @@ impl Source for Records {
         };
         // SAFETY: `idx[l] < self.slots() <= records.len()` (the caller's guarantee).
         unsafe { V::columns(records, idx) }
+    }
+
+    /// Four records are four aligned loads already.
+    const NEAR_RUNS: bool = false;
+
+    unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, _: Quantity, _: Near) -> [V; 4] {
+        unreachable!("records are not read by runs")
     }
 
     #[inline]
@@ -105,6 +122,23 @@ impl Source for Particles {
         // SAFETY: `idx[l] < self.slots()`, which no column used here is shorter than (the
         // caller's guarantee).
         let column = |c: &[f64]| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) }));
+        let p = self;
+        match quantity {
+            Quantity::Position => [column(&p.x), column(&p.y), column(&p.z), column(&p.radius)],
+            Quantity::Velocity => [column(&p.vx), column(&p.vy), column(&p.vz), column(&p.mass)],
+            Quantity::Spin => [column(&p.wx), column(&p.wy), column(&p.wz), V::splat(0.0)],
+        }
+    }
+
+    /// A run is one load per column instead of one per lane (and per cache line the lanes
+    /// fall in): the first spheres of a sorted list's chunk usually lie in one.
+    const NEAR_RUNS: bool = true;
+
+    #[inline(always)]
+    unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, near: Near) -> [V; 4] {
+        // SAFETY: the run ends within `self.slots()`, which no column used here is shorter
+        // than (the caller's guarantee).
+        let column = |c: &[f64]| unsafe { V::near_column(c, near) };
         let p = self;
         match quantity {
             Quantity::Position => [column(&p.x), column(&p.y), column(&p.z), column(&p.radius)],

@@ -53,7 +53,10 @@ impl<'a> ListedSprings<'a> {
     /// The springs `table[slots[k] − offset]`; panics unless the slots increase strictly
     /// (each candidate has its own spring) and lie in `offset .. offset + table.len()`.
     pub fn new(table: &'a mut [Vec3], slots: &'a [u32], offset: usize) -> Self {
-        assert!(slots.windows(2).all(|w| w[0] < w[1]), "spring slots do not increase strictly");
+        // Without an early exit, so that the check vectorises (it reads every candidate's slot).
+        let later = slots.get(1..).unwrap_or(&[]);
+        let increasing = slots.iter().zip(later).fold(true, |ok, (a, b)| ok & (a < b));
+        assert!(increasing, "spring slots do not increase strictly");
         if let (Some(&lo), Some(&hi)) = (slots.first(), slots.last()) {
             let inside = |s: u32| (s as usize).checked_sub(offset).is_some_and(|e| e < table.len());
             assert!(inside(lo) && inside(hi), "spring slots {lo}..={hi} outside the table's {offset}..{}", offset + table.len());
