@@ -5,7 +5,10 @@
 #   benches/peers/liggghts/run.sh [extra `granula impact` options, e.g. --t-end 5e-5]
 #
 # Environment: PACKING (default assets/packing_400g.csv), DT (default 1e-8 s, the same on
-# both sides), OUT (default out/peers), SKIP_ONE_BALL=1 to skip the one-ball case.
+# both sides), OUT (default out/peers), SKIP_ONE_BALL=1 to skip the one-ball case,
+# GRANULA_CPU=x86-64-v4 to run granula's AVX-512 build (README, "Instruction set"; built in
+# target/x86-64-v4, and it refuses to start on a CPU without AVX-512F) instead of the default
+# x86-64-v3 one.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -26,9 +29,15 @@ fi
 
 # 2. granula, release build.
 cd "$root"
-echo "== building granula (release)"
-cargo build --release --quiet
-granula="$root/target/release/granula"
+if [ -n "${GRANULA_CPU:-}" ]; then
+    echo "== building granula (release, target-cpu=$GRANULA_CPU)"
+    RUSTFLAGS="-C target-cpu=$GRANULA_CPU" CARGO_TARGET_DIR="$root/target/$GRANULA_CPU" cargo build --release --quiet
+    granula="$root/target/$GRANULA_CPU/release/granula"
+else
+    echo "== building granula (release)"
+    cargo build --release --quiet
+    granula="$root/target/release/granula"
+fi
 
 # 3. granula on one core: the impact with the head force every step.
 echo "== granula impact --threads 1 --dt $dt --packing $packing $*"
