@@ -17,6 +17,17 @@ pub fn compiled_level() -> &'static str {
     }
 }
 
+/// The registers the contact stage's code runs with: AVX-512VL's 32 where the CPU has
+/// AVX-512F and AVX-512VL (detected at run time, in any build; the same bits,
+/// `granula_kernels::simd::wide_registers`), else the compiled level's 16.
+pub fn contact_registers() -> &'static str {
+    if granula_kernels::simd::wide_registers() {
+        "AVX-512VL, 32 vector registers (detected at run time)"
+    } else {
+        "16 vector registers"
+    }
+}
+
 /// `Err` with the fix when this CPU lacks an instruction set the binary was compiled for.
 pub fn check() -> Result<(), String> {
     #[cfg(target_arch = "x86_64")]

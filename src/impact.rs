@@ -650,6 +650,7 @@ impl BenchmarkJob<'_> {
             "granula_version": env!("CARGO_PKG_VERSION"),
             "status": "finished",
             "instruction_set": crate::cpu::compiled_level(),
+            "contact_registers": crate::cpu::contact_registers(),
             "kernel": format!("{:?}", world.kernel).to_lowercase(),
             "kernel_variant": granula_kernels::simd::Variant::for_laws(&crate::world::law_table(scene)).to_string(),
             "lanes": format!("{:?}", world.lanes).to_lowercase(),

@@ -236,6 +236,7 @@ impl RunJob<'_> {
                 "granula_version": env!("CARGO_PKG_VERSION"),
                 "status": "finished",
                 "instruction_set": crate::cpu::compiled_level(),
+                "contact_registers": crate::cpu::contact_registers(),
                 "kernel": format!("{:?}", options.kernel).to_lowercase(),
                 "particles": n,
                 "steps": summary.steps,

@@ -888,9 +888,37 @@ fn lockstep(material: Material) -> Lockstep {
 /// [`lockstep`] for steel (μ = 0.3, e = 0.9): most contacts loaded, many sliding.
 #[test]
 fn dense_packing() {
-    let c = lockstep(Material::steel());
+    let c = with_registers(true, || lockstep(Material::steel()));
     assert!(2 * c.contacts > c.candidates, "too few contacts");
     assert!(2 * c.loaded > c.candidates && 10 * c.sliding > c.contacts, "too few loaded or sliding springs");
+}
+
+/// [`dense_packing`] with the contact stage's AVX-512-register copy forbidden
+/// (`simd::allow_wide_registers(false)`): where the CPU has AVX-512F and VL,
+/// [`dense_packing`] checks that copy against the reference and this test the 16-register
+/// form, so both give the reference's bits (elsewhere both run the 16-register form). The
+/// lockstep tests run one at a time ([`with_registers`]); other tests of this binary that run
+/// meanwhile take the 16-register form too, which by the same claim changes none of their
+/// results.
+#[test]
+fn dense_packing_with_sixteen_registers() {
+    let c = with_registers(false, || lockstep(Material::steel()));
+    assert!(2 * c.contacts > c.candidates, "too few contacts");
+}
+
+/// Serialises the lockstep tests, so that those meant to run the AVX-512-register copy of the
+/// contact stage (where the CPU has it) do not run while another has forbidden it.
+static REGISTERS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// `f` with the AVX-512-register copy allowed or forbidden (`simd::allow_wide_registers`),
+/// allowed again after it, under [`REGISTERS`].
+fn with_registers<T>(wide: bool, f: impl FnOnce() -> T) -> T {
+    let _serial = REGISTERS.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    simd::allow_wide_registers(wide);
+    eprintln!("contact stage with AVX-512 registers: {}", simd::wide_registers());
+    let result = f();
+    simd::allow_wide_registers(true);
+    result
 }
 
 /// [`lockstep`] for steel with μ = 0 (damped: the sliding springs hold `−c_t v_t/k_t`), with
@@ -898,6 +926,7 @@ fn dense_packing() {
 #[test]
 fn dense_packing_variant_scenes() {
     let steel = Material::steel();
+    let lockstep = |m: Material| with_registers(true, || lockstep(m));
     let frictionless = lockstep(Material { friction: 0.0, ..steel.clone() });
     assert!(2 * frictionless.contacts > frictionless.candidates && 2 * frictionless.loaded > frictionless.candidates);
     let elastic = lockstep(Material { restitution: 1.0, ..steel.clone() });

@@ -129,6 +129,7 @@ mod spheres;
 mod springs;
 
 use core::fmt;
+use core::sync::atomic::{AtomicBool, Ordering};
 
 use wide::{f64x4, f64x8};
 
@@ -352,6 +353,33 @@ pub enum Candidates {
     /// ([`crate::horizon`]): the law runs on every candidate in list order, without the
     /// rejection pass (which would read the positions and radii once more to leave out few).
     Touching,
+}
+
+/// Whether the contact stage may run its copy compiled for AVX-512 registers (the default).
+static WIDE_REGISTERS_ALLOWED: AtomicBool = AtomicBool::new(true);
+
+/// Whether [`pair_forces_variant`] runs its copy compiled with AVX-512F and AVX-512VL enabled:
+/// on a CPU that has both (detected at run time, so the default x86-64-v3 build takes it on
+/// such a CPU too) unless [`allow_wide_registers`] turned it off. The copy performs the same
+/// operations with up to 32 vector registers instead of 16 (less stack traffic), so it gives
+/// the same bits; only its speed differs.
+#[inline]
+pub fn wide_registers() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        WIDE_REGISTERS_ALLOWED.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Allows (the default) or forbids the AVX-512-register copy of the contact stage for the
+/// whole process ([`wide_registers`]): for measuring one against the other and for testing
+/// that both give the same bits.
+pub fn allow_wide_registers(allowed: bool) {
+    WIDE_REGISTERS_ALLOWED.store(allowed, Ordering::Relaxed);
 }
 
 /// The contact stage of [`crate::reference::pair_forces`] for the candidates

@@ -495,7 +495,7 @@ fn flag_bytes(bits: u32) -> u64 {
 /// every contact's force, lever and spring have the reference's bits (up to the sign of
 /// zeros). Chunks of consecutive candidates (the usual case in a dense packing) are read
 /// and written with contiguous accesses, any other chunk lane by lane.
-#[inline]
+#[inline(always)]
 fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
     sh: &Shared<V, S>,
     springs: &mut T,
@@ -577,7 +577,7 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
 /// spring for a candidate apart as [`reject`] does), with the tally's lanes holding other
 /// candidates.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
     candidates: Candidates,
     spheres: &S,
@@ -635,6 +635,53 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringSto
     }
 }
 
+/// [`pair_forces`] compiled with AVX-512F and AVX-512VL enabled, for the same operations: the
+/// compiler may then keep the pass's vectors in 32 registers (`ymm0`–`ymm31`, with the same
+/// 256-bit instructions in their EVEX encoding) instead of 16, which spares stack traffic;
+/// the arithmetic is the same IEEE operations, so the results are the same bits.
+///
+/// # Safety
+/// The CPU must have AVX-512F and AVX-512VL (and the OS keep their state).
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::too_many_arguments)]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn pair_forces_wide_registers<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
+    candidates: Candidates,
+    spheres: &S,
+    pair_i: &[u32],
+    pair_j: &[u32],
+    laws: &LawTable,
+    springs: &mut T,
+    dt: f64,
+    scratch: &mut LaneScratch,
+    out: PairForcesMut,
+) -> StageTally {
+    pair_forces::<N, V, K, S, T>(candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out)
+}
+
+/// [`pair_forces_wide_registers`] where [`super::wide_registers`] says so, else
+/// [`pair_forces`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn dispatch<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
+    candidates: Candidates,
+    spheres: &S,
+    pair_i: &[u32],
+    pair_j: &[u32],
+    laws: &LawTable,
+    springs: &mut T,
+    dt: f64,
+    scratch: &mut LaneScratch,
+    out: PairForcesMut,
+) -> StageTally {
+    #[cfg(target_arch = "x86_64")]
+    if super::wide_registers() {
+        // SAFETY: `wide_registers` is true only on a CPU with AVX-512F and AVX-512VL.
+        return unsafe { pair_forces_wide_registers::<N, V, K, S, T>(candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out) };
+    }
+    pair_forces::<N, V, K, S, T>(candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out)
+}
+
 /// [`pair_forces`] with the switches of `variant` on `spheres` with `springs` (monomorphised
 /// for each of the eight variants, both sphere layouts and both spring layouts).
 #[allow(clippy::too_many_arguments)]
@@ -653,10 +700,10 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     macro_rules! with {
         ($f:literal, $d:literal, $s:literal) => {
             match (spheres, springs) {
-                (Spheres::Records(r), SpringsMut::InOrder(sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(candidates, r, pair_i, pair_j, laws, sp, dt, scratch, out),
-                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(candidates, r, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
-                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(candidates, p, pair_i, pair_j, laws, sp, dt, scratch, out),
-                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => pair_forces::<N, V, Switch<$f, $d, $s>, _, _>(candidates, p, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
+                (Spheres::Records(r), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(candidates, r, pair_i, pair_j, laws, sp, dt, scratch, out),
+                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(candidates, r, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
+                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(candidates, p, pair_i, pair_j, laws, sp, dt, scratch, out),
+                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(candidates, p, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
             }
         };
     }
