@@ -484,7 +484,7 @@ fn cap_phase<const N: usize, V: Lanes<N>, K: Switches>(a: &Normal<V>, t: &Trial<
 /// `b < 16`, hence no carries).
 #[inline(always)]
 fn flag_bytes(bits: u32) -> u64 {
-    let spread = |b: u32| u64::from((b & 15) * 0x0020_4081 & 0x0101_0101);
+    let spread = |b: u32| u64::from(((b & 15) * 0x0020_4081) & 0x0101_0101);
     spread(bits) | spread(bits >> 4) << 32
 }
 
@@ -569,6 +569,17 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
     }
 }
 
+/// The arguments of a contact-stage call other than its spheres and springs.
+struct Stage<'a> {
+    candidates: Candidates,
+    pair_i: &'a [u32],
+    pair_j: &'a [u32],
+    laws: &'a LawTable,
+    dt: f64,
+    scratch: &'a mut LaneScratch,
+    out: PairForcesMut<'a>,
+}
+
 /// The contact stage of [`crate::reference::pair_forces`] in lanes of `N` on `spheres`,
 /// with the terms of `K`: see [`super::pair_forces_variant`]. [`Candidates::Listed`] runs
 /// the law on the candidates that pass [`reject`]; [`Candidates::Touching`] on every
@@ -576,19 +587,9 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
 /// (the law's second test decides contact exactly, and writes `in_contact` and a zero
 /// spring for a candidate apart as [`reject`] does), with the tally's lanes holding other
 /// candidates.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
-    candidates: Candidates,
-    spheres: &S,
-    pair_i: &[u32],
-    pair_j: &[u32],
-    laws: &LawTable,
-    springs: &mut T,
-    dt: f64,
-    scratch: &mut LaneScratch,
-    mut out: PairForcesMut,
-) -> StageTally {
+fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
+    let Stage { candidates, pair_i, pair_j, laws, dt, scratch, mut out } = stage;
     let pairs = Pairs::new(pair_i, pair_j, spheres);
     let len = pair_i.len();
     assert_eq!(springs.len(), len, "pair list and springs differ in length");
@@ -643,43 +644,21 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringSto
 /// # Safety
 /// The CPU must have AVX-512F and AVX-512VL (and the OS keep their state).
 #[cfg(target_arch = "x86_64")]
-#[allow(clippy::too_many_arguments)]
 #[target_feature(enable = "avx512f,avx512vl")]
-unsafe fn pair_forces_wide_registers<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
-    candidates: Candidates,
-    spheres: &S,
-    pair_i: &[u32],
-    pair_j: &[u32],
-    laws: &LawTable,
-    springs: &mut T,
-    dt: f64,
-    scratch: &mut LaneScratch,
-    out: PairForcesMut,
-) -> StageTally {
-    pair_forces::<N, V, K, S, T>(candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out)
+unsafe fn pair_forces_wide_registers<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
+    pair_forces::<N, V, K, S, T>(spheres, springs, stage)
 }
 
 /// [`pair_forces_wide_registers`] where [`super::wide_registers`] says so, else
 /// [`pair_forces`].
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn dispatch<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
-    candidates: Candidates,
-    spheres: &S,
-    pair_i: &[u32],
-    pair_j: &[u32],
-    laws: &LawTable,
-    springs: &mut T,
-    dt: f64,
-    scratch: &mut LaneScratch,
-    out: PairForcesMut,
-) -> StageTally {
+fn dispatch<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
     #[cfg(target_arch = "x86_64")]
     if super::wide_registers() {
         // SAFETY: `wide_registers` is true only on a CPU with AVX-512F and AVX-512VL.
-        return unsafe { pair_forces_wide_registers::<N, V, K, S, T>(candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out) };
+        return unsafe { pair_forces_wide_registers::<N, V, K, S, T>(spheres, springs, stage) };
     }
-    pair_forces::<N, V, K, S, T>(candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out)
+    pair_forces::<N, V, K, S, T>(spheres, springs, stage)
 }
 
 /// [`pair_forces`] with the switches of `variant` on `spheres` with `springs` (monomorphised
@@ -697,13 +676,14 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     scratch: &mut LaneScratch,
     out: PairForcesMut,
 ) -> StageTally {
+    let stage = Stage { candidates, pair_i, pair_j, laws, dt, scratch, out };
     macro_rules! with {
         ($f:literal, $d:literal, $s:literal) => {
             match (spheres, springs) {
-                (Spheres::Records(r), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(candidates, r, pair_i, pair_j, laws, sp, dt, scratch, out),
-                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(candidates, r, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
-                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(candidates, p, pair_i, pair_j, laws, sp, dt, scratch, out),
-                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(candidates, p, pair_i, pair_j, laws, &mut sp, dt, scratch, out),
+                (Spheres::Records(r), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(r, sp, stage),
+                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(r, &mut sp, stage),
+                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(p, sp, stage),
+                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(p, &mut sp, stage),
             }
         };
     }
