@@ -121,13 +121,7 @@ impl Source for Particles {
     unsafe fn columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, idx: &[u32; N]) -> [V; 4] {
         // SAFETY: `idx[l] < self.slots()`, which no column used here is shorter than (the
         // caller's guarantee).
-        let column = |c: &[f64]| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) }));
-        let p = self;
-        match quantity {
-            Quantity::Position => [column(&p.x), column(&p.y), column(&p.z), column(&p.radius)],
-            Quantity::Velocity => [column(&p.vx), column(&p.vy), column(&p.vz), column(&p.mass)],
-            Quantity::Spin => [column(&p.wx), column(&p.wy), column(&p.wz), V::splat(0.0)],
-        }
+        quantity_columns(self, quantity, |c| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) })))
     }
 
     /// A run is one load per column instead of one per lane (and per cache line the lanes
@@ -138,13 +132,7 @@ impl Source for Particles {
     unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, near: Near) -> [V; 4] {
         // SAFETY: the run ends within `self.slots()`, which no column used here is shorter
         // than (the caller's guarantee).
-        let column = |c: &[f64]| unsafe { V::near_column(c, near) };
-        let p = self;
-        match quantity {
-            Quantity::Position => [column(&p.x), column(&p.y), column(&p.z), column(&p.radius)],
-            Quantity::Velocity => [column(&p.vx), column(&p.vy), column(&p.vz), column(&p.mass)],
-            Quantity::Spin => [column(&p.wx), column(&p.wy), column(&p.wz), V::splat(0.0)],
-        }
+        quantity_columns(self, quantity, |c| unsafe { V::near_column(c, near) })
     }
 
     #[inline]
@@ -155,5 +143,16 @@ impl Source for Particles {
     #[inline]
     fn size(&self, slot: usize) -> (f64, f64) {
         (self.radius[slot], self.mass[slot])
+    }
+}
+
+/// The four columns of `quantity` ([`Quantity`]: the last is zero for the spin), each read
+/// by `column` from the particle column it comes from.
+#[inline(always)]
+fn quantity_columns<const N: usize, V: Lanes<N>>(p: &Particles, quantity: Quantity, column: impl Fn(&[f64]) -> V) -> [V; 4] {
+    match quantity {
+        Quantity::Position => [column(&p.x), column(&p.y), column(&p.z), column(&p.radius)],
+        Quantity::Velocity => [column(&p.vx), column(&p.vy), column(&p.vz), column(&p.mass)],
+        Quantity::Spin => [column(&p.wx), column(&p.wy), column(&p.wz), V::splat(0.0)],
     }
 }
