@@ -417,7 +417,7 @@ fn run() -> anyhow::Result<ExitCode> {
                 None => println!("  Hertz collision      none (no relative motion)"),
             }
             println!("  recommended Δt       {:.4e} s", sc.recommended_dt);
-            println!("  skin                 s = {:.4e} m, N_verlet = s/(2 v_max Δt) = {:.1} steps", s.skin, sc.verlet_steps);
+            println!("  skin                 s = {:.4e} m, N_verlet = {:.1} steps at the start", s.skin, sc.verlet_steps);
             match sc.verdict(s.dt) {
                 Ok(v) => {
                     println!("  verdict              {v}");

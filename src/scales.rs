@@ -70,7 +70,10 @@ pub struct Scales {
     pub recommended_dt: f64,
     /// Largest particle speed, m/s.
     pub max_speed: f64,
-    /// `N_verlet = s / (2 v_max Δt)` for the scene's skin and time step (∞ at rest).
+    /// Steps of the first list for the initial velocities: `N_verlet = s / (2 u Δt)` with
+    /// `u = max_k |v_k − V|` in the list's frame (`V` the centre of the velocities' box, so
+    /// `2u` is the box's diagonal), and with walls at most `s / (v_max Δt)` (a sphere's own
+    /// displacement against a fixed wall); ∞ at rest.
     pub verlet_steps: f64,
 }
 
@@ -154,7 +157,10 @@ impl Scales {
             peak_overlap_fraction,
             recommended_dt,
             max_speed,
-            verlet_steps: scene.skin / (2.0 * max_speed * scene.dt),
+            verlet_steps: {
+                let pairs = scene.skin / (spread * scene.dt);
+                if scene.walls.is_empty() { pairs } else { pairs.min(scene.skin / (max_speed * scene.dt)) }
+            },
         }
     }
 

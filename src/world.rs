@@ -106,10 +106,21 @@ pub enum Resort {
     AfterCells(f64),
 }
 
-/// The list is rebuilt once the accumulated `Σ v_max Δt` exceeds this fraction of the skin:
-/// two particles then have approached by at most `2 · ½ s = s`, so a pair that was not
-/// listed (`d ≥ R_i + R_j + s`) cannot touch (the skin-safety lemma of `proofs/`).
+/// The list is rebuilt once the accumulated `Σ max_k |v_k − V| Δt` in the list's frame `V`
+/// (a velocity fixed at each build, [`ListStats::frame`]) exceeds this fraction of the skin:
+/// each particle has then moved at most `½ s` relative to `V t`, so two particles have
+/// approached by at most `2 · ½ s = s` (their common `V t` cancels), and a pair that was not
+/// listed (`d ≥ R_i + R_j + s`) cannot touch (the skin-safety lemma of `proofs/`). With
+/// `V = 0` this is the usual `N_verlet = s / (2 v_max Δt)` rule; a packing thrown as a whole
+/// moves at `V` without using up its skin.
 pub const REBUILD_FRACTION: f64 = 0.5;
+
+/// The walls are fixed, so a sphere's distance to a wall changes by at most the sphere's own
+/// displacement (the distance to a set is 1-Lipschitz): a sphere not listed against a wall
+/// (distance `≥ R + s` at the build) cannot touch it before its accumulated `Σ v_max Δt`
+/// exceeds this fraction of the skin (`proofs/skin_wall.smt2`). Checked only in scenes with
+/// walls.
+pub const WALL_REBUILD_FRACTION: f64 = 1.0;
 
 /// Default re-sort rule: once particles may have moved one cell width since the last sort.
 pub const RESORT_CELLS: f64 = 1.0;
@@ -177,8 +188,15 @@ pub struct ListStats {
     pub builds: u64,
     /// Morton re-sorts (the first one included).
     pub resorts: u64,
-    /// Accumulated `Σ v_max Δt` since the last build, m.
+    /// Accumulated `Σ v_max Δt` since the last build, m (the walls' criterion,
+    /// [`WALL_REBUILD_FRACTION`]).
     pub displacement: f64,
+    /// The list's frame velocity `V`: the centre of the box that holds the particles'
+    /// velocities at the last build, m/s.
+    pub frame: Vec3,
+    /// Accumulated `Σ max_k |v_k − V| Δt` since the last build, m (the pairs' criterion,
+    /// [`REBUILD_FRACTION`]).
+    pub frame_displacement: f64,
     /// Accumulated `Σ v_max Δt` since the last Morton sort, m.
     pub displacement_since_sort: f64,
     /// Candidate pairs listed, summed over the force evaluations.
@@ -270,8 +288,9 @@ pub struct World {
     /// per member of the team.
     sum_scratch: Vec<simd::SumScratch>,
     chunk_counts: Vec<usize>,
-    /// Largest squared speed in each member's share of the particles.
-    member_max: Vec<f64>,
+    /// Largest squared speed in each member's share of the particles, absolute and in the
+    /// list's frame.
+    member_max: Vec<[f64; 2]>,
     /// Tally of each block of [`KERNEL_BLOCK`] awake candidates.
     block_tallies: Vec<StageTally>,
     wall_contacts: ContactList,
@@ -694,7 +713,7 @@ impl World {
         self.chunk_sums.clear();
         self.chunk_sums.resize(chunks, 0.0);
         self.member_max.clear();
-        self.member_max.resize(members, 0.0);
+        self.member_max.resize(members, [0.0; 2]);
         {
             let Particles { x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, mass, inv_mass, inv_inertia, .. } = &mut self.particles;
             let columns = [x, y, z, vx, vy, vz, wx, wy, wz].map(|c| Disjoint::new(&mut c[..n]));
@@ -702,6 +721,7 @@ impl World {
             let frames = self.frames.each_ref().map(|c| &c[..n]);
             let gravity_work = Disjoint::new(&mut self.chunk_sums);
             let max_v2 = Disjoint::new(&mut self.member_max);
+            let frame_v = self.stats.frame;
             let (f, torque, mass, inv_mass, inv_inertia) = ([&*fx, &*fy, &*fz], [&*tx, &*ty, &*tz], &*mass, &*inv_mass, &*inv_inertia);
             run(team, &|t| {
                 let r = share(n, members, t, CHUNK);
@@ -721,7 +741,11 @@ impl World {
                         *sum = (lo..hi).map(|k| mass[r.start + k] * (g[0] * vx[k] + g[1] * vy[k] + g[2] * vz[k])).fold(0.0, |a, b| a + b);
                     }
                 }
-                let v2 = (0..r.len()).map(|k| vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k]).fold(0.0f64, f64::max);
+                // The largest |v|² and |v − V|² (V the list's frame) of the drift above.
+                let v2 = (0..r.len()).fold([0.0f64; 2], |[a, b], k| {
+                    let (ux, uy, uz) = (vx[k] - frame_v[0], vy[k] - frame_v[1], vz[k] - frame_v[2]);
+                    [a.max(vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k]), b.max(ux * ux + uy * uy + uz * uz)]
+                });
                 let slot = unsafe { max_v2.range(t..t + 1) };
                 slot[0] = v2;
             });
@@ -729,8 +753,10 @@ impl World {
         if g != [0.0; 3] {
             self.gravity_work += self.chunk_sums.iter().fold(0.0, |a, b| a + b) * self.dt;
         }
-        let moved = self.member_max.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt() * self.dt;
+        let [v2, u2] = self.member_max.iter().fold([0.0f64; 2], |[a, b], &[c, d]| [a.max(c), b.max(d)]);
+        let moved = v2.sqrt() * self.dt;
         self.stats.displacement += moved;
+        self.stats.frame_displacement += u2.sqrt() * self.dt;
         self.stats.displacement_since_sort += moved;
         self.steps_since_build += 1;
         self.seconds.integrate += lap(&mut clock);
@@ -766,7 +792,9 @@ impl World {
         let due = match self.options.neighbours {
             NeighbourMode::Reference => true,
             NeighbourMode::Verlet => {
-                self.stats.displacement > REBUILD_FRACTION * self.skin && !self.options.skip_skin_check
+                let s = &self.stats;
+                let walls = !self.walls.is_empty() && s.displacement > WALL_REBUILD_FRACTION * self.skin;
+                (s.frame_displacement > REBUILD_FRACTION * self.skin || walls) && !self.options.skip_skin_check
             }
         };
         if initial || due || self.resort_due(false) {
@@ -848,6 +876,8 @@ impl World {
         wc.commit();
         self.stats.builds += 1;
         self.stats.displacement = 0.0;
+        self.stats.frame_displacement = 0.0;
+        self.stats.frame = list_frame(p);
     }
 
     fn resort_due(&self, initial: bool) -> bool {
@@ -1158,6 +1188,8 @@ impl World {
         }
         e.f64(s.displacement);
         e.f64(s.displacement_since_sort);
+        e.vec3s(&[s.frame]);
+        e.f64(s.frame_displacement);
         let l = &self.ledger;
         for tz in [&l.normal_damping, &l.tangential] {
             e.f64(tz.sum);
@@ -1261,6 +1293,11 @@ impl World {
         s.evaluated = d.u64()?;
         s.displacement = d.f64()?;
         s.displacement_since_sort = d.f64()?;
+        s.frame = match d.vec3s()?[..] {
+            [frame] => frame,
+            _ => return Err("the list's frame velocity is not one vector".into()),
+        };
+        s.frame_displacement = d.f64()?;
         for k in 0..2 {
             let sum = d.f64()?;
             let has_first = d.u64()? != 0;
@@ -1342,6 +1379,20 @@ fn write_back(awake: &[u32], list_start: usize, first: &[u32], second: &[u32], i
             horizons[k as usize - list_start] = pair_horizon(p, i, j, reach);
         }
     }
+}
+
+/// The list's frame velocity for the particles' velocities now: the centre of the box that
+/// holds them, which keeps the largest `|v_k − V|` close to its least possible value (the
+/// radius of the smallest ball around the velocities, at most √3/2 of the box's diagonal
+/// away from it). Any `V` is safe: it only sets how soon the skin is used up. Zero without
+/// particles or with a non-finite velocity (the stability watch reports those).
+fn list_frame(p: &Particles) -> Vec3 {
+    let centre = |c: &[f64]| {
+        let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        let mid = 0.5 * lo + 0.5 * hi;
+        if mid.is_finite() { mid } else { 0.0 }
+    };
+    [centre(&p.vx), centre(&p.vy), centre(&p.vz)]
 }
 
 /// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with its

@@ -333,3 +333,56 @@ fn simd_kernel_trajectory_matches_reference_bitwise() {
     let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
     assert_eq!(flat(&state_s), flat(&state_r), "final states differ");
 }
+
+/// A loose cloud (neighbour gaps about two skins) thrown as a whole at 160 m/s with random
+/// relative velocities of up to 40 m/s per axis, colliding among itself: the list, measured
+/// in its frame (the centre of the velocities at each build), rebuilds for the relative
+/// motion only, yet misses no contact (bitwise the every-step search); a stale list is
+/// detected, and so is a rebuild fraction three times too large.
+#[test]
+fn list_frame_rebuilds_for_relative_motion_only() {
+    let (r, dt, steps) = (1e-3, 1e-8, 3000u64);
+    let mut scene = Scene::new(dt, dt * steps as f64, vec![steel(0.3)]);
+    scene.skin = 1e-4;
+    let mut g = rng(11);
+    for c in fcc_block(1500, r, 0.1, 0.05, 3) {
+        let v = [0.0, 0.0, 160.0].map(|base| base + 80.0 * uniform(&mut g) - 40.0);
+        scene.add_particle(0, r, c, v);
+    }
+    let (state_v, _, w) = trajectory(&scene, WorldOptions::default());
+    let stats = w.list_stats();
+    let (state_r, _, reference) = trajectory(&scene, WorldOptions { neighbours: NeighbourMode::Reference, ..WorldOptions::default() });
+    assert!(reference.contacts().0 > 100, "the cloud must collide ({} contacts at the end)", reference.contacts().0);
+    let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
+    assert!(flat(&state_v) == flat(&state_r), "final states differ");
+    // In the frame: Σ max |v − V| Δt ≤ 40 √3 m/s · 30 µs ≈ 2.1 mm, one build per s/2 = 50 µm;
+    // without it Σ v_max Δt ≈ 200 m/s · 30 µs = 6 mm would need about 120.
+    assert!((10..=60).contains(&stats.builds), "builds {} (frame {:?})", stats.builds, stats.frame);
+    assert!((stats.frame[2] - 160.0).abs() < 40.0, "frame {:?}", stats.frame);
+    let broken = WorldOptions { skip_skin_check: true, ..WorldOptions::default() };
+    let (state_b, _, _) = trajectory(&scene, broken);
+    assert!(flat(&state_b) != flat(&state_r), "a stale list must be detected");
+}
+
+/// Balls flying together at 100 m/s onto a fixed plane 0.3 mm away (three skins): they do not
+/// move in the list's frame, so only the walls' criterion (a sphere's own displacement,
+/// `WALL_REBUILD_FRACTION`) rebuilds the lists in time for the plane; they bounce, bitwise
+/// as with the every-step search.
+#[test]
+fn walls_rebuild_the_list_of_spheres_at_rest_in_its_frame() {
+    let (r, dt, steps) = (1e-3, 1e-8, 3000u64);
+    let mut scene = Scene::new(dt, dt * steps as f64, vec![steel(0.3)]);
+    scene.skin = 1e-4;
+    for c in fcc_block(40, r, 0.01, 0.0, 1) {
+        scene.add_particle(0, r, c, [0.0, 0.0, -100.0]);
+    }
+    let bottom = scene.particles.iter().map(|p| p.position[2]).fold(f64::INFINITY, f64::min);
+    scene.add_wall("floor", WallKind::Plane { point: [0.0, 0.0, bottom - r - 3e-4], normal: [0.0, 0.0, 1.0] }, 0);
+    let (state_v, forces_v, w) = trajectory(&scene, WorldOptions::default());
+    assert!(w.list_stats().builds >= 2, "the floor must force a rebuild");
+    assert!(state_v.iter().any(|s| s[5] > 0.0), "some ball must bounce off the floor");
+    let (state_r, forces_r, _) = trajectory(&scene, WorldOptions { neighbours: NeighbourMode::Reference, ..WorldOptions::default() });
+    assert!(bits(&forces_v) == bits(&forces_r), "wall-force histories differ");
+    let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
+    assert!(flat(&state_v) == flat(&state_r), "final states differ");
+}

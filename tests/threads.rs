@@ -114,7 +114,8 @@ fn threads_lane_widths_and_horizons_change_no_bit() {
 /// must then be the law's (zero once apart), not the one it had while touching. Two balls
 /// collide obliquely (so that the spring is loaded), part, and are pulled back together by a
 /// harmonic trap, colliding again and again; a third ball far away moves more than half the
-/// skin per step, so that the list is rebuilt at every step (every separation happens at a
+/// skin per step in the list's frame (12 000 m/s, 6 000 m/s from the centre of the
+/// velocities), so that the list is rebuilt at every step (every separation happens at a
 /// rebuild, and every pair asleep is evaluated first at a step where it may already touch).
 #[test]
 fn horizons_change_no_bit_for_a_pair_that_parts_at_a_rebuild() {
@@ -127,7 +128,7 @@ fn horizons_change_no_bit_for_a_pair_that_parts_at_a_rebuild() {
     let rest = [[-r - 1e-6, 0.0, 0.0], [r + 1e-6, 0.0, 0.0]];
     scene.add_particle(0, r, rest[0], [1.0, 0.6, 0.2]);
     scene.add_particle(0, r, rest[1], [-1.0, -0.6, -0.2]);
-    scene.add_particle(0, r, [0.0, 1.0, 0.0], [0.0, 6000.0, 0.0]);
+    scene.add_particle(0, r, [0.0, 1.0, 0.0], [0.0, 12000.0, 0.0]);
     scene.validate().expect("valid scene");
     let trap = move |s: BodyState| {
         let Some(c) = rest.get(s.id as usize) else {

@@ -1,6 +1,7 @@
 ; Lemma: skin_safety -- a pair that was not listed cannot be in contact before the next
 ;   rebuild: if |x_i - x_j| >= R_i + R_j + s at build time and each particle has since moved
-;   at most REBUILD_FRACTION s = 0.5 s, then |x_i' - x_j'| >= R_i + R_j (overlap
+;   at most REBUILD_FRACTION s = 0.5 s relative to the list's frame (V t, V fixed at
+;   the build, which cancels from x_i - x_j), then |x_i' - x_j'| >= R_i + R_j (overlap
 ;   delta <= 0: no contact). Assembled from instances of the step lemmas, over the scalar
 ;   atoms they relate: with d = x_i - x_j, e = dx_i - dx_j:
 ;     N = |d + e|^2 = D + 2p + E, E = Ui - 2q + Uj        (skin_expansion)
@@ -8,9 +9,10 @@
 ;     p >= -a b, q >= -ni nj                               (skin_norm_product)
 ;     E <= s^2                                             (skin_relative_displacement)
 ;     a >= R + s, b^2 <= s^2, p >= -a b => N >= R^2        (skin_core)
-;   where a = |d|, b = |e|, ni = |dx_i|, nj = |dx_j|. The hypothesis ni, nj <= f s is the
-;   rebuild rule: no rebuild while Sum v_max dt <= f s, and each particle has moved at most
-;   Sum v_max dt (skin_displacement_step, by induction over the steps since the build).
+;   where a = |d|, b = |e|, ni = |dx_i|, nj = |dx_j| (dx_k = x_k' - x_k - V t). The
+;   hypothesis ni, nj <= f s is the rebuild rule: no rebuild while Sum max_k |v_k - V| dt
+;   <= f s, and each particle has moved at most that relative to V t
+;   (skin_displacement_step with v - V for v, by induction over the steps since the build).
 ; Justifies: granula::world::REBUILD_FRACTION, World::update_contacts (Verlet mode skips the
 ;   pairs that CellSearch::find did not list with margin = skin).
 ; Assumes: real arithmetic for positions, displacements, the accumulated sum and the
