@@ -515,8 +515,9 @@ fn wake_value(g: &mut Rng, unit: f64) -> f64 {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
-    /// The horizon test's fast path (AVX2 in the pinned build: gathered travels, a lane mask
-    /// and a packing table) against its scalar form: the same woken candidates in the same
+    /// The horizon test's fast paths (AVX2 in the pinned build: gathered travels, a lane mask
+    /// and a packing table; with AVX-512 registers where the CPU has them, eight lanes packed
+    /// by `vpcompressd`) against its scalar form: the same woken candidates in the same
     /// order, for lists of every tail length, slots repeated, sums equal to horizons, NaN
     /// and infinite travels and horizons.
     #[test]
@@ -531,11 +532,14 @@ proptest! {
         // Frame speeds and a time whose drifts `W t` are of the order of the unit too.
         let time = 1e-6 * (uniform(&mut g) * 4.0).floor();
         let speeds: Vec<f64> = (0..len).map(|_| wake_value(&mut g, 1.0)).collect();
-        let (mut fast, mut reference) = (vec![u32::MAX; len], vec![u32::MAX; len]);
-        let count = horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut fast);
+        let mut reference = vec![u32::MAX; len];
         let expected = horizon::wake_reference(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut reference);
-        prop_assert_eq!(count, expected);
-        prop_assert_eq!(&fast[..count], &reference[..count]);
+        for wide in [false, true] {
+            let mut fast = vec![u32::MAX; len];
+            let count = with_registers(wide, || horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut fast));
+            prop_assert_eq!(count, expected);
+            prop_assert_eq!(&fast[..count], &reference[..count]);
+        }
     }
 }
 
@@ -612,18 +616,25 @@ fn horizon_wake_refuses_a_slot_beyond_the_travels() {
     horizon::wake_into(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0; 8], &[0.0; 8], 0.0, &mut out);
 }
 
-/// Wherever the bad slot is (in a chunk of four, in the tail, a slot that is negative as an
-/// i32, no travels at all), the horizon test refuses it with its message.
+/// Wherever the bad slot is (in a chunk of four or eight, in the tail, a slot that is
+/// negative as an i32, no travels at all), the horizon test refuses it with its message, with
+/// and without AVX-512 registers.
 #[test]
 fn horizon_wake_refuses_a_bad_slot_anywhere() {
     let refused = |travels: usize, i: Vec<u32>, j: Vec<u32>| {
         let n = i.len();
-        let r = std::panic::catch_unwind(|| horizon::wake_into(&vec![0.0; travels], &i, &j, &vec![1.0; n], &vec![0.0; n], 0.0, &mut vec![0; n]));
-        r.err().and_then(|e| e.downcast_ref::<String>().cloned())
+        let wake = |wide| {
+            with_registers(wide, || std::panic::catch_unwind(|| horizon::wake_into(&vec![0.0; travels], &i, &j, &vec![1.0; n], &vec![0.0; n], 0.0, &mut vec![0; n])))
+                .err()
+                .and_then(|e| e.downcast_ref::<String>().cloned())
+        };
+        let (narrow, wide) = (wake(false), wake(true));
+        assert_eq!(narrow, wide, "the two paths refuse differently");
+        narrow
     };
-    let ok: Vec<u32> = (0..7).map(|k| k % 3).collect();
+    let ok: Vec<u32> = (0..19).map(|k| k % 3).collect();
     assert_eq!(refused(3, ok.clone(), ok.clone()), None);
-    for (at, slot) in [(0, 3), (2, u32::MAX), (4, 7), (6, 1 << 31)] {
+    for (at, slot) in [(0, 3), (2, u32::MAX), (4, 7), (6, 1 << 31), (11, 5), (17, 3)] {
         let mut bad = ok.clone();
         bad[at] = slot;
         for (i, j) in [(bad.clone(), ok.clone()), (ok.clone(), bad.clone())] {

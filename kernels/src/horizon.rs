@@ -130,9 +130,16 @@ pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64
         assert!(n == 0 || !travel.is_empty(), "pair list refers to slot {} of 0 travels", pair_i[0].max(pair_j[0]));
         // The gather takes signed 32-bit slot indices below `travel.len()`.
         if !travel.is_empty() && travel.len() <= i32::MAX as usize {
-            // SAFETY: AVX2 is enabled at compile time; `travel` is not empty and its length
-            // fits an i32; the slices have length `n`.
-            let (full, count, top) = unsafe { wake_avx2(travel, pair_i, pair_j, horizons, speeds, time, out) };
+            // SAFETY: AVX2 is enabled at compile time, and AVX-512F and VL are there when
+            // `wide_registers` says so; `travel` is not empty and its length fits an i32; the
+            // slices have length `n`.
+            let (full, count, top) = unsafe {
+                if crate::simd::wide_registers() {
+                    wake_avx512(travel, pair_i, pair_j, horizons, speeds, time, out)
+                } else {
+                    wake_avx2(travel, pair_i, pair_j, horizons, speeds, time, out)
+                }
+            };
             let top = pair_i[full..].iter().chain(&pair_j[full..]).fold(top, |m, &s| m.max(s));
             assert!((top as usize) < travel.len(), "pair list refers to slot {top} of {} travels", travel.len());
             return count + wake_reference_from(full, count, travel, pair_i, pair_j, horizons, speeds, time, out);
@@ -228,5 +235,45 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
     }
     // SAFETY: `top` is a vector of four u32 lanes.
     let lanes: [u32; 4] = unsafe { core::mem::transmute(top) };
+    (full, count, lanes.into_iter().fold(0, u32::max))
+}
+
+/// [`wake_avx2`] eight candidates at a time with AVX-512: the same sums and comparison per
+/// lane, so the same woken candidates; the mask comes out of the comparison as bits and
+/// the woken indices are packed by `vpcompressd` instead of a table. Taken where
+/// [`crate::simd::wide_registers`] finds AVX-512F and AVX-512VL at run time (the default
+/// x86-64-v3 build included).
+///
+/// # Safety
+/// AVX-512F and AVX-512VL must be available, and the contract of [`wake_avx2`] holds.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[target_feature(enable = "avx512f,avx512vl")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, out: &mut [u32]) -> (usize, usize, u32) {
+    use core::arch::x86_64::*;
+    let n = horizons.len();
+    let full = n - n % 8;
+    let mut count = 0;
+    let base = travel.as_ptr();
+    let (time, last, mut top) = (_mm512_set1_pd(time), _mm256_set1_epi32((travel.len() - 1) as i32), _mm256_setzero_si256());
+    let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    for k in (0..full).step_by(8) {
+        // SAFETY (every intrinsic below): `k + 8 ≤ n` for the loads and `count + 8 ≤ k + 8 ≤ n`
+        // for the store; the gathered slots are clamped to `travel.len() − 1`, which fits an
+        // i32 (the caller's contract).
+        unsafe {
+            let (i, j) = (_mm256_loadu_si256(pair_i.as_ptr().add(k).cast()), _mm256_loadu_si256(pair_j.as_ptr().add(k).cast()));
+            top = _mm256_max_epu32(top, _mm256_max_epu32(i, j));
+            let (i, j) = (_mm256_min_epu32(i, last), _mm256_min_epu32(j, last));
+            let travels = _mm512_add_pd(_mm512_i32gather_pd::<8>(i, base), _mm512_i32gather_pd::<8>(j, base));
+            let sum = _mm512_add_pd(travels, _mm512_mul_pd(_mm512_loadu_pd(speeds.as_ptr().add(k)), time));
+            let reached = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(sum, _mm512_loadu_pd(horizons.as_ptr().add(k)));
+            let woken = _mm256_maskz_compress_epi32(reached, _mm256_add_epi32(lanes, _mm256_set1_epi32(k as i32)));
+            _mm256_storeu_si256(out.as_mut_ptr().add(count).cast(), woken);
+            count += reached.count_ones() as usize;
+        }
+    }
+    // SAFETY: `top` is a vector of eight u32 lanes.
+    let lanes: [u32; 8] = unsafe { core::mem::transmute(top) };
     (full, count, lanes.into_iter().fold(0, u32::max))
 }
