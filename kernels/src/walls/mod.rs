@@ -36,7 +36,10 @@ impl SurfacePoint {
 }
 
 /// A wall shape: the surface point closest to `x`, or `None` where the shape has no surface
-/// facing `x` (beyond the open end of a finite cylinder or rod).
+/// facing `x` (beyond the open end of a finite cylinder or rod). The distance must change by
+/// at most `|x − x'|` between two centres `x`, `x'` where spheres can be (it is the distance
+/// to the surface): the world's skin list leaves a sphere out of a wall's candidates until it
+/// has moved the skin (`granula::world::WALL_REBUILD_FRACTION`).
 pub trait WallShape {
     /// Closest surface point to the sphere centre `x`.
     fn surface(&self, x: Vec3) -> Option<SurfacePoint>;
@@ -58,8 +61,10 @@ pub enum Wall {
     /// Cylinder ending in a hemisphere of the same radius (head and shaft reported apart).
     Rod(Rod),
     /// A user's shape: the neighbour search and the wall stage ask it for the closest surface
-    /// point like any other wall. It must return a unit normal and a distance that is
-    /// continuous where spheres can be.
+    /// point like any other wall. It must return a unit normal and a distance that changes by
+    /// at most the displacement of the centre where spheres can be (1-Lipschitz, as the
+    /// distance to any fixed surface is): the skin list relies on it to leave a sphere out
+    /// until it has moved the skin.
     Custom(std::sync::Arc<dyn WallShape + Send + Sync>),
 }
 
