@@ -19,7 +19,8 @@ pub fn compiled_level() -> &'static str {
 
 /// The registers the contact stage's code runs with: AVX-512VL's 32 where the CPU has
 /// AVX-512F and AVX-512VL (detected at run time, in any build; the same bits,
-/// `granula_kernels::simd::wide_registers`), else the compiled level's 16.
+/// `granula_kernels::simd::wide_registers`, which also selects the horizon test's eight-lane
+/// form), else the compiled level's 16.
 pub fn contact_registers() -> &'static str {
     if granula_kernels::simd::wide_registers() {
         "AVX-512VL, 32 vector registers (detected at run time)"

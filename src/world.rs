@@ -1188,7 +1188,9 @@ impl World {
         }
         e.f64(s.displacement);
         e.f64(s.displacement_since_sort);
-        e.vec3s(&[s.frame]);
+        for c in s.frame {
+            e.f64(c);
+        }
         e.f64(s.frame_displacement);
         let l = &self.ledger;
         for tz in [&l.normal_damping, &l.tangential] {
@@ -1293,10 +1295,7 @@ impl World {
         s.evaluated = d.u64()?;
         s.displacement = d.f64()?;
         s.displacement_since_sort = d.f64()?;
-        s.frame = match d.vec3s()?[..] {
-            [frame] => frame,
-            _ => return Err("the list's frame velocity is not one vector".into()),
-        };
+        s.frame = [d.f64()?, d.f64()?, d.f64()?];
         s.frame_displacement = d.f64()?;
         for k in 0..2 {
             let sum = d.f64()?;
@@ -1382,10 +1381,10 @@ fn write_back(awake: &[u32], list_start: usize, first: &[u32], second: &[u32], i
 }
 
 /// The list's frame velocity for the particles' velocities now: the centre of the box that
-/// holds them, which keeps the largest `|v_k − V|` close to its least possible value (the
-/// radius of the smallest ball around the velocities, at most √3/2 of the box's diagonal
-/// away from it). Any `V` is safe: it only sets how soon the skin is used up. Zero without
-/// particles or with a non-finite velocity (the stability watch reports those).
+/// holds them, so the largest `|v_k − V|` is at most half the box's diagonal. Any `V` is
+/// safe: it only sets how soon the skin is used up. NaN components are passed over (`min`,
+/// `max`); a component is zero without particles or where a velocity is infinite (the
+/// stability watch reports those).
 fn list_frame(p: &Particles) -> Vec3 {
     let centre = |c: &[f64]| {
         let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));

@@ -793,6 +793,7 @@ struct Lockstep {
 /// reference's (on the same state: the states are compared bitwise after every step) and
 /// the particles after it bitwise.
 fn lockstep(material: Material) -> Lockstep {
+    eprintln!("contact stage with AVX-512 registers: {}", simd::wide_registers());
     let r = 1e-3;
     let mut scene = Scene::new(1e-8, 1e-6, vec![material]);
     scene.skin = 1e-4;
@@ -917,8 +918,8 @@ fn dense_packing_with_sixteen_registers() {
     assert!(2 * c.contacts > c.candidates, "too few contacts");
 }
 
-/// Serialises the lockstep tests, so that those meant to run the AVX-512-register copy of the
-/// contact stage (where the CPU has it) do not run while another has forbidden it.
+/// Serialises the tests that allow or forbid the AVX-512 copies (the lockstep tests and the
+/// horizon tests), so that none runs while another has changed the process-wide switch.
 static REGISTERS: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// `f` with the AVX-512-register copy allowed or forbidden (`simd::allow_wide_registers`),
@@ -926,7 +927,6 @@ static REGISTERS: std::sync::Mutex<()> = std::sync::Mutex::new(());
 fn with_registers<T>(wide: bool, f: impl FnOnce() -> T) -> T {
     let _serial = REGISTERS.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     simd::allow_wide_registers(wide);
-    eprintln!("contact stage with AVX-512 registers: {}", simd::wide_registers());
     let result = f();
     simd::allow_wide_registers(true);
     result

@@ -355,14 +355,16 @@ pub enum Candidates {
     Touching,
 }
 
-/// Whether the contact stage may run its copy compiled for AVX-512 registers (the default).
+/// Whether the contact stage and the horizon test may run their AVX-512 copies (the default).
 static WIDE_REGISTERS_ALLOWED: AtomicBool = AtomicBool::new(true);
 
-/// Whether [`pair_forces_variant`] runs its copy compiled with AVX-512F and AVX-512VL enabled:
-/// on a CPU that has both (detected at run time, so the default x86-64-v3 build takes it on
-/// such a CPU too) unless [`allow_wide_registers`] turned it off. The copy performs the same
-/// operations with up to 32 vector registers instead of 16 (less stack traffic), so it gives
-/// the same bits; only its speed differs.
+/// Whether [`pair_forces_variant`] runs its copy compiled with AVX-512F and AVX-512VL enabled,
+/// and [`crate::horizon::wake_into`] its eight-lane AVX-512 form: on a CPU that has both
+/// (detected at run time, so the default x86-64-v3 build takes them on such a CPU too) unless
+/// [`allow_wide_registers`] turned them off. The contact stage's copy performs the same
+/// operations with up to 32 vector registers instead of 16 (less stack traffic), and the
+/// horizon test the same sums and comparisons eight lanes at a time, so both give the same
+/// results; only their speed differs.
 #[inline]
 pub fn wide_registers() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -375,9 +377,9 @@ pub fn wide_registers() -> bool {
     }
 }
 
-/// Allows (the default) or forbids the AVX-512-register copy of the contact stage for the
-/// whole process ([`wide_registers`]): for measuring one against the other and for testing
-/// that both give the same bits.
+/// Allows (the default) or forbids the AVX-512 copies of the contact stage and the horizon
+/// test for the whole process ([`wide_registers`]): for measuring one against the other and
+/// for testing that both give the same results.
 pub fn allow_wide_registers(allowed: bool) {
     WIDE_REGISTERS_ALLOWED.store(allowed, Ordering::Relaxed);
 }
