@@ -223,17 +223,17 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
         }
         if name == "separated" {
             let p = &s.particles;
-            let horizons: Vec<f64> = s
+            let horizons: Vec<f32> = s
                 .first
                 .iter()
                 .zip(&s.second)
                 .map(|(&i, &j)| {
                     let (i, j) = (i as usize, j as usize);
                     let r = [p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]];
-                    horizon::horizon(r[0] * r[0] + r[1] * r[1] + r[2] * r[2], p.radius[i] + p.radius[j], 0.0)
+                    horizon::stored_horizon(horizon::horizon(r[0] * r[0] + r[1] * r[1] + r[2] * r[2], p.radius[i] + p.radius[j], 0.0))
                 })
                 .collect();
-            let (travel, speeds) = (vec![0.0; p.len()], vec![0.0; horizons.len()]);
+            let (travel, speeds) = (vec![0.0; p.len()], vec![0.0f32; horizons.len()]);
             let mut awake = Vec::new();
             group.bench_function("horizon_wake", |b| {
                 b.iter(|| assert_eq!(horizon::wake(&travel, &s.first, &s.second, &horizons, &speeds, 1e-6, &mut awake), 0))

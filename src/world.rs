@@ -315,9 +315,9 @@ pub struct World {
     /// Steps since the last build: the frames' time is `horizon::frame_time` of it.
     steps_since_build: u64,
     /// Frame speed `|f_i − f_j|` (rounded up) of each listed candidate, m/s.
-    frame_speeds: Vec<f64>,
+    frame_speeds: Vec<f32>,
     /// Horizon of each listed candidate, m.
-    horizons: Vec<f64>,
+    horizons: Vec<f32>,
     /// Candidates the horizons woke at the last force evaluation: indices into the list
     /// (the first `awake_first.len()` entries), then their slots and forces. Their springs
     /// stay in the list, which the SIMD kernel updates in place ([`simd::ListedSprings`]),
@@ -844,9 +844,10 @@ impl World {
         self.steps_since_build = 0;
         set_frame_speeds(&self.frames, &pairs.first, &pairs.second, &mut self.frame_speeds);
         self.horizons.clear();
-        self.horizons.extend(pairs.first.iter().zip(&pairs.second).map(|(&i, &j)| pair_horizon(p, i, j, 0.0)));
+        self.horizons.extend(pairs.first.iter().zip(&pairs.second).map(|(&i, &j)| horizon::stored_horizon(pair_horizon(p, i, j, 0.0))));
+        // A stored horizon is −∞ exactly where the horizon is `ALWAYS`.
         for (spring, &h) in pairs.springs.iter_mut().zip(&self.horizons) {
-            if h != horizon::ALWAYS {
+            if h != f32::NEG_INFINITY {
                 *spring = [0.0; 3];
             }
         }
@@ -1176,7 +1177,7 @@ impl World {
             e.u64s(&list.keys);
             e.vec3s(springs);
         }
-        e.f64s(&self.horizons);
+        e.f64s(&self.horizons.iter().map(|&h| f64::from(h)).collect::<Vec<_>>());
         e.f64s(&self.travel);
         for frame in &self.frames {
             e.f64s(frame);
@@ -1278,7 +1279,7 @@ impl World {
                 return Err("a contact list refers to a particle or wall that does not exist".into());
             }
         }
-        self.horizons = d.f64s()?;
+        self.horizons = d.f64s()?.into_iter().map(horizon::stored_horizon).collect();
         self.travel = d.f64s()?;
         for frame in &mut self.frames {
             *frame = d.f64s()?;
@@ -1360,7 +1361,7 @@ fn gather_slots(awake: &[u32], list_first: &[u32], list_second: &[u32], first: &
 /// (`granula_kernels::horizon`).
 struct Frames<'a> {
     /// Frame speed of every listed candidate (list indices).
-    speeds: &'a [f64],
+    speeds: &'a [f32],
     time: f64,
 }
 
@@ -1370,12 +1371,12 @@ struct Frames<'a> {
 /// woke by (or [`horizon::ALWAYS`]): reaches only grow until the next build, so it stays
 /// awake.
 #[allow(clippy::too_many_arguments)]
-fn write_back(awake: &[u32], list_start: usize, first: &[u32], second: &[u32], in_contact: &[bool], horizons: &mut [f64], p: &Particles, travel: &[f64], frames: &Frames) {
+fn write_back(awake: &[u32], list_start: usize, first: &[u32], second: &[u32], in_contact: &[bool], horizons: &mut [f32], p: &Particles, travel: &[f64], frames: &Frames) {
     for (q, &k) in awake.iter().enumerate() {
         if !in_contact[q] {
             let (i, j) = (first[q], second[q]);
-            let reach = horizon::reach(travel[i as usize], travel[j as usize], frames.speeds[k as usize], frames.time);
-            horizons[k as usize - list_start] = pair_horizon(p, i, j, reach);
+            let reach = horizon::reach(travel[i as usize], travel[j as usize], f64::from(frames.speeds[k as usize]), frames.time);
+            horizons[k as usize - list_start] = horizon::stored_horizon(pair_horizon(p, i, j, reach));
         }
     }
 }
@@ -1396,6 +1397,7 @@ fn list_frame(p: &Particles) -> Vec3 {
 
 /// [`horizon::horizon`] of the pair of slots `(i, j)` at the current positions, with its
 /// reach `reach`.
+#[inline]
 fn pair_horizon(p: &Particles, i: u32, j: u32, reach: f64) -> f64 {
     let (i, j) = (i as usize, j as usize);
     let (rx, ry, rz) = (p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
@@ -1404,11 +1406,11 @@ fn pair_horizon(p: &Particles, i: u32, j: u32, reach: f64) -> f64 {
 
 /// [`horizon::frame_speed`] of every candidate `(first[k], second[k])` with the frame
 /// velocities `frames` (three columns), into `speeds`.
-fn set_frame_speeds(frames: &[Vec<f64>; 3], first: &[u32], second: &[u32], speeds: &mut Vec<f64>) {
+fn set_frame_speeds(frames: &[Vec<f64>; 3], first: &[u32], second: &[u32], speeds: &mut Vec<f32>) {
     let [fx, fy, fz] = frames;
     let frame = |k: u32| [fx[k as usize], fy[k as usize], fz[k as usize]];
     speeds.clear();
-    speeds.extend(first.iter().zip(second).map(|(&i, &j)| horizon::frame_speed(frame(i), frame(j))));
+    speeds.extend(first.iter().zip(second).map(|(&i, &j)| horizon::stored_speed(horizon::frame_speed(frame(i), frame(j)))));
 }
 
 /// Particles (or candidates) per task of the parallel column passes. Sums over particles are

@@ -43,6 +43,7 @@ const KERNEL_RS: &str = include_str!("../kernels/src/simd/kernel.rs");
 const ACCUMULATE_RS: &str = include_str!("../kernels/src/simd/accumulate.rs");
 const REFERENCE_RS: &str = include_str!("../kernels/src/reference.rs");
 const INTEGRATE_RS: &str = include_str!("../kernels/src/integrate.rs");
+const WORLD_RS: &str = include_str!("../src/world.rs");
 
 /// What z3 must answer for a lemma.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,6 +102,7 @@ const LEMMAS: &[Lemma] = &[
     generated("skin_per_axis_refuted", Status::Refuted, skin_per_axis_refuted),
     written("horizon_frame", Status::Proved),
     written("horizon_frame_rounding", Status::Proved),
+    written("horizon_stored", Status::Proved),
     generated("horizon_travel_step", Status::Proved, horizon_travel_step),
     written("horizon_relative_displacement", Status::Proved),
     written("horizon_core", Status::Proved),
@@ -254,8 +256,21 @@ fn newton_third_law_lemmas() {
     check_group("newton_");
 }
 
+/// `horizon_stored` models the two conversions of `kernels/src/horizon.rs` to the list's
+/// f32 columns; `write_back` and the list build store through them.
 #[test]
 fn contact_horizon_lemmas() {
+    for statement in [
+        "let below = if bits >> 31 == 0 { bits.wrapping_sub(1) } else { bits + 1 };",
+        "f32::from_bits(if f64::from(stored) > h { below } else { bits })",
+        "let above = if bits >> 31 == 0 { bits + 1 } else { bits - 1 };",
+        "f32::from_bits(if f64::from(stored) < w { above } else { bits })",
+    ] {
+        code_has(HORIZON_RS, "horizon.rs", statement, "horizon_stored.smt2");
+    }
+    for statement in ["horizon::stored_horizon(pair_horizon(p, i, j, reach))", "horizon::stored_speed(horizon::frame_speed(frame(i), frame(j)))"] {
+        assert!(WORLD_RS.contains(statement), "src/world.rs no longer contains `{statement}`, which proofs/horizon_stored.smt2 assumes");
+    }
     check_group("horizon_");
 }
 
@@ -271,7 +286,7 @@ fn lane_masking_lemmas() {
         (KERNEL_RS, "simd/kernel.rs", "lanes_compaction", "maybe[count] = k[l];"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_compaction", "count += bit as usize;"),
         (HORIZON_RS, "horizon.rs", "lanes_compaction", "out[count] = k as u32;"),
-        (HORIZON_RS, "horizon.rs", "lanes_compaction", "count += usize::from(sum >= horizons[k]);"),
+        (HORIZON_RS, "horizon.rs", "lanes_compaction", "count += usize::from(sum >= f64::from(horizons[k]));"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_all_zero", "let any = x.chunks_exact(4).fold(f64x4::splat(0.0), |a, c| a | f64x4::from(c));"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_all_zero", "any.simd_ne(f64x4::splat(0.0)).to_bitmask() == 0"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_select", "let live_or_zero = |v: V| live.select(v, zero);"),
@@ -320,12 +335,23 @@ fn false_lemmas_are_not_proved() {
         ("horizon_rounding_margin_0", horizon_rounding_lemma(0.0)),
         // A slot range that ignores the pairs whose first slot lies below it.
         ("accumulation_range_without_incoming", accumulation_lemma(false)),
+        // A stored horizon stepped the wrong way in its bits (up for a positive f32).
+        ("horizon_stored_wrong_step", stored_wrong_step()),
     ];
     for (name, text) in cases {
         let a = z3(name, &text);
         println!("{name:<40} {:?} {:6.2} s", a.verdicts, a.seconds);
         assert_eq!(a.verdicts, ["sat"], "{name}: a false lemma must be refuted, z3 said\n{}", a.output);
     }
+}
+
+/// The first check of `proofs/horizon_stored.smt2` with the stored horizon's step reversed.
+fn stored_wrong_step() -> String {
+    let text = std::fs::read_to_string(proofs_dir().join("horizon_stored.smt2")).expect("proofs/horizon_stored.smt2");
+    let first = text.split("(reset)").next().expect("a first check");
+    let right = "(ite positive (bvsub b #x00000001) (bvadd b #x00000001))";
+    assert!(first.contains(right), "proofs/horizon_stored.smt2 no longer steps the horizon by `{right}`");
+    first.replace(right, "(ite positive (bvadd b #x00000001) (bvsub b #x00000001))")
 }
 
 /// The committed copies of the generated lemmas are what the code generates now.
@@ -1007,11 +1033,11 @@ fn horizon_statements(lemma: &str) {
         "let margin = HORIZON_MARGIN * radius_sum + TRAVEL_ROUNDING * travel_sum;",
         "if gap > margin {",
         "travel_sum + (gap - margin)",
-        "let sum = reach(travel[pair_i[k] as usize], travel[pair_j[k] as usize], speeds[k], time);",
+        "let sum = reach(travel[pair_i[k] as usize], travel[pair_j[k] as usize], f64::from(speeds[k]), time);",
         "(dx * dx + dy * dy + dz * dz).sqrt() * (1.0 + TRAVEL_ROUNDING)",
         "steps as f64 * dt",
         "travel_i + travel_j + speed * time",
-        "count += usize::from(sum >= horizons[k]);",
+        "count += usize::from(sum >= f64::from(horizons[k]));",
     ] {
         code_has(HORIZON_RS, "horizon.rs", statement, lemma);
     }

@@ -523,15 +523,17 @@ proptest! {
     #[test]
     fn horizon_wake_is_the_reference(len in 0usize..70, slots in 1usize..20, seed in any::<u64>()) {
         let mut g = rng(seed);
-        let unit = 1e-6 * (1.0 + uniform(&mut g));
+        // A unit of few significand bits, so that the f32 horizons and speeds below hold its
+        // small multiples exactly and sums still tie with horizons.
+        let unit = (1.0 + (uniform(&mut g) * 8.0).floor() / 8.0) * 2f64.powi(-20);
         let travel: Vec<f64> = (0..slots).map(|_| wake_value(&mut g, unit)).collect();
         let slot = |g: &mut Rng| ((uniform(g) * slots as f64) as u32).min(slots as u32 - 1);
         let pair_i: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
         let pair_j: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
-        let horizons: Vec<f64> = (0..len).map(|_| wake_value(&mut g, 2.0 * unit)).collect();
+        let horizons: Vec<f32> = (0..len).map(|_| wake_value(&mut g, 2.0 * unit) as f32).collect();
         // Frame speeds and a time whose drifts `W t` are of the order of the unit too.
-        let time = 1e-6 * (uniform(&mut g) * 4.0).floor();
-        let speeds: Vec<f64> = (0..len).map(|_| wake_value(&mut g, 1.0)).collect();
+        let time = 2f64.powi(-20) * (uniform(&mut g) * 4.0).floor();
+        let speeds: Vec<f32> = (0..len).map(|_| wake_value(&mut g, 1.0) as f32).collect();
         let mut reference = vec![u32::MAX; len];
         let expected = horizon::wake_reference(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut reference);
         for wide in [false, true] {
@@ -539,6 +541,44 @@ proptest! {
             let count = with_registers(wide, || horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut fast));
             prop_assert_eq!(count, expected);
             prop_assert_eq!(&fast[..count], &reference[..count]);
+        }
+    }
+}
+
+/// An f64 from any bit pattern, weighted toward the values where the f32 conversion is
+/// delicate: near f32's largest finite and smallest subnormal magnitudes, zeros and
+/// infinities.
+fn conversion_value(bits: u64, pick: u8) -> f64 {
+    let x = f64::from_bits(bits);
+    match pick % 8 {
+        0 => f64::from(f32::MAX) * (1.0 + x.fract().abs() * 1e-6),
+        1 => f64::from(f32::from_bits(1)) * (x.fract().abs() * 4.0),
+        2 => [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY][(bits % 4) as usize],
+        3 => (bits >> 11) as f64 * 2f64.powi(-53) * 1e-5,
+        _ => x,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 20000, ..ProptestConfig::default() })]
+
+    /// The list's f32 horizons and frame speeds (`horizon::stored_horizon`,
+    /// `horizon::stored_speed`) are the nearest f32 on the safe side: a stored horizon is
+    /// at most the f64 one and the next f32 up exceeds it; a stored speed is at least the
+    /// f64 one and the next f32 down is below it (`proofs/horizon_stored.smt2` proves the
+    /// first half bit for bit; this checks the code, the second half included). NaN stays
+    /// NaN, infinities stay.
+    #[test]
+    fn stored_horizons_and_speeds_round_the_safe_way(bits in any::<u64>(), pick in any::<u8>()) {
+        let x = conversion_value(bits, pick);
+        let (h, w) = (horizon::stored_horizon(x), horizon::stored_speed(x));
+        if x.is_nan() {
+            prop_assert!(h.is_nan() && w.is_nan());
+        } else if x.is_infinite() {
+            prop_assert!(f64::from(h) == x && f64::from(w) == x, "{x:e} stored as {h:e} and {w:e}");
+        } else {
+            prop_assert!(f64::from(h) <= x && f64::from(h.next_up()) > x, "{x:e} stored as horizon {h:e}");
+            prop_assert!(f64::from(w) >= x && f64::from(w.next_down()) < x, "{x:e} stored as speed {w:e}");
         }
     }
 }
@@ -613,7 +653,7 @@ proptest! {
 #[should_panic(expected = "pair list refers to slot 3 of 3 travels")]
 fn horizon_wake_refuses_a_slot_beyond_the_travels() {
     let mut out = vec![0; 8];
-    horizon::wake_into(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0; 8], &[0.0; 8], 0.0, &mut out);
+    horizon::wake_into(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0f32; 8], &[0.0f32; 8], 0.0, &mut out);
 }
 
 /// Wherever the bad slot is (in a chunk of four or eight, in the tail, a slot that is
@@ -624,7 +664,7 @@ fn horizon_wake_refuses_a_bad_slot_anywhere() {
     let refused = |travels: usize, i: Vec<u32>, j: Vec<u32>| {
         let n = i.len();
         let wake = |wide| {
-            with_registers(wide, || std::panic::catch_unwind(|| horizon::wake_into(&vec![0.0; travels], &i, &j, &vec![1.0; n], &vec![0.0; n], 0.0, &mut vec![0; n])))
+            with_registers(wide, || std::panic::catch_unwind(|| horizon::wake_into(&vec![0.0; travels], &i, &j, &vec![1.0f32; n], &vec![0.0f32; n], 0.0, &mut vec![0; n])))
                 .err()
                 .and_then(|e| e.downcast_ref::<String>().cloned())
         };

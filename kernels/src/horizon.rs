@@ -30,6 +30,39 @@ pub const TRAVEL_ROUNDING: f64 = 1.0 / (1u64 << 48) as f64;
 /// Horizon of a candidate that must be evaluated at the next step (in contact, or unknown).
 pub const ALWAYS: f64 = f64::NEG_INFINITY;
 
+/// A horizon as the list stores it: the largest `f32` not above `h` (rounded toward −∞;
+/// [`ALWAYS`] stays −∞). The test [`wake`] compares a reach with this lower value, so it
+/// wakes every candidate the `f64` horizon would (`proofs/`, `horizon_stored`) and rarely
+/// one more, a step early, which the contact law then finds apart (zero force): no result
+/// changes (one more evaluation in the impact's 20 000 steps), and the list streams 4 bytes
+/// per horizon instead of 8. NaN stays NaN.
+#[inline]
+pub fn stored_horizon(h: f64) -> f32 {
+    let stored = h as f32;
+    // Where the conversion rounded up, one step toward −∞ in the bits: down for a positive
+    // `f32` (+∞ to `f32::MAX`), up in magnitude for a negative one (−0 to the smallest
+    // negative subnormal). Selected, not branched on: which way a horizon rounds is not
+    // predictable.
+    let bits = stored.to_bits();
+    let below = if bits >> 31 == 0 { bits.wrapping_sub(1) } else { bits + 1 };
+    f32::from_bits(if f64::from(stored) > h { below } else { bits })
+}
+
+/// A frame speed as the list stores it: the smallest `f32` not below `w` (rounded toward
+/// +∞; beyond `f32::MAX` infinity). Being at least `w`, it is at least `|f_i − f_j|` as `w`
+/// is, so it serves as the candidate's frame speed in the horizon lemmas (`proofs/`,
+/// `horizon_stored`); [`wake`] and the world's write-back both take the reach with it.
+#[inline]
+pub fn stored_speed(w: f64) -> f32 {
+    let stored = w as f32;
+    // Where the conversion rounded down, one step toward +∞ in the bits (as in
+    // [`stored_horizon`], mirrored): up for a positive `f32` (`f32::MAX` to +∞), down in
+    // magnitude for a negative one (the smallest negative subnormal to −0).
+    let bits = stored.to_bits();
+    let above = if bits >> 31 == 0 { bits + 1 } else { bits - 1 };
+    f32::from_bits(if f64::from(stored) < w { above } else { bits })
+}
+
 /// Adds this step's displacement bound to each particle's travel, after the drift
 /// `x += v Δt` with the same velocities `v`: [`advanced_travel`] of every particle, with its
 /// frame velocity from the columns `frame`.
@@ -108,7 +141,7 @@ pub fn horizon(distance2: f64, radius_sum: f64, travel_sum: f64) -> f64 {
 /// [`frame_time`]), in list order, and returns their number (`active` is grown to the list
 /// length; entries past the count are unspecified).
 #[inline]
-pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, active: &mut Vec<u32>) -> usize {
+pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, active: &mut Vec<u32>) -> usize {
     let n = horizons.len();
     if active.len() < n {
         active.resize(n, 0);
@@ -122,7 +155,7 @@ pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], sp
 /// result (the same sums, comparisons and order; `tests/simd.rs` compares the two). Panics
 /// if the list refers to a slot without a travel, as the scalar form's indexing does.
 #[inline]
-pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, active: &mut [u32]) -> usize {
+pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, active: &mut [u32]) -> usize {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
         let n = horizons.len();
@@ -150,7 +183,7 @@ pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64
 
 /// The scalar form of [`wake_into`], one candidate at a time (the oracle of its tests).
 #[inline]
-pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, active: &mut [u32]) -> usize {
+pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, active: &mut [u32]) -> usize {
     let n = horizons.len();
     let (pair_i, pair_j, speeds, out) = (&pair_i[..n], &pair_j[..n], &speeds[..n], &mut active[..n]);
     wake_reference_from(0, 0, travel, pair_i, pair_j, horizons, speeds, time, out)
@@ -160,14 +193,14 @@ pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: 
 /// in `out`; returns the number it adds.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, out: &mut [u32]) -> usize {
+fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, out: &mut [u32]) -> usize {
     let n = horizons.len();
     let mut count = start;
     for k in first..n {
-        let sum = reach(travel[pair_i[k] as usize], travel[pair_j[k] as usize], speeds[k], time);
+        let sum = reach(travel[pair_i[k] as usize], travel[pair_j[k] as usize], f64::from(speeds[k]), time);
         // Branch-free compaction: which candidates wake is not predictable.
         out[count] = k as u32;
-        count += usize::from(sum >= horizons[k]);
+        count += usize::from(sum >= f64::from(horizons[k]));
     }
     count - start
 }
@@ -207,7 +240,7 @@ const PACKED_LANES: [[u32; 4]; 16] = {
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline]
 #[allow(clippy::too_many_arguments)]
-unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, out: &mut [u32]) -> (usize, usize, u32) {
+unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, out: &mut [u32]) -> (usize, usize, u32) {
     use core::arch::x86_64::*;
     let n = horizons.len();
     let full = n - n % 4;
@@ -224,8 +257,9 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
             top = _mm_max_epu32(top, _mm_max_epu32(i, j));
             let (i, j) = (_mm_min_epu32(i, last), _mm_min_epu32(j, last));
             let travels = _mm256_add_pd(_mm256_i32gather_pd::<8>(base, i), _mm256_i32gather_pd::<8>(base, j));
-            let sum = _mm256_add_pd(travels, _mm256_mul_pd(_mm256_loadu_pd(speeds.as_ptr().add(k)), time));
-            let reached = _mm256_cmp_pd::<_CMP_GE_OQ>(sum, _mm256_loadu_pd(horizons.as_ptr().add(k)));
+            let speed = _mm256_cvtps_pd(_mm_loadu_ps(speeds.as_ptr().add(k)));
+            let sum = _mm256_add_pd(travels, _mm256_mul_pd(speed, time));
+            let reached = _mm256_cmp_pd::<_CMP_GE_OQ>(sum, _mm256_cvtps_pd(_mm_loadu_ps(horizons.as_ptr().add(k))));
             let mask = _mm256_movemask_pd(reached) as usize;
             let lanes = _mm_loadu_si128(PACKED_LANES[mask].as_ptr().cast());
             let woken = _mm_add_epi32(lanes, _mm_set1_epi32(k as i32));
@@ -249,7 +283,7 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[target_feature(enable = "avx512f,avx512vl")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f64], speeds: &[f64], time: f64, out: &mut [u32]) -> (usize, usize, u32) {
+unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, out: &mut [u32]) -> (usize, usize, u32) {
     use core::arch::x86_64::*;
     let n = horizons.len();
     let full = n - n % 8;
@@ -266,8 +300,9 @@ unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: 
             top = _mm256_max_epu32(top, _mm256_max_epu32(i, j));
             let (i, j) = (_mm256_min_epu32(i, last), _mm256_min_epu32(j, last));
             let travels = _mm512_add_pd(_mm512_i32gather_pd::<8>(i, base), _mm512_i32gather_pd::<8>(j, base));
-            let sum = _mm512_add_pd(travels, _mm512_mul_pd(_mm512_loadu_pd(speeds.as_ptr().add(k)), time));
-            let reached = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(sum, _mm512_loadu_pd(horizons.as_ptr().add(k)));
+            let speed = _mm512_cvtps_pd(_mm256_loadu_ps(speeds.as_ptr().add(k)));
+            let sum = _mm512_add_pd(travels, _mm512_mul_pd(speed, time));
+            let reached = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(sum, _mm512_cvtps_pd(_mm256_loadu_ps(horizons.as_ptr().add(k))));
             let woken = _mm256_maskz_compress_epi32(reached, _mm256_add_epi32(lanes, _mm256_set1_epi32(k as i32)));
             _mm256_storeu_si256(out.as_mut_ptr().add(count).cast(), woken);
             count += reached.count_ones() as usize;
