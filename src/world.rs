@@ -314,9 +314,10 @@ pub struct World {
     travel: Vec<f64>,
     /// Steps since the last build: the frames' time is `horizon::frame_time` of it.
     steps_since_build: u64,
-    /// Frame speed `|f_i − f_j|` (rounded up) of each listed candidate, m/s.
+    /// Frame speed `|f_i − f_j|` (rounded up, and up again to f32: `horizon::stored_speed`)
+    /// of each listed candidate, m/s.
     frame_speeds: Vec<f32>,
-    /// Horizon of each listed candidate, m.
+    /// Horizon of each listed candidate, m, rounded down to f32 (`horizon::stored_horizon`).
     horizons: Vec<f32>,
     /// Candidates the horizons woke at the last force evaluation: indices into the list
     /// (the first `awake_first.len()` entries), then their slots and forces. Their springs
