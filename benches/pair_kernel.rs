@@ -234,7 +234,7 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
                 })
                 .collect();
             let (travel, speeds) = (vec![0.0; p.len()], vec![0.0f32; horizons.len()]);
-            let mut awake = Vec::new();
+            let mut awake = horizon::WokenLists::default();
             group.bench_function("horizon_wake", |b| {
                 b.iter(|| assert_eq!(horizon::wake(&travel, &s.first, &s.second, &horizons, &speeds, 1e-6, &mut awake), 0))
             });

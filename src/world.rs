@@ -326,6 +326,9 @@ pub struct World {
     awake: Vec<u32>,
     awake_first: Vec<u32>,
     awake_second: Vec<u32>,
+    /// The slots the horizon test wrote beside `awake`, chunk by chunk (uncompacted).
+    woken_first: Vec<u32>,
+    woken_second: Vec<u32>,
     awake_forces: PairForces,
     /// The awake candidates' springs in their order, for the reference kernel (gathered
     /// from the list and written back within the force evaluation).
@@ -482,6 +485,8 @@ impl World {
             awake: Vec::new(),
             awake_first: Vec::new(),
             awake_second: Vec::new(),
+            woken_first: Vec::new(),
+            woken_second: Vec::new(),
             awake_forces: PairForces::default(),
             awake_springs: Vec::new(),
         };
@@ -931,12 +936,18 @@ impl World {
         // Which candidates wake (only those whose horizon has been reached can touch:
         // `granula_kernels::horizon`; the others keep zero force and a zero spring), per
         // chunk of the list.
+        // The test writes each woken candidate's slots beside its list index, while the list's
+        // slots are in registers: the contact stage does not read the list again for them.
         let chunks = len.div_ceil(CHUNK);
-        self.awake.resize(len, 0);
+        for column in [&mut self.awake, &mut self.woken_first, &mut self.woken_second] {
+            if column.len() < len {
+                column.resize(len, 0);
+            }
+        }
         self.chunk_counts.clear();
         self.chunk_counts.resize(chunks, 0);
         {
-            let awake = Disjoint::new(&mut self.awake[..len]);
+            let (awake, awake_first, awake_second) = (Disjoint::new(&mut self.awake[..len]), Disjoint::new(&mut self.woken_first[..len]), Disjoint::new(&mut self.woken_second[..len]));
             let counts = Disjoint::new(&mut self.chunk_counts);
             let (pairs, travel, horizons) = (&self.pairs, &self.travel, &self.horizons);
             let use_horizons = self.options.horizons;
@@ -946,27 +957,33 @@ impl World {
                 let counts = unsafe { counts.range(mine.clone()) };
                 for (c, count) in mine.zip(counts) {
                     let r = c * CHUNK..((c + 1) * CHUNK).min(len);
-                    let out = unsafe { awake.range(r.clone()) };
+                    let mut out = unsafe { horizon::Woken { index: awake.range(r.clone()), first: awake_first.range(r.clone()), second: awake_second.range(r.clone()) } };
+                    let (list_first, list_second) = (&pairs.first[r.clone()], &pairs.second[r.clone()]);
                     *count = if use_horizons {
-                        horizon::wake_into(travel, &pairs.first[r.clone()], &pairs.second[r.clone()], &horizons[r.clone()], &frames.speeds[r.clone()], frames.time, out)
+                        horizon::wake_into(travel, list_first, list_second, &horizons[r.clone()], &frames.speeds[r.clone()], frames.time, &mut out)
                     } else {
+                        out.first.copy_from_slice(list_first);
+                        out.second.copy_from_slice(list_second);
                         r.len()
                     };
-                    for (a, k) in out[..*count].iter_mut().zip(0u32..) {
+                    for (a, k) in out.index[..*count].iter_mut().zip(0u32..) {
                         *a = if use_horizons { *a + r.start as u32 } else { r.start as u32 + k };
                     }
                 }
             });
         }
         let mut n_awake = 0;
+        self.awake_first.clear();
+        self.awake_second.clear();
         for (c, &count) in self.chunk_counts.iter().enumerate() {
-            self.awake.copy_within(c * CHUNK..c * CHUNK + count, n_awake);
+            let woken = c * CHUNK..c * CHUNK + count;
+            self.awake.copy_within(woken.clone(), n_awake);
+            self.awake_first.extend_from_slice(&self.woken_first[woken.clone()]);
+            self.awake_second.extend_from_slice(&self.woken_second[woken]);
             n_awake += count;
         }
         self.stats.listed += len as u64;
         self.stats.evaluated += n_awake as u64;
-        self.awake_first.resize(n_awake, 0);
-        self.awake_second.resize(n_awake, 0);
         self.awake_forces.resize(n_awake);
         let blocks = n_awake.div_ceil(KERNEL_BLOCK);
         self.block_tallies.clear();
@@ -976,16 +993,14 @@ impl World {
         }
         self.member_seconds.clear();
         self.member_seconds.resize(members, 0.0);
-        // Each member: the slots of the awake candidates of its blocks gathered from the list,
-        // and their forces, with their springs updated in the list (their entries lie in a
-        // range of the list of its own: the awake indices ascend).
+        // Each member: the forces of the awake candidates of its blocks, with their springs
+        // updated in the list (their entries lie in a range of the list of its own: the awake
+        // indices ascend).
         {
             let awake = &self.awake[..n_awake];
             let list_cut = |a: usize| list_cut(awake, len, a);
-            let ContactList { first: list_first, second: list_second, springs: list_springs, .. } = &mut self.pairs;
-            let (list_first, list_second) = (&*list_first, &*list_second);
-            let list_springs = Disjoint::new(&mut list_springs[..len]);
-            let gathered = (Disjoint::new(&mut self.awake_first[..]), Disjoint::new(&mut self.awake_second[..]));
+            let list_springs = Disjoint::new(&mut self.pairs.springs[..len]);
+            let (awake_first, awake_second) = (&self.awake_first[..], &self.awake_second[..]);
             let PairForces { in_contact, fx, fy, fz, cx, cy, cz } = &mut self.awake_forces;
             let out = (Disjoint::new(&mut in_contact[..]), [fx, fy, fz, cx, cy, cz].map(|c| Disjoint::new(&mut c[..])));
             let tallies = Disjoint::new(&mut self.block_tallies[..]);
@@ -1010,8 +1025,7 @@ impl World {
                 let list = list_cut(a.start)..list_cut(a.end);
                 // SAFETY (every `range` below): the members' block ranges are disjoint, so
                 // are their awake ranges `a`, their list ranges `list`, and `t`.
-                let (first, second) = unsafe { (gathered.0.range(a.clone()), gathered.1.range(a.clone())) };
-                gather_slots(&awake[a.clone()], list_first, list_second, first, second);
+                let (first, second) = (&awake_first[a.clone()], &awake_second[a.clone()]);
                 let in_contact = unsafe { out.0.range(a.clone()) };
                 let [fx, fy, fz, cx, cy, cz] = out.1.each_ref().map(|c| unsafe { c.range(a.clone()) });
                 if simd_kernel {
@@ -1347,14 +1361,6 @@ impl World {
         let power = pairs.plus(&walls);
         self.ledger.normal_damping.push(-power.normal_damping * self.dt);
         self.ledger.tangential.push(-power.tangential * self.dt);
-    }
-}
-
-/// The slots `first[q] = list_first[awake[q]]`, `second[q] = list_second[awake[q]]` of the
-/// awake candidates `awake` (list indices).
-fn gather_slots(awake: &[u32], list_first: &[u32], list_second: &[u32], first: &mut [u32], second: &mut [u32]) {
-    for ((&k, i), j) in awake.iter().zip(first).zip(second) {
-        (*i, *j) = (list_first[k as usize], list_second[k as usize]);
     }
 }
 

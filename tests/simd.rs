@@ -518,8 +518,8 @@ proptest! {
     /// The horizon test's fast paths (AVX2 in the pinned build: gathered travels, a lane mask
     /// and a packing table; with AVX-512 registers where the CPU has them, eight lanes packed
     /// by `vpcompressd`) against its scalar form: the same woken candidates in the same
-    /// order, for lists of every tail length, slots repeated, sums equal to horizons, NaN
-    /// and infinite travels and horizons.
+    /// order with the same slots beside them (the list's), for lists of every tail length,
+    /// slots repeated, sums equal to horizons, NaN and infinite travels and horizons.
     #[test]
     fn horizon_wake_is_the_reference(len in 0usize..70, slots in 1usize..20, seed in any::<u64>()) {
         let mut g = rng(seed);
@@ -534,13 +534,21 @@ proptest! {
         // Frame speeds and a time whose drifts `W t` are of the order of the unit too.
         let time = 2f64.powi(-20) * (uniform(&mut g) * 4.0).floor();
         let speeds: Vec<f32> = (0..len).map(|_| wake_value(&mut g, 1.0) as f32).collect();
-        let mut reference = vec![u32::MAX; len];
-        let expected = horizon::wake_reference(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut reference);
+        let columns = || [(); 3].map(|_| vec![u32::MAX; len]);
+        let mut reference = columns();
+        let [index, first, second] = &mut reference;
+        let expected = horizon::wake_reference(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut horizon::Woken { index, first, second });
+        for (q, &k) in reference[0][..expected].iter().enumerate() {
+            prop_assert_eq!((reference[1][q], reference[2][q]), (pair_i[k as usize], pair_j[k as usize]), "the slots beside woken candidate {}", k);
+        }
         for wide in [false, true] {
-            let mut fast = vec![u32::MAX; len];
-            let count = with_registers(wide, || horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut fast));
+            let mut fast = columns();
+            let [index, first, second] = &mut fast;
+            let count = with_registers(wide, || horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut horizon::Woken { index, first, second }));
             prop_assert_eq!(count, expected);
-            prop_assert_eq!(&fast[..count], &reference[..count]);
+            for (f, r) in fast.iter().zip(&reference) {
+                prop_assert_eq!(&f[..count], &r[..count]);
+            }
         }
     }
 }
@@ -652,8 +660,8 @@ proptest! {
 #[test]
 #[should_panic(expected = "pair list refers to slot 3 of 3 travels")]
 fn horizon_wake_refuses_a_slot_beyond_the_travels() {
-    let mut out = vec![0; 8];
-    horizon::wake_into(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0f32; 8], &[0.0f32; 8], 0.0, &mut out);
+    let mut out = horizon::WokenLists::default();
+    horizon::wake(&[0.0; 3], &[0, 1, 2, 0, 1, 2, 0, 1], &[1, 2, 0, 1, 2, 0, 1, 3], &[1.0f32; 8], &[0.0f32; 8], 0.0, &mut out);
 }
 
 /// Wherever the bad slot is (in a chunk of four or eight, in the tail, a slot that is
@@ -664,7 +672,7 @@ fn horizon_wake_refuses_a_bad_slot_anywhere() {
     let refused = |travels: usize, i: Vec<u32>, j: Vec<u32>| {
         let n = i.len();
         let wake = |wide| {
-            with_registers(wide, || std::panic::catch_unwind(|| horizon::wake_into(&vec![0.0; travels], &i, &j, &vec![1.0f32; n], &vec![0.0f32; n], 0.0, &mut vec![0; n])))
+            with_registers(wide, || std::panic::catch_unwind(|| horizon::wake(&vec![0.0; travels], &i, &j, &vec![1.0f32; n], &vec![0.0f32; n], 0.0, &mut horizon::WokenLists::default())))
                 .err()
                 .and_then(|e| e.downcast_ref::<String>().cloned())
         };

@@ -136,30 +136,61 @@ pub fn horizon(distance2: f64, radius_sum: f64, travel_sum: f64) -> f64 {
     }
 }
 
-/// Writes to `active` every candidate `k` whose horizon has been reached,
-/// `u[i[k]] + u[j[k]] + speeds[k] time ≥ horizons[k]` ([`reach`], `time` from
-/// [`frame_time`]), in list order, and returns their number (`active` is grown to the list
-/// length; entries past the count are unspecified).
-#[inline]
-pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, active: &mut Vec<u32>) -> usize {
-    let n = horizons.len();
-    if active.len() < n {
-        active.resize(n, 0);
-    }
-    wake_into(travel, pair_i, pair_j, horizons, speeds, time, &mut active[..n])
+/// Where the horizon test writes the candidates it wakes, in list order: each one's list
+/// index and its two slots (the pair's `first` and `second` sphere), so that the contact
+/// stage does not read the list again for them. Every slice has at least the length of the
+/// list tested; entries past the count returned are unspecified.
+#[derive(Debug)]
+pub struct Woken<'a> {
+    /// List indices of the woken candidates.
+    pub index: &'a mut [u32],
+    /// Their first slots, `pair_i[index[q]]`.
+    pub first: &'a mut [u32],
+    /// Their second slots, `pair_j[index[q]]`.
+    pub second: &'a mut [u32],
 }
 
-/// [`wake`] into a slice of at least the list's length. With AVX2 (the pinned x86-64-v3
-/// build) four candidates at a time: their travels gathered, the test as a lane mask, and the
-/// woken indices packed by a table and stored four at a time, which is [`wake_reference`]'s
-/// result (the same sums, comparisons and order; `tests/simd.rs` compares the two). Panics
-/// if the list refers to a slot without a travel, as the scalar form's indexing does.
+/// Growable buffers for [`wake`]'s [`Woken`] outputs.
+#[derive(Clone, Debug, Default)]
+pub struct WokenLists {
+    /// List indices of the woken candidates.
+    pub index: Vec<u32>,
+    /// Their first slots.
+    pub first: Vec<u32>,
+    /// Their second slots.
+    pub second: Vec<u32>,
+}
+
+/// Writes to `woken` every candidate `k` whose horizon has been reached,
+/// `u[i[k]] + u[j[k]] + speeds[k] time ≥ horizons[k]` ([`reach`], `time` from
+/// [`frame_time`]), with its slots `i[k]`, `j[k]`, in list order, and returns their number
+/// (the buffers are grown to the list length; entries past the count are unspecified).
 #[inline]
-pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, active: &mut [u32]) -> usize {
+#[allow(clippy::too_many_arguments)]
+pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut WokenLists) -> usize {
+    let n = horizons.len();
+    for column in [&mut woken.index, &mut woken.first, &mut woken.second] {
+        if column.len() < n {
+            column.resize(n, 0);
+        }
+    }
+    let mut out = Woken { index: &mut woken.index[..n], first: &mut woken.first[..n], second: &mut woken.second[..n] };
+    wake_into(travel, pair_i, pair_j, horizons, speeds, time, &mut out)
+}
+
+/// [`wake`] into slices of at least the list's length. With AVX2 (the pinned x86-64-v3
+/// build) four candidates at a time: their travels gathered, the test as a lane mask, and the
+/// woken indices and slots packed by a table and stored four at a time, which is
+/// [`wake_reference`]'s result (the same sums, comparisons and order; `tests/simd.rs`
+/// compares the two). Panics if the list refers to a slot without a travel, as the scalar
+/// form's indexing does.
+#[inline]
+pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> usize {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
         let n = horizons.len();
-        let (pair_i, pair_j, speeds, out) = (&pair_i[..n], &pair_j[..n], &speeds[..n], &mut active[..n]);
+        let (pair_i, pair_j, speeds) = (&pair_i[..n], &pair_j[..n], &speeds[..n]);
+        let mut out = Woken { index: &mut woken.index[..n], first: &mut woken.first[..n], second: &mut woken.second[..n] };
         assert!(n == 0 || !travel.is_empty(), "pair list refers to slot {} of 0 travels", pair_i[0].max(pair_j[0]));
         // The gather takes signed 32-bit slot indices below `travel.len()`.
         if !travel.is_empty() && travel.len() <= i32::MAX as usize {
@@ -168,38 +199,41 @@ pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32
             // slices have length `n`.
             let (full, count, top) = unsafe {
                 if crate::simd::wide_registers() {
-                    wake_avx512(travel, pair_i, pair_j, horizons, speeds, time, out)
+                    wake_avx512(travel, pair_i, pair_j, horizons, speeds, time, &mut out)
                 } else {
-                    wake_avx2(travel, pair_i, pair_j, horizons, speeds, time, out)
+                    wake_avx2(travel, pair_i, pair_j, horizons, speeds, time, &mut out)
                 }
             };
             let top = pair_i[full..].iter().chain(&pair_j[full..]).fold(top, |m, &s| m.max(s));
             assert!((top as usize) < travel.len(), "pair list refers to slot {top} of {} travels", travel.len());
-            return count + wake_reference_from(full, count, travel, pair_i, pair_j, horizons, speeds, time, out);
+            return count + wake_reference_from(full, count, travel, pair_i, pair_j, horizons, speeds, time, &mut out);
         }
     }
-    wake_reference(travel, pair_i, pair_j, horizons, speeds, time, active)
+    wake_reference(travel, pair_i, pair_j, horizons, speeds, time, woken)
 }
 
 /// The scalar form of [`wake_into`], one candidate at a time (the oracle of its tests).
 #[inline]
-pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, active: &mut [u32]) -> usize {
+pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> usize {
     let n = horizons.len();
-    let (pair_i, pair_j, speeds, out) = (&pair_i[..n], &pair_j[..n], &speeds[..n], &mut active[..n]);
-    wake_reference_from(0, 0, travel, pair_i, pair_j, horizons, speeds, time, out)
+    let (pair_i, pair_j, speeds) = (&pair_i[..n], &pair_j[..n], &speeds[..n]);
+    let mut out = Woken { index: &mut woken.index[..n], first: &mut woken.first[..n], second: &mut woken.second[..n] };
+    wake_reference_from(0, 0, travel, pair_i, pair_j, horizons, speeds, time, &mut out)
 }
 
 /// [`wake_reference`] from candidate `first` on, with `start` candidates before it already
-/// in `out`; returns the number it adds.
+/// in `woken`; returns the number it adds.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, out: &mut [u32]) -> usize {
+fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> usize {
     let n = horizons.len();
     let mut count = start;
+    let (out, out_i, out_j) = (&mut *woken.index, &mut *woken.first, &mut *woken.second);
     for k in first..n {
         let sum = reach(travel[pair_i[k] as usize], travel[pair_j[k] as usize], f64::from(speeds[k]), time);
         // Branch-free compaction: which candidates wake is not predictable.
         out[count] = k as u32;
+        (out_i[count], out_j[count]) = (pair_i[k], pair_j[k]);
         count += usize::from(sum >= f64::from(horizons[k]));
     }
     count - start
@@ -227,20 +261,20 @@ const PACKED_LANES: [[u32; 4]; 16] = {
 /// The candidates `0 .. 4⌊n/4⌋` of [`wake_into`] four at a time: returns where it stopped,
 /// how many woke and the largest slot of those candidates. Per lane
 /// `fl(fl(u_i + u_j) + fl(W t)) ≥ h` as in [`wake_reference`] (an ordered comparison: false
-/// for NaN, as Rust's `>=`); the woken candidates' indices are packed to the front of a vector
-/// and all four lanes stored at `out[count..]` (`count ≤ k`, so in bounds; the lanes past the
-/// woken ones are overwritten later or lie past the count). The slots are clamped to the last
+/// for NaN, as Rust's `>=`); the woken candidates' indices and slots are packed to the front
+/// of a vector each and all four lanes stored at `count..` of `woken`'s columns (`count ≤ k`,
+/// so in bounds; the lanes past the woken ones are overwritten later or lie past the count). The slots are clamped to the last
 /// travel before the gathers, so nothing is read out of bounds whatever the list holds; the
 /// results are [`wake_reference`]'s only if the largest slot returned is a travel's, which the
 /// caller checks (in the same pass as the test: no separate pass over the list).
 ///
 /// # Safety
-/// AVX2 must be available, `1 ≤ travel.len() ≤ i32::MAX`, and `pair_i`, `pair_j`, `speeds`,
-/// `out` must have the length of `horizons`.
+/// AVX2 must be available, `1 ≤ travel.len() ≤ i32::MAX`, and `pair_i`, `pair_j`, `speeds`
+/// and the three columns of `woken` must have the length of `horizons`.
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline]
 #[allow(clippy::too_many_arguments)]
-unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, out: &mut [u32]) -> (usize, usize, u32) {
+unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> (usize, usize, u32) {
     use core::arch::x86_64::*;
     let n = horizons.len();
     let full = n - n % 4;
@@ -255,15 +289,19 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
         unsafe {
             let (i, j) = (_mm_loadu_si128(pair_i.as_ptr().add(k).cast()), _mm_loadu_si128(pair_j.as_ptr().add(k).cast()));
             top = _mm_max_epu32(top, _mm_max_epu32(i, j));
-            let (i, j) = (_mm_min_epu32(i, last), _mm_min_epu32(j, last));
-            let travels = _mm256_add_pd(_mm256_i32gather_pd::<8>(base, i), _mm256_i32gather_pd::<8>(base, j));
+            let (ci, cj) = (_mm_min_epu32(i, last), _mm_min_epu32(j, last));
+            let travels = _mm256_add_pd(_mm256_i32gather_pd::<8>(base, ci), _mm256_i32gather_pd::<8>(base, cj));
             let speed = _mm256_cvtps_pd(_mm_loadu_ps(speeds.as_ptr().add(k)));
             let sum = _mm256_add_pd(travels, _mm256_mul_pd(speed, time));
             let reached = _mm256_cmp_pd::<_CMP_GE_OQ>(sum, _mm256_cvtps_pd(_mm_loadu_ps(horizons.as_ptr().add(k))));
             let mask = _mm256_movemask_pd(reached) as usize;
             let lanes = _mm_loadu_si128(PACKED_LANES[mask].as_ptr().cast());
-            let woken = _mm_add_epi32(lanes, _mm_set1_epi32(k as i32));
-            _mm_storeu_si128(out.as_mut_ptr().add(count).cast(), woken);
+            let index = _mm_add_epi32(lanes, _mm_set1_epi32(k as i32));
+            _mm_storeu_si128(woken.index.as_mut_ptr().add(count).cast(), index);
+            // The same packing of the slots: `vpermilps` picks lane `lanes[l]` into lane `l`.
+            let packed = |v: __m128i| _mm_castps_si128(_mm_permutevar_ps(_mm_castsi128_ps(v), lanes));
+            _mm_storeu_si128(woken.first.as_mut_ptr().add(count).cast(), packed(i));
+            _mm_storeu_si128(woken.second.as_mut_ptr().add(count).cast(), packed(j));
             count += mask.count_ones() as usize;
         }
     }
@@ -274,7 +312,7 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
 
 /// [`wake_avx2`] eight candidates at a time with AVX-512: the same sums and comparison per
 /// lane, so the same woken candidates; the mask comes out of the comparison as bits and
-/// the woken indices are packed by `vpcompressd` instead of a table. Taken where
+/// the woken indices and slots are packed by `vpcompressd` instead of a table. Taken where
 /// [`crate::simd::wide_registers`] finds AVX-512F and AVX-512VL at run time (the default
 /// x86-64-v3 build included).
 ///
@@ -283,7 +321,7 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[target_feature(enable = "avx512f,avx512vl")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, out: &mut [u32]) -> (usize, usize, u32) {
+unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> (usize, usize, u32) {
     use core::arch::x86_64::*;
     let n = horizons.len();
     let full = n - n % 8;
@@ -298,13 +336,15 @@ unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: 
         unsafe {
             let (i, j) = (_mm256_loadu_si256(pair_i.as_ptr().add(k).cast()), _mm256_loadu_si256(pair_j.as_ptr().add(k).cast()));
             top = _mm256_max_epu32(top, _mm256_max_epu32(i, j));
-            let (i, j) = (_mm256_min_epu32(i, last), _mm256_min_epu32(j, last));
-            let travels = _mm512_add_pd(_mm512_i32gather_pd::<8>(i, base), _mm512_i32gather_pd::<8>(j, base));
+            let (ci, cj) = (_mm256_min_epu32(i, last), _mm256_min_epu32(j, last));
+            let travels = _mm512_add_pd(_mm512_i32gather_pd::<8>(ci, base), _mm512_i32gather_pd::<8>(cj, base));
             let speed = _mm512_cvtps_pd(_mm256_loadu_ps(speeds.as_ptr().add(k)));
             let sum = _mm512_add_pd(travels, _mm512_mul_pd(speed, time));
             let reached = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(sum, _mm512_cvtps_pd(_mm256_loadu_ps(horizons.as_ptr().add(k))));
-            let woken = _mm256_maskz_compress_epi32(reached, _mm256_add_epi32(lanes, _mm256_set1_epi32(k as i32)));
-            _mm256_storeu_si256(out.as_mut_ptr().add(count).cast(), woken);
+            let index = _mm256_maskz_compress_epi32(reached, _mm256_add_epi32(lanes, _mm256_set1_epi32(k as i32)));
+            _mm256_storeu_si256(woken.index.as_mut_ptr().add(count).cast(), index);
+            _mm256_storeu_si256(woken.first.as_mut_ptr().add(count).cast(), _mm256_maskz_compress_epi32(reached, i));
+            _mm256_storeu_si256(woken.second.as_mut_ptr().add(count).cast(), _mm256_maskz_compress_epi32(reached, j));
             count += reached.count_ones() as usize;
         }
     }
