@@ -935,9 +935,9 @@ impl World {
         let frames = Frames { speeds: &self.frame_speeds, time: horizon::frame_time(self.steps_since_build, self.dt) };
         // Which candidates wake (only those whose horizon has been reached can touch:
         // `granula_kernels::horizon`; the others keep zero force and a zero spring), per
-        // chunk of the list.
-        // The test writes each woken candidate's slots beside its list index, while the list's
-        // slots are in registers: the contact stage does not read the list again for them.
+        // chunk of the list. The test writes each woken candidate's slots beside its list
+        // index, while the list's slots are in registers: the contact stage does not read the
+        // list again for them.
         let chunks = len.div_ceil(CHUNK);
         for column in [&mut self.awake, &mut self.woken_first, &mut self.woken_second] {
             if column.len() < len {
@@ -947,7 +947,7 @@ impl World {
         self.chunk_counts.clear();
         self.chunk_counts.resize(chunks, 0);
         {
-            let (awake, awake_first, awake_second) = (Disjoint::new(&mut self.awake[..len]), Disjoint::new(&mut self.woken_first[..len]), Disjoint::new(&mut self.woken_second[..len]));
+            let (awake, woken_first, woken_second) = (Disjoint::new(&mut self.awake[..len]), Disjoint::new(&mut self.woken_first[..len]), Disjoint::new(&mut self.woken_second[..len]));
             let counts = Disjoint::new(&mut self.chunk_counts);
             let (pairs, travel, horizons) = (&self.pairs, &self.travel, &self.horizons);
             let use_horizons = self.options.horizons;
@@ -957,7 +957,7 @@ impl World {
                 let counts = unsafe { counts.range(mine.clone()) };
                 for (c, count) in mine.zip(counts) {
                     let r = c * CHUNK..((c + 1) * CHUNK).min(len);
-                    let mut out = unsafe { horizon::Woken { index: awake.range(r.clone()), first: awake_first.range(r.clone()), second: awake_second.range(r.clone()) } };
+                    let mut out = unsafe { horizon::Woken { index: awake.range(r.clone()), first: woken_first.range(r.clone()), second: woken_second.range(r.clone()) } };
                     let (list_first, list_second) = (&pairs.first[r.clone()], &pairs.second[r.clone()]);
                     *count = if use_horizons {
                         horizon::wake_into(travel, list_first, list_second, &horizons[r.clone()], &frames.speeds[r.clone()], frames.time, &mut out)
