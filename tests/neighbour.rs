@@ -127,7 +127,8 @@ fn trajectory(scene: &Scene, options: WorldOptions) -> (Vec<[f64; 9]>, Vec<[f64;
     (state, forces, w)
 }
 
-fn bits(v: &[[f64; 3]]) -> Vec<u64> {
+/// The bits of every component, in order (states of nine, forces of three components).
+fn bits<const N: usize>(v: &[[f64; N]]) -> Vec<u64> {
     v.iter().flatten().map(|x| x.to_bits()).collect()
 }
 
@@ -152,12 +153,11 @@ fn skin_list_matches_every_step_search_bitwise() {
     let reference = WorldOptions { neighbours: NeighbourMode::Reference, resort, ..WorldOptions::default() };
     let (state_r, forces_r, _) = trajectory(&scene, reference);
     assert_eq!(bits(&forces_v), bits(&forces_r), "wall-force histories differ");
-    let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
-    assert_eq!(flat(&state_v), flat(&state_r), "final states differ");
+    assert_eq!(bits(&state_v), bits(&state_r), "final states differ");
 
     let broken = WorldOptions { skip_skin_check: true, ..verlet };
     let (state_b, forces_b, _) = trajectory(&scene, broken);
-    assert!(flat(&state_b) != flat(&state_r) && bits(&forces_b) != bits(&forces_r), "a stale list must be detected");
+    assert!(bits(&state_b) != bits(&state_r) && bits(&forces_b) != bits(&forces_r), "a stale list must be detected");
 }
 
 /// Splits a pair force into its normal and tangential parts along the pair's normal.
@@ -330,8 +330,7 @@ fn simd_kernel_trajectory_matches_reference_bitwise() {
     assert!(w.contacts().0 > 100, "the impact must create many contacts");
     let (state_r, forces_r, _) = trajectory(&scene, WorldOptions { kernel: Kernel::Reference, ..WorldOptions::default() });
     assert_eq!(bits(&forces_s), bits(&forces_r), "wall-force histories differ");
-    let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
-    assert_eq!(flat(&state_s), flat(&state_r), "final states differ");
+    assert_eq!(bits(&state_s), bits(&state_r), "final states differ");
 }
 
 /// A loose cloud (neighbour gaps about two skins) thrown as a whole at 160 m/s with random
@@ -353,15 +352,14 @@ fn list_frame_rebuilds_for_relative_motion_only() {
     let stats = w.list_stats();
     let (state_r, _, reference) = trajectory(&scene, WorldOptions { neighbours: NeighbourMode::Reference, ..WorldOptions::default() });
     assert!(reference.contacts().0 > 100, "the cloud must collide ({} contacts at the end)", reference.contacts().0);
-    let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
-    assert!(flat(&state_v) == flat(&state_r), "final states differ");
+    assert!(bits(&state_v) == bits(&state_r), "final states differ");
     // In the frame: Σ max |v − V| Δt ≤ 40 √3 m/s · 30 µs ≈ 2.1 mm, one build per s/2 = 50 µm;
     // without it Σ v_max Δt ≈ 200 m/s · 30 µs = 6 mm would need about 120.
     assert!((10..=60).contains(&stats.builds), "builds {} (frame {:?})", stats.builds, stats.frame);
     assert!((stats.frame[2] - 160.0).abs() < 40.0, "frame {:?}", stats.frame);
     let broken = WorldOptions { skip_skin_check: true, ..WorldOptions::default() };
     let (state_b, _, _) = trajectory(&scene, broken);
-    assert!(flat(&state_b) != flat(&state_r), "a stale list must be detected");
+    assert!(bits(&state_b) != bits(&state_r), "a stale list must be detected");
 }
 
 /// Balls flying together at 100 m/s onto a fixed plane 0.3 mm away (three skins): they do not
@@ -383,6 +381,5 @@ fn walls_rebuild_the_list_of_spheres_at_rest_in_its_frame() {
     assert!(state_v.iter().any(|s| s[5] > 0.0), "some ball must bounce off the floor");
     let (state_r, forces_r, _) = trajectory(&scene, WorldOptions { neighbours: NeighbourMode::Reference, ..WorldOptions::default() });
     assert!(bits(&forces_v) == bits(&forces_r), "wall-force histories differ");
-    let flat = |s: &[[f64; 9]]| -> Vec<u64> { s.iter().flatten().map(|x| x.to_bits()).collect() };
-    assert!(flat(&state_v) == flat(&state_r), "final states differ");
+    assert!(bits(&state_v) == bits(&state_r), "final states differ");
 }
