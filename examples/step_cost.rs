@@ -4,8 +4,10 @@
 //! and the mean window are printed per step, with the candidates evaluated and the contacts.
 //! Compare two builds by running them alternately and comparing the best windows.
 //!
-//! `cargo run --release --example step_cost -- [threads] [steps per window] [warm steps] [dt] [lanes]`
-//! (defaults 1, 200, 100, 1e-8, 4; lanes of 8 are AVX-512 vectors in an x86-64-v4 build).
+//! `cargo run --release --example step_cost -- [threads] [steps per window] [warm steps] [dt] [lanes] [registers]`
+//! (defaults 1, 200, 100, 1e-8, 4, auto; lanes of 8 are AVX-512 vectors in an x86-64-v4 build;
+//! registers `avx2` keeps the contact stage and the horizon test off their AVX-512 copies on a
+//! CPU that has AVX-512, `granula_kernels::simd::allow_wide_registers`: the same results).
 //! Each window also shows its µs per step in the phases pair forces, accumulation,
 //! integration and list (`World::phase_seconds`). `-- 1 2000 0` covers the whole 200 µs run
 //! (20 000 steps); `-- 1 200 100` is the dense start, `-- 1 200 12000` the late, scattered
@@ -26,6 +28,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some("8") => Width::X8,
         Some(other) => return Err(format!("lanes must be 4 or 8, not {other}").into()),
     };
+    match arg(6).as_deref() {
+        None | Some("auto") => {}
+        Some("avx2") => granula_kernels::simd::allow_wide_registers(false),
+        Some(other) => return Err(format!("registers must be auto or avx2, not {other}").into()),
+    }
     let (scene, _) = scene(&ImpactOptions { dt: Some(dt), ..ImpactOptions::default() })?;
     let mut world = World::with_options(&scene, WorldOptions { threads, lanes, energy_ledger: false, ..WorldOptions::default() });
     for _ in 0..warm {
