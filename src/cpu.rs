@@ -29,6 +29,33 @@ pub fn contact_registers() -> &'static str {
     }
 }
 
+/// The CPU the timings come from, as Linux names it (`/proc/cpuinfo`'s first processor:
+/// model name, vendor, family and model, e.g. `AMD EPYC (AuthenticAMD, family 25, model
+/// 17)`), or `unknown` where that file is not there. Printed beside every timing, because the
+/// ratios against other codes depend on it (README, "The impact benchmark against the paper
+/// and LIGGGHTS": 6.2–6.4× on one host, 8.8–10.9× on another).
+pub fn model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|text| model_from_cpuinfo(&text)).unwrap_or_else(|| "unknown".into())
+}
+
+/// [`model`] from the text of a `/proc/cpuinfo`; `None` without a `model name` line in its
+/// first processor's block.
+pub fn model_from_cpuinfo(text: &str) -> Option<String> {
+    let first = text.split("\n\n").next()?;
+    let field = |key: &str| {
+        first.lines().find_map(|line| {
+            let (k, v) = line.split_once(':')?;
+            (k.trim() == key).then(|| v.trim().to_string())
+        })
+    };
+    let name = field("model name")?;
+    let detail: Vec<String> = [("vendor_id", ""), ("cpu family", "family "), ("model", "model ")]
+        .iter()
+        .filter_map(|&(key, label)| field(key).map(|v| format!("{label}{v}")))
+        .collect();
+    Some(if detail.is_empty() { name } else { format!("{name} ({})", detail.join(", ")) })
+}
+
 /// `Err` with the fix when this CPU lacks an instruction set the binary was compiled for.
 pub fn check() -> Result<(), String> {
     #[cfg(target_arch = "x86_64")]

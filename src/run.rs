@@ -237,6 +237,7 @@ impl RunJob<'_> {
                 "status": "finished",
                 "instruction_set": crate::cpu::compiled_level(),
                 "contact_registers": crate::cpu::contact_registers(),
+                "cpu": crate::cpu::model(),
                 "kernel": format!("{:?}", options.kernel).to_lowercase(),
                 "particles": n,
                 "steps": summary.steps,

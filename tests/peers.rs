@@ -463,3 +463,15 @@ fn process_times_from_proc_stat() {
     // This process's children so far: a number.
     assert!(liggghts::children_cpu_seconds().is_some_and(|s| s >= 0.0));
 }
+
+/// The CPU printed beside the peer timings: model name with vendor, family and model from the
+/// first processor's block of a `/proc/cpuinfo`; nothing without a model name.
+#[test]
+fn cpu_model_from_cpuinfo() {
+    let two = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 17\nmodel name\t: AMD EPYC\nflags\t\t: fpu avx2\n\n\
+               processor\t: 1\nvendor_id\t: GenuineIntel\nmodel name\t: Other\n";
+    assert_eq!(granula::cpu::model_from_cpuinfo(two).as_deref(), Some("AMD EPYC (AuthenticAMD, family 25, model 17)"));
+    assert_eq!(granula::cpu::model_from_cpuinfo("model name : Some CPU\n").as_deref(), Some("Some CPU"));
+    assert_eq!(granula::cpu::model_from_cpuinfo("processor : 0\nvendor_id : X\n\nmodel name : later\n"), None);
+    assert!(!granula::cpu::model().is_empty());
+}

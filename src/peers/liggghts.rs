@@ -664,6 +664,8 @@ pub struct Comparison {
     /// time of the loop and of the contact stage on a machine shared with other jobs):
     /// `(whole-run ratio, contact-stage ratio)`, LIGGGHTS / granula.
     pub cpu_scaled_ratios: Option<(f64, f64)>,
+    /// The CPU both ran on ([`crate::cpu::model`]).
+    pub cpu: String,
 }
 
 /// Compares a granula run with the LIGGGHTS case run in `case_dir`.
@@ -693,6 +695,7 @@ pub fn compare(g: &GranulaRun, axis: Vec3, case_dir: &Path) -> Result<Comparison
         wall_ratio: timing.loop_time / g.wall_seconds,
         pair_ratio: timing.pair / gp,
         granula_process: g.process,
+        cpu: crate::cpu::model(),
         cpu_scaled_ratios: match (process, g.process) {
             (Some(l), Some(gr)) if l.cpu.is_finite() && gr.wall.is_finite() && l.wall > 0.0 && gr.wall > 0.0 => {
                 let (sl, sg) = ((l.cpu / l.wall).min(1.0), (gr.cpu / gr.wall).min(1.0));
@@ -743,7 +746,7 @@ pub fn print_comparison(c: &Comparison) -> String {
         c.first_contact_steps.0.map_or("none".into(), |s| s.to_string())
     );
     let lt = &c.liggghts_timing;
-    let _ = writeln!(w, "wall clock, one core each ({} steps, {} balls)", lt.steps, lt.atoms);
+    let _ = writeln!(w, "wall clock, one core each ({} steps, {} balls) on {}", lt.steps, lt.atoms, c.cpu);
     let _ = writeln!(
         w,
         "  LIGGGHTS: Loop time {:.2} s (Pair {:.2}, Neigh {:.2}, Comm {:.2}, Output {:.2}, Modify {:.2}, Other {:.2}){}",
