@@ -29,6 +29,16 @@ pub fn contact_registers() -> &'static str {
     }
 }
 
+/// How the horizon test reads the travels (`granula_kernels::horizon::hardware_gathers`:
+/// one load per lane on AMD's CPUs, where gathers are slow; the same results).
+pub fn horizon_travel_reads() -> &'static str {
+    if granula_kernels::horizon::hardware_gathers() {
+        "hardware gathers"
+    } else {
+        "one load per lane"
+    }
+}
+
 /// The CPU the timings come from, as Linux names it (`/proc/cpuinfo`'s first processor:
 /// model name, vendor, family and model, e.g. `AMD EPYC (AuthenticAMD, family 25, model
 /// 17)`), or `unknown` where that file is not there. Printed beside every timing, because the

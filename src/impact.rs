@@ -652,6 +652,7 @@ impl BenchmarkJob<'_> {
             "instruction_set": crate::cpu::compiled_level(),
             "contact_registers": crate::cpu::contact_registers(),
             "cpu": crate::cpu::model(),
+            "horizon_travel_reads": crate::cpu::horizon_travel_reads(),
             "kernel": format!("{:?}", world.kernel).to_lowercase(),
             "kernel_variant": granula_kernels::simd::Variant::for_laws(&crate::world::law_table(scene)).to_string(),
             "lanes": format!("{:?}", world.lanes).to_lowercase(),

@@ -238,6 +238,7 @@ impl RunJob<'_> {
                 "instruction_set": crate::cpu::compiled_level(),
                 "contact_registers": crate::cpu::contact_registers(),
                 "cpu": crate::cpu::model(),
+                "horizon_travel_reads": crate::cpu::horizon_travel_reads(),
                 "kernel": format!("{:?}", options.kernel).to_lowercase(),
                 "particles": n,
                 "steps": summary.steps,

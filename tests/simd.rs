@@ -43,8 +43,8 @@
 //! * `underflowing_contact`: the `k_t = 0` guard; `frictionless_underflowing_tangential_force`:
 //!   with μ = 0 a contact whose `|F_t|²` underflows keeps its tangential force and torque;
 //!   `scratch_is_reusable`: one scratch for lists of changing length;
-//!   `horizon_wake_is_the_reference`: the horizon test's fast path (`horizon::wake_into`)
-//!   against its scalar form (`horizon::wake_reference`), NaN and ties included, and
+//!   `horizon_wake_is_the_reference`: the horizon test's fast path (`horizon::wake_into`,
+//!   in AVX2 and AVX-512 registers, travels gathered or loaded lane by lane) against its scalar form (`horizon::wake_reference`), NaN and ties included, and
 //!   `horizon_wake_refuses_a_bad_slot_anywhere`: a slot without a travel refused wherever it is;
 //!   `one_pass_half_steps_are_the_column_passes`: the world's one-pass half-steps against
 //!   the column passes, bitwise; `variant_choice` and
@@ -515,9 +515,9 @@ fn wake_value(g: &mut Rng, unit: f64) -> f64 {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
-    /// The horizon test's fast paths (AVX2 in the pinned build: gathered travels, a lane mask
-    /// and a packing table; with AVX-512 registers where the CPU has them, eight lanes packed
-    /// by `vpcompressd`) against its scalar form: the same woken candidates in the same
+    /// The horizon test's fast paths (AVX2 in the pinned build: the travels gathered or
+    /// loaded lane by lane, a lane mask and a packing table; with AVX-512 registers where the
+    /// CPU has them, eight lanes packed by `vpcompressd`) against its scalar form: the same woken candidates in the same
     /// order with the same slots beside them (the list's), for lists of every tail length,
     /// slots repeated, sums equal to horizons, NaN and infinite travels and horizons.
     #[test]
@@ -541,13 +541,13 @@ proptest! {
         for (q, &k) in reference[0][..expected].iter().enumerate() {
             prop_assert_eq!((reference[1][q], reference[2][q]), (pair_i[k as usize], pair_j[k as usize]), "the slots beside woken candidate {}", k);
         }
-        for wide in [false, true] {
+        for (wide, gathers) in WAKE_FORMS {
             let mut fast = columns();
             let [index, first, second] = &mut fast;
-            let count = with_registers(wide, || horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut horizon::Woken { index, first, second }));
-            prop_assert_eq!(count, expected);
+            let count = with_wake_form(wide, gathers, || horizon::wake_into(&travel, &pair_i, &pair_j, &horizons, &speeds, time, &mut horizon::Woken { index, first, second }));
+            prop_assert_eq!(count, expected, "AVX-512 {}, hardware gathers {}", wide, gathers);
             for (f, r) in fast.iter().zip(&reference) {
-                prop_assert_eq!(&f[..count], &r[..count]);
+                prop_assert_eq!(&f[..count], &r[..count], "AVX-512 {}, hardware gathers {}", wide, gathers);
             }
         }
     }
@@ -671,14 +671,16 @@ fn horizon_wake_refuses_a_slot_beyond_the_travels() {
 fn horizon_wake_refuses_a_bad_slot_anywhere() {
     let refused = |travels: usize, i: Vec<u32>, j: Vec<u32>| {
         let n = i.len();
-        let wake = |wide| {
-            with_registers(wide, || std::panic::catch_unwind(|| horizon::wake(&vec![0.0; travels], &i, &j, &vec![1.0f32; n], &vec![0.0f32; n], 0.0, &mut horizon::WokenLists::default())))
+        let wake = |(wide, gathers)| {
+            with_wake_form(wide, gathers, || std::panic::catch_unwind(|| horizon::wake(&vec![0.0; travels], &i, &j, &vec![1.0f32; n], &vec![0.0f32; n], 0.0, &mut horizon::WokenLists::default())))
                 .err()
                 .and_then(|e| e.downcast_ref::<String>().cloned())
         };
-        let (narrow, wide) = (wake(false), wake(true));
-        assert_eq!(narrow, wide, "the two paths refuse differently");
-        narrow
+        let [first, rest @ ..] = WAKE_FORMS.map(wake);
+        for other in rest {
+            assert_eq!(first, other, "two forms of the test refuse differently");
+        }
+        first
     };
     let ok: Vec<u32> = (0..19).map(|k| k % 3).collect();
     assert_eq!(refused(3, ok.clone(), ok.clone()), None);
@@ -978,6 +980,22 @@ fn with_registers<T>(wide: bool, f: impl FnOnce() -> T) -> T {
     let result = f();
     simd::allow_wide_registers(true);
     result
+}
+
+/// The forms of the horizon test's fast path: AVX-512 registers allowed or not, hardware
+/// gathers of the travels allowed or not (`horizon::allow_hardware_gathers`; on an AMD CPU
+/// both settings take the loads, elsewhere the second one does).
+const WAKE_FORMS: [(bool, bool); 4] = [(false, false), (false, true), (true, false), (true, true)];
+
+/// `f` with the AVX-512 copies allowed or forbidden and hardware gathers in the horizon test
+/// allowed or forbidden, both allowed again after it, under [`REGISTERS`].
+fn with_wake_form<T>(wide: bool, gathers: bool, f: impl FnOnce() -> T) -> T {
+    with_registers(wide, || {
+        horizon::allow_hardware_gathers(gathers);
+        let result = f();
+        horizon::allow_hardware_gathers(true);
+        result
+    })
 }
 
 /// [`lockstep`] for steel with μ = 0 (damped: the sliding springs hold `−c_t v_t/k_t`), with

@@ -18,6 +18,8 @@
 //! every ball that has not been accelerated since: a packing thrown as a whole where it is
 //! undisturbed, and balls flying off together after an impact (`W ≈ 0` between them).
 
+use core::sync::atomic::{AtomicBool, Ordering};
+
 /// Relative rounding allowance of the horizon: `margin = HORIZON_MARGIN (R_i + R_j)` plus
 /// [`TRAVEL_ROUNDING`] of the travels. It dominates the rounding of the gap (a few ulp of
 /// `|r|`) and of the sums of travels by many orders of magnitude.
@@ -178,8 +180,53 @@ pub fn wake(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], sp
     wake_into(travel, pair_i, pair_j, horizons, speeds, time, &mut out)
 }
 
+/// Whether the horizon test may read the travels with hardware gathers (the default).
+static HARDWARE_GATHERS_ALLOWED: AtomicBool = AtomicBool::new(true);
+
+/// Whether the fast forms of [`wake_into`] read a candidate's two travels with the CPU's
+/// gather instructions (`vgatherdpd`) or with one load per lane: gathers unless the CPU is
+/// AMD's (or Hygon's, the same design), or [`allow_hardware_gathers`] forbade them. On an AMD
+/// EPYC of family 25 (Zen 4) the loads took 19 % less time with AVX-512 and 24 % less with
+/// AVX2 where the travels and the list come from beyond L2, as they do in a step (medians of
+/// 400 interleaved rounds per form, caches flushed by 4 MB of writes before each; the same
+/// time where both are in L1 and L2); the run's profile there had the gathers' completion as
+/// the test's hottest instructions. On the host of the earlier measurements the two were not
+/// compared, so other vendors keep the gathers. Both forms read the same values, so the
+/// woken candidates are the same; only speed differs.
+#[inline]
+pub fn hardware_gathers() -> bool {
+    HARDWARE_GATHERS_ALLOWED.load(Ordering::Relaxed) && !gathers_are_slow()
+}
+
+/// Allows (the default) or forbids hardware gathers in the horizon test for the whole
+/// process ([`hardware_gathers`]): for measuring one form against the other and for testing
+/// that both give the same results.
+pub fn allow_hardware_gathers(allowed: bool) {
+    HARDWARE_GATHERS_ALLOWED.store(allowed, Ordering::Relaxed);
+}
+
+/// Whether the CPU's vendor (CPUID leaf 0) is AMD or Hygon; asked once.
+fn gathers_are_slow() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static SLOW: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        *SLOW.get_or_init(|| {
+            // SAFETY: CPUID leaf 0 exists on every x86-64 CPU.
+            #[allow(unused_unsafe)]
+            let leaf = unsafe { core::arch::x86_64::__cpuid(0) };
+            let vendor: Vec<u8> = [leaf.ebx, leaf.edx, leaf.ecx].iter().flat_map(|r| r.to_le_bytes()).collect();
+            vendor == b"AuthenticAMD" || vendor == b"HygonGenuine"
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// [`wake`] into slices of at least the list's length. With AVX2 (the pinned x86-64-v3
-/// build) four candidates at a time: their travels gathered, the test as a lane mask, and the
+/// build) four candidates at a time: their travels read (gathered or loaded lane by lane:
+/// [`hardware_gathers`]), the test as a lane mask, and the
 /// woken indices and slots packed by a table and stored four at a time, which is
 /// [`wake_reference`]'s result (the same sums, comparisons and order; `tests/simd.rs`
 /// compares the two). Panics if the list refers to a slot without a travel, as the scalar
@@ -198,10 +245,11 @@ pub fn wake_into(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32
             // `wide_registers` says so; `travel` is not empty and its length fits an i32; the
             // slices have length `n`.
             let (full, count, top) = unsafe {
-                if crate::simd::wide_registers() {
-                    wake_avx512(travel, pair_i, pair_j, horizons, speeds, time, &mut out)
-                } else {
-                    wake_avx2(travel, pair_i, pair_j, horizons, speeds, time, &mut out)
+                match (crate::simd::wide_registers(), hardware_gathers()) {
+                    (true, true) => wake_avx512::<true>(travel, pair_i, pair_j, horizons, speeds, time, &mut out),
+                    (true, false) => wake_avx512::<false>(travel, pair_i, pair_j, horizons, speeds, time, &mut out),
+                    (false, true) => wake_avx2::<true>(travel, pair_i, pair_j, horizons, speeds, time, &mut out),
+                    (false, false) => wake_avx2::<false>(travel, pair_i, pair_j, horizons, speeds, time, &mut out),
                 }
             };
             let top = pair_i[full..].iter().chain(&pair_j[full..]).fold(top, |m, &s| m.max(s));
@@ -263,8 +311,10 @@ const PACKED_LANES: [[u32; 4]; 16] = {
 /// `fl(fl(u_i + u_j) + fl(W t)) ≥ h` as in [`wake_reference`] (an ordered comparison: false
 /// for NaN, as Rust's `>=`); the woken candidates' indices and slots are packed to the front
 /// of a vector each and all four lanes stored at `count..` of `woken`'s columns (`count ≤ k`,
-/// so in bounds; the lanes past the woken ones are overwritten later or lie past the count). The slots are clamped to the last
-/// travel before the gathers, so nothing is read out of bounds whatever the list holds; the
+/// so in bounds; the lanes past the woken ones are overwritten later or lie past the count).
+/// The travels are read with two hardware gathers where `GATHER`, else with one load per
+/// lane (the same values). The slots are clamped to the last travel before either, so
+/// nothing is read out of bounds whatever the list holds; the
 /// results are [`wake_reference`]'s only if the largest slot returned is a travel's, which the
 /// caller checks (in the same pass as the test: no separate pass over the list).
 ///
@@ -274,7 +324,7 @@ const PACKED_LANES: [[u32; 4]; 16] = {
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline]
 #[allow(clippy::too_many_arguments)]
-unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> (usize, usize, u32) {
+unsafe fn wake_avx2<const GATHER: bool>(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> (usize, usize, u32) {
     use core::arch::x86_64::*;
     let n = horizons.len();
     let full = n - n % 4;
@@ -284,13 +334,21 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
     let (time, last, mut top) = unsafe { (_mm256_set1_pd(time), _mm_set1_epi32((travel.len() - 1) as i32), _mm_setzero_si128()) };
     for k in (0..full).step_by(4) {
         // SAFETY (every intrinsic below): `k + 4 ≤ n` for the loads and `count + 4 ≤ k + 4 ≤ n`
-        // for the store; the gathered slots are clamped to `travel.len() − 1`, which fits an
+        // for the store; the slots read are clamped to `travel.len() − 1`, which fits an
         // i32 (the caller's contract).
         unsafe {
             let (i, j) = (_mm_loadu_si128(pair_i.as_ptr().add(k).cast()), _mm_loadu_si128(pair_j.as_ptr().add(k).cast()));
             top = _mm_max_epu32(top, _mm_max_epu32(i, j));
             let (ci, cj) = (_mm_min_epu32(i, last), _mm_min_epu32(j, last));
-            let travels = _mm256_add_pd(_mm256_i32gather_pd::<8>(base, ci), _mm256_i32gather_pd::<8>(base, cj));
+            let travels = if GATHER {
+                _mm256_add_pd(_mm256_i32gather_pd::<8>(base, ci), _mm256_i32gather_pd::<8>(base, cj))
+            } else {
+                let load = |c: __m128i| {
+                    let s: [u32; 4] = core::mem::transmute(c);
+                    _mm256_setr_pd(*base.add(s[0] as usize), *base.add(s[1] as usize), *base.add(s[2] as usize), *base.add(s[3] as usize))
+                };
+                _mm256_add_pd(load(ci), load(cj))
+            };
             let speed = _mm256_cvtps_pd(_mm_loadu_ps(speeds.as_ptr().add(k)));
             let sum = _mm256_add_pd(travels, _mm256_mul_pd(speed, time));
             let reached = _mm256_cmp_pd::<_CMP_GE_OQ>(sum, _mm256_cvtps_pd(_mm_loadu_ps(horizons.as_ptr().add(k))));
@@ -321,7 +379,7 @@ unsafe fn wake_avx2(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[target_feature(enable = "avx512f,avx512vl")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> (usize, usize, u32) {
+unsafe fn wake_avx512<const GATHER: bool>(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: &[f32], speeds: &[f32], time: f64, woken: &mut Woken<'_>) -> (usize, usize, u32) {
     use core::arch::x86_64::*;
     let n = horizons.len();
     let full = n - n % 8;
@@ -331,13 +389,30 @@ unsafe fn wake_avx512(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: 
     let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     for k in (0..full).step_by(8) {
         // SAFETY (every intrinsic below): `k + 8 ≤ n` for the loads and `count + 8 ≤ k + 8 ≤ n`
-        // for the store; the gathered slots are clamped to `travel.len() − 1`, which fits an
+        // for the store; the slots read are clamped to `travel.len() − 1`, which fits an
         // i32 (the caller's contract).
         unsafe {
             let (i, j) = (_mm256_loadu_si256(pair_i.as_ptr().add(k).cast()), _mm256_loadu_si256(pair_j.as_ptr().add(k).cast()));
             top = _mm256_max_epu32(top, _mm256_max_epu32(i, j));
             let (ci, cj) = (_mm256_min_epu32(i, last), _mm256_min_epu32(j, last));
-            let travels = _mm512_add_pd(_mm512_i32gather_pd::<8>(ci, base), _mm512_i32gather_pd::<8>(cj, base));
+            let travels = if GATHER {
+                _mm512_add_pd(_mm512_i32gather_pd::<8>(ci, base), _mm512_i32gather_pd::<8>(cj, base))
+            } else {
+                let load = |c: __m256i| {
+                    let s: [u32; 8] = core::mem::transmute(c);
+                    _mm512_setr_pd(
+                        *base.add(s[0] as usize),
+                        *base.add(s[1] as usize),
+                        *base.add(s[2] as usize),
+                        *base.add(s[3] as usize),
+                        *base.add(s[4] as usize),
+                        *base.add(s[5] as usize),
+                        *base.add(s[6] as usize),
+                        *base.add(s[7] as usize),
+                    )
+                };
+                _mm512_add_pd(load(ci), load(cj))
+            };
             let speed = _mm512_cvtps_pd(_mm256_loadu_ps(speeds.as_ptr().add(k)));
             let sum = _mm512_add_pd(travels, _mm512_mul_pd(speed, time));
             let reached = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(sum, _mm512_cvtps_pd(_mm256_loadu_ps(horizons.as_ptr().add(k))));
