@@ -214,8 +214,11 @@ fn gathers_are_slow() -> bool {
             // SAFETY: CPUID leaf 0 exists on every x86-64 CPU.
             #[allow(unused_unsafe)]
             let leaf = unsafe { core::arch::x86_64::__cpuid(0) };
-            let vendor: Vec<u8> = [leaf.ebx, leaf.edx, leaf.ecx].iter().flat_map(|r| r.to_le_bytes()).collect();
-            vendor == b"AuthenticAMD" || vendor == b"HygonGenuine"
+            let mut vendor = [0u8; 12];
+            for (bytes, register) in vendor.chunks_exact_mut(4).zip([leaf.ebx, leaf.edx, leaf.ecx]) {
+                bytes.copy_from_slice(&register.to_le_bytes());
+            }
+            &vendor == b"AuthenticAMD" || &vendor == b"HygonGenuine"
         })
     }
     #[cfg(not(target_arch = "x86_64"))]
