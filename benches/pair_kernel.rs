@@ -235,9 +235,10 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
                 .collect();
             let (travel, speeds) = (vec![0.0; p.len()], vec![0.0f32; horizons.len()]);
             let mut awake = horizon::WokenLists::default();
-            group.bench_function("horizon_wake", |b| {
+            let mut wake_none = |b: &mut criterion::Bencher<'_, ThreadTime>| {
                 b.iter(|| assert_eq!(horizon::wake(&travel, &s.first, &s.second, &horizons, &speeds, 1e-6, &mut awake), 0))
-            });
+            };
+            group.bench_function("horizon_wake", &mut wake_none);
             // Each form the test can take on this CPU: AVX-512 (where it has it) or AVX2
             // registers, the travels by hardware gathers (not on AMD's CPUs:
             // `horizon::hardware_gathers`) or one load per lane. The list and the travels are
@@ -245,13 +246,13 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
             // `horizon::hardware_gathers`).
             let registers: &[bool] = if simd::wide_registers() { &[true, false] } else { &[false] };
             let gathers: &[bool] = if horizon::hardware_gathers() { &[true, false] } else { &[false] };
-            for (&wide, &gather) in registers.iter().flat_map(|w| gathers.iter().map(move |g| (w, g))) {
-                simd::allow_wide_registers(wide);
-                horizon::allow_hardware_gathers(gather);
-                let name = format!("horizon_wake_{}_{}", if wide { "avx512" } else { "avx2" }, if gather { "gathers" } else { "loads" });
-                group.bench_function(name, |b| {
-                    b.iter(|| assert_eq!(horizon::wake(&travel, &s.first, &s.second, &horizons, &speeds, 1e-6, &mut awake), 0))
-                });
+            for &wide in registers {
+                for &gather in gathers {
+                    simd::allow_wide_registers(wide);
+                    horizon::allow_hardware_gathers(gather);
+                    let name = format!("horizon_wake_{}_{}", if wide { "avx512" } else { "avx2" }, if gather { "gathers" } else { "loads" });
+                    group.bench_function(name, &mut wake_none);
+                }
             }
             simd::allow_wide_registers(true);
             horizon::allow_hardware_gathers(true);

@@ -44,7 +44,8 @@
 //!   with μ = 0 a contact whose `|F_t|²` underflows keeps its tangential force and torque;
 //!   `scratch_is_reusable`: one scratch for lists of changing length;
 //!   `horizon_wake_is_the_reference`: the horizon test's fast path (`horizon::wake_into`,
-//!   in AVX2 and AVX-512 registers, travels gathered or loaded lane by lane) against its scalar form (`horizon::wake_reference`), NaN and ties included, and
+//!   in AVX2 and AVX-512 registers, travels gathered or loaded lane by lane) against its
+//!   scalar form (`horizon::wake_reference`), NaN and ties included, and
 //!   `horizon_wake_refuses_a_bad_slot_anywhere`: a slot without a travel refused wherever it is;
 //!   `one_pass_half_steps_are_the_column_passes`: the world's one-pass half-steps against
 //!   the column passes, bitwise; `variant_choice` and
@@ -517,9 +518,10 @@ proptest! {
 
     /// The horizon test's fast paths (AVX2 in the pinned build: the travels gathered or
     /// loaded lane by lane, a lane mask and a packing table; with AVX-512 registers where the
-    /// CPU has them, eight lanes packed by `vpcompressd`) against its scalar form: the same woken candidates in the same
-    /// order with the same slots beside them (the list's), for lists of every tail length,
-    /// slots repeated, sums equal to horizons, NaN and infinite travels and horizons.
+    /// CPU has them, eight lanes packed by `vpcompressd`) against its scalar form: the same
+    /// woken candidates in the same order with the same slots beside them (the list's), for
+    /// lists of every tail length, slots repeated, sums equal to horizons, NaN and infinite
+    /// travels and horizons.
     #[test]
     fn horizon_wake_is_the_reference(len in 0usize..70, slots in 1usize..20, seed in any::<u64>()) {
         let mut g = rng(seed);
@@ -983,8 +985,9 @@ fn with_registers<T>(wide: bool, f: impl FnOnce() -> T) -> T {
 }
 
 /// The forms of the horizon test's fast path: AVX-512 registers allowed or not, hardware
-/// gathers of the travels allowed or not (`horizon::allow_hardware_gathers`; on an AMD CPU
-/// both settings take the loads, elsewhere the second one does).
+/// gathers of the travels allowed or not (`horizon::allow_hardware_gathers`). Forbidding
+/// them always takes the loads; allowing them takes the gathers except on AMD's CPUs, where
+/// both settings take the loads.
 const WAKE_FORMS: [(bool, bool); 4] = [(false, false), (false, true), (true, false), (true, true)];
 
 /// `f` with the AVX-512 copies allowed or forbidden and hardware gathers in the horizon test

@@ -664,7 +664,8 @@ pub struct Comparison {
     /// time of the loop and of the contact stage on a machine shared with other jobs):
     /// `(whole-run ratio, contact-stage ratio)`, LIGGGHTS / granula.
     pub cpu_scaled_ratios: Option<(f64, f64)>,
-    /// The CPU both ran on ([`crate::cpu::model`]).
+    /// The CPU of the machine the comparison ran on ([`crate::cpu::model`]): LIGGGHTS's, unless
+    /// it reused a log from elsewhere (`--reuse`); granula's own is in its `summary.json`.
     pub cpu: String,
 }
 
