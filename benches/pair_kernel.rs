@@ -10,6 +10,11 @@
 //!   cost); `horizon_wake` is how the world rejects them: the contact-horizon test
 //!   (`granula_kernels::horizon::wake`) of every candidate, none of which wakes.
 //!
+//! `law_by_size`: the kernel alone (4 lanes, the world's columns and `Candidates::Touching`)
+//! on compressed packings of 500, 4 000, 12 250 and 50 000 balls: with 500 every input of the
+//! law lies in L1 and L2, so its time per candidate is the law's arithmetic and instructions;
+//! the larger sizes add what fetching the spheres from farther caches costs.
+//!
 //! `variants_*`: the kernel alone on the compressed packing of steel (`steel`), of steel with
 //! μ = 0 (`frictionless`), with e = 1 (`elastic`) and with both (`frictionless_elastic`): the
 //! reference, and at 4 and 8 lanes the general kernel, the narrowest variant without the
@@ -261,6 +266,19 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
     }
 }
 
+fn law_by_size(c: &mut Criterion<ThreadTime>) {
+    let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), sums: simd::SumScratch::default() };
+    let mut group = c.benchmark_group("law_by_size");
+    for balls in [500, 4_000, 12_250, 50_000] {
+        let mut s = stage(balls, -1e-4, 1e-5, Material::steel());
+        let narrowest = Variant::for_laws(&s.laws);
+        let mut out = PairForces::default();
+        group.throughput(Throughput::Elements(s.first.len() as u64));
+        group.bench_function(format!("balls_{balls}"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, Width::X4, Candidates::Touching, &mut out)));
+    }
+    group.finish();
+}
+
 fn variants(c: &mut Criterion<ThreadTime>) {
     let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), sums: simd::SumScratch::default() };
     let steel = Material::steel();
@@ -294,6 +312,6 @@ criterion_group! {
     name = benches;
     // No plots: criterion's plotting backend needs a system font, which a fresh machine may lack.
     config = Criterion::default().with_measurement(ThreadTime(WallTime)).without_plots();
-    targets = pair_stage, variants
+    targets = pair_stage, law_by_size, variants
 }
 criterion_main!(benches);
