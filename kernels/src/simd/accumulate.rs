@@ -90,8 +90,8 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
     let n = pair_i.len();
     let (pair_j, in_contact) = (&pair_j[..n], &f.in_contact[..n]);
     let (fx, fy, fz, cx, cy, cz) = (&f.fx[..n], &f.fy[..n], &f.fz[..n], &f.cx[..n], &f.cy[..n], &f.cz[..n]);
-    let force = |k: usize| f64x4::new([fx[k], fy[k], fz[k], 0.0]);
-    let lever = |k: usize| f64x4::new([cx[k], cy[k], cz[k], 0.0]);
+    let force = |k: usize| f64x4::from([fx[k], fy[k], fz[k], 0.0]);
+    let lever = |k: usize| f64x4::from([cx[k], cy[k], cz[k], 0.0]);
     // Pairs whose first slot lies below the range: only their second sphere can be ours.
     for k in 0..own.min(n) {
         let j = pair_j[k] as usize;

@@ -60,7 +60,7 @@ macro_rules! lanes_common {
         }
         #[inline(always)]
         fn from_array(a: [f64; $n]) -> Self {
-            <$t>::new(a)
+            <$t>::from(a)
         }
         #[inline(always)]
         fn to_array(self) -> [f64; $n] {
@@ -154,7 +154,7 @@ impl Lanes<4> for f64x4 {
     #[inline(always)]
     unsafe fn columns(records: &[Quad], idx: &[u32; 4]) -> [Self; 4] {
         // SAFETY: the caller guarantees `idx[l] < records.len()`.
-        let load = |l: usize| f64x4::new(unsafe { records.get_unchecked(idx[l] as usize) }.0);
+        let load = |l: usize| f64x4::from(unsafe { records.get_unchecked(idx[l] as usize) }.0);
         f64x4::transpose([load(0), load(1), load(2), load(3)])
     }
 }
@@ -172,12 +172,12 @@ impl Lanes<8> for f64x8 {
     #[inline(always)]
     unsafe fn columns(records: &[Quad], idx: &[u32; 8]) -> [Self; 4] {
         // SAFETY: the caller guarantees `idx[l] < records.len()`.
-        let load = |l: usize| f64x4::new(unsafe { records.get_unchecked(idx[l] as usize) }.0);
+        let load = |l: usize| f64x4::from(unsafe { records.get_unchecked(idx[l] as usize) }.0);
         let lo = f64x4::transpose([load(0), load(1), load(2), load(3)]);
         let hi = f64x4::transpose([load(4), load(5), load(6), load(7)]);
         let join = |c: usize| {
             let (a, b) = (lo[c].to_array(), hi[c].to_array());
-            f64x8::new([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
+            f64x8::from([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
         };
         [join(0), join(1), join(2), join(3)]
     }
