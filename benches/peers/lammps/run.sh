@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# LAMMPS (Debian's `lammps`, 29 Sep 2021 update 2, GRANULAR package) side by side with granula
+# on the impact benchmark, the rod exact in both. See README.md next to this script. Usage:
+#
+#   benches/peers/lammps/run.sh
+#
+# Environment: PACKING (default assets/packing_400g.csv), DT (default 1e-8 s, the same on both
+# sides), OUT (default out/peers_lammps), GRANULA_OUT=DIR to reuse a finished
+# `granula impact --threads 1` run in DIR instead of running it again.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../../.." && pwd)"
+packing="${PACKING:-$root/assets/packing_400g.csv}"
+dt="${DT:-1e-8}"
+out="${OUT:-$root/out/peers_lammps}"
+mkdir -p "$out/lammps"
+
+# 1. LAMMPS if missing: as root, no sudo.
+if ! command -v lmp >/dev/null 2>&1; then
+    if [ "$(id -u)" -ne 0 ]; then
+        echo "lammps is not installed and this is not root: run 'apt-get install -y lammps' as root" >&2
+        exit 1
+    fi
+    echo "== installing lammps (apt-get install -y lammps)"
+    apt-get install -y lammps || { apt-get update && apt-get install -y lammps; }
+fi
+
+# 2. granula and the peer program, release build.
+cd "$root"
+echo "== building granula and examples/lammps_peer (release)"
+cargo build --release --quiet --bin granula --example lammps_peer
+granula="$root/target/release/granula"
+peer="$root/target/release/examples/lammps_peer"
+
+# 3. granula on one core (or a finished run).
+if [ -n "${GRANULA_OUT:-}" ]; then
+    granula_out="$GRANULA_OUT"
+    echo "== reusing the granula run in $granula_out"
+else
+    granula_out="$out/granula"
+    echo "== granula impact --threads 1 --dt $dt --packing $packing"
+    "$granula" impact --packing "$packing" --dt "$dt" --threads 1 --out "$granula_out"
+fi
+
+# 4. The balls as a data file (the one `granula liggghts` writes; LAMMPS reads it as
+#    atom_style sphere), the LAMMPS deck, the serial LAMMPS run and the comparison.
+echo "== data file (granula liggghts --deck-only), LAMMPS deck, LAMMPS run (serial)"
+"$granula" liggghts --granula "$granula_out" --work "$out/liggghts_deck" --deck-only >/dev/null
+cp "$out/liggghts_deck/data.balls" "$out/lammps/data.balls"
+"$peer" deck "$granula_out" "$out/lammps"
+(cd "$out/lammps" && lmp -in in.impact -log log.lammps > screen.txt)
+"$peer" compare "$granula_out" "$out/lammps" | tee "$out/lammps/comparison.txt"

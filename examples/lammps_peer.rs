@@ -1,0 +1,224 @@
+//! LAMMPS beside granula on the impact benchmark (`benches/peers/lammps/run.sh` runs it).
+//!
+//! `cargo run --release --example lammps_peer -- deck GRANULA_OUT WORK` writes `WORK/in.impact`,
+//! a LAMMPS deck for the `granula impact` run in `GRANULA_OUT` (its `summary.json`): the same
+//! balls (`WORK/data.balls`, the data file `granula liggghts --deck-only` writes), Δt, steps,
+//! skin, e, μ, E and ν, with the rod as an exact region (a sphere for the head and a cylinder
+//! for the shaft; the balls live in the intersection of their outsides) instead of LIGGGHTS's STL mesh.
+//!
+//! `cargo run --release --example lammps_peer -- compare GRANULA_OUT WORK` compares the axial
+//! force on the whole rod (granula's head plus shaft against LAMMPS's `WORK/forces.txt`) and the
+//! time loops (`WORK/log.lammps`), and prints the table.
+//!
+//! The law is granula's `damping = "paper"` written in LAMMPS 2021's `pair_style granular`:
+//! * normal `hertz/material`, `F_n = (4/3) E* a δ` with `a = √(R* δ)`, damping `tsuji`, whose
+//!   `η_n = α √(m* (4/3) E* a)` is granula's `c_n = γ_n √(k_n m*)` when `α = γ_n`. LAMMPS takes
+//!   α from a restitution through Tsuji's polynomial α(e); the deck passes the `e` at which
+//!   that polynomial equals granula's `γ_n = √5 |β(e)|` (found by bisection below), not e
+//!   itself;
+//! * tangential `mindlin` with `k_t = 8 G*` (times `a` in LAMMPS, as `k_t = 8 G* s` in granula),
+//!   the damping `η_t = x η_n` with `x = c_t / c_n = √(2/3) √(8 G* / ((4/3) E*))` (constant for
+//!   one material), μ;
+//! * `limit_damping`: the total normal force is kept ≥ 0, as granula's paper damping does.
+//!
+//! Two LAMMPS details the deck corrects or reports: `fix wall/gran` with `hertz/material`
+//! acts as if it combined the wall's modulus as `E/(2(1 − ν))`, not `E/(2(1 − ν²))` (measured: one ball
+//! at 160 m/s onto a flat wall peaks at 8.38 kN instead of Hertz's 7.55 kN; with the wall's E
+//! divided by `1 + ν` it gives 7548 N, and 7405 N on the 10 mm head sphere, where granula gives
+//! 7550 N and 7.41 kN), so the deck passes `E/(1 + ν)` for the wall; and the head force alone
+//! would need a per-atom variable evaluated every step, so the rod's total axial force is
+//! compared (the shaft carries a small part of it).
+
+use std::path::{Path, PathBuf};
+
+type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+
+/// Tsuji's damping factor α(e) as LAMMPS evaluates it (pair granular, `damping tsuji`).
+fn tsuji_alpha(e: f64) -> f64 {
+    1.2728 - 4.2783 * e + 11.087 * e.powi(2) - 22.348 * e.powi(3) + 27.467 * e.powi(4) - 18.022 * e.powi(5) + 4.8218 * e.powi(6)
+}
+
+/// The restitution in (0.3, 1) at which [`tsuji_alpha`] equals `alpha` (it decreases there).
+fn tsuji_restitution(alpha: f64) -> f64 {
+    let (mut lo, mut hi) = (0.3, 1.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if tsuji_alpha(mid) > alpha {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+fn number(v: &serde_json::Value, path: &[&str]) -> Result<f64> {
+    let mut x = v;
+    for key in path {
+        x = x.get(key).ok_or_else(|| format!("summary.json has no {}", path.join(".")))?;
+    }
+    x.as_f64().ok_or_else(|| format!("summary.json: {} is not a number", path.join(".")).into())
+}
+
+fn summary(granula: &Path) -> Result<serde_json::Value> {
+    let path = granula.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(serde_json::from_str(&text)?)
+}
+
+fn deck(granula: &Path, work: &Path) -> Result<()> {
+    let s = summary(granula)?;
+    let (dt, steps, skin) = (number(&s, &["dt"])?, number(&s, &["steps"])?, number(&s, &["skin"])?);
+    let (e, mu) = (number(&s, &["restitution"])?, number(&s, &["friction"])?);
+    let (youngs, nu) = (number(&s, &["material", "youngs_modulus"])?, number(&s, &["material", "poisson_ratio"])?);
+    let radius = number(&s, &["rod", "radius"])?;
+    let length = number(&s, &["rod", "length"])?;
+    let tip = s["rod"]["tip"].as_array().ok_or("summary.json: rod.tip is not an array")?;
+    let axis = s["rod"]["axis"].as_array().ok_or("summary.json: rod.axis is not an array")?;
+    let coord = |a: &Vec<serde_json::Value>, k: usize| a.get(k).and_then(|x| x.as_f64()).ok_or("summary.json: rod vector");
+    if (coord(axis, 0)?, coord(axis, 1)?, coord(axis, 2)?) != (0.0, 0.0, 1.0) || (coord(tip, 0)?, coord(tip, 1)?) != (0.0, 0.0) {
+        return Err("the deck places the rod on the z axis, pointing up from its tip: this run's rod is elsewhere".into());
+    }
+    let (tip_z, centre) = (coord(tip, 2)?, coord(tip, 2)? + radius);
+    let top = tip_z + length;
+    // granula's paper damping (granula_kernels::damping): γ_n = √5 |β|, γ_t = γ_n √(2/3).
+    let beta = e.ln() / (e.ln().powi(2) + std::f64::consts::PI.powi(2)).sqrt();
+    let gamma_n = 5f64.sqrt() * beta.abs();
+    let e_tsuji = tsuji_restitution(gamma_n);
+    let y_star = youngs / (2.0 * (1.0 - nu * nu));
+    let g_star = youngs / (2.0 * (1.0 + nu)) / (2.0 * (2.0 - nu));
+    let k_t = 8.0 * g_star;
+    let x_t = (2.0f64 / 3.0).sqrt() * (k_t / (4.0 / 3.0 * y_star)).sqrt();
+    let wall_youngs = youngs / (1.0 + nu);
+    let law = |e_mod: f64| format!("hertz/material {e_mod:e} {e_tsuji:.15} {nu} tangential mindlin {k_t:e} {x_t:.15} {mu} damping tsuji limit_damping");
+    let text = format!(
+        "# LAMMPS deck written by granula's examples/lammps_peer.rs for the granula run in {granula}
+# Same balls, dt, steps, skin, e, mu, E, nu; the rod exact (sphere + cylinder regions).
+# tsuji restitution {e_tsuji:.6} gives alpha = granula's gamma_n = {gamma_n:.6} (e = {e});
+# tangential damping ratio {x_t:.6}; the wall's E is E/(1 + nu) because LAMMPS 2021's fix
+# wall/gran acts as if it combined it as E/(2(1 - nu)).
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+comm_modify vel yes
+read_data data.balls
+neighbor {skin:e} bin
+neigh_modify delay 0
+pair_style granular
+pair_coeff * * {pair}
+region head sphere 0 0 {centre:e} {radius:e} side out
+region shaft cylinder z 0 0 {radius:e} {centre:e} {top:e} side out
+region rod intersect 2 head shaft
+fix wall all wall/gran/region granular {wall} region rod contacts
+fix integr all nve/sphere
+compute rod all reduce sum f_wall[4]
+variable n equal step
+variable fz equal -c_rod
+fix out all print 1 \"${{n}} ${{fz}}\" file forces.txt screen no title \"# step rod_fz (N, axial force of the balls on the rod)\"
+timestep {dt:e}
+thermo_style custom step atoms ke cpu
+thermo 1000
+thermo_modify lost ignore norm no
+run {steps}
+",
+        granula = granula.display(),
+        pair = law(youngs),
+        wall = law(wall_youngs),
+        steps = steps as u64,
+    );
+    let path = work.join("in.impact");
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// `(time µs, force N)` of granula's rod: head plus shaft, from `head_force.csv`.
+fn granula_rod(granula: &Path) -> Result<Vec<(f64, f64)>> {
+    let path = granula.join("head_force.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let cols: Vec<f64> = line.split(',').map(str::parse).collect::<std::result::Result<_, _>>().map_err(|e| format!("{}:{}: {e}", path.display(), n + 1))?;
+        if cols.len() != 3 {
+            return Err(format!("{}:{}: expected time, head and shaft force", path.display(), n + 1).into());
+        }
+        out.push((cols[0], cols[1] + cols[2]));
+    }
+    Ok(out)
+}
+
+/// `(time µs, force N)` from LAMMPS's `forces.txt` (`step force` rows), at `step Δt`, from
+/// step 1 on: `fix print` also writes step 0 (the set-up), which granula's curve does not have,
+/// and the 100-step blocks of both curves must start at the same step.
+fn lammps_rod(work: &Path, dt: f64) -> Result<Vec<(f64, f64)>> {
+    let path = work.join("forces.txt");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate().filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty()) {
+        let cols: Vec<f64> = line.split_whitespace().map(str::parse).collect::<std::result::Result<_, _>>().map_err(|e| format!("{}:{}: {e}", path.display(), n + 1))?;
+        if cols.len() != 2 {
+            return Err(format!("{}:{}: expected step and force", path.display(), n + 1).into());
+        }
+        if cols[0] >= 1.0 {
+            out.push((cols[0] * dt * 1e6, cols[1]));
+        }
+    }
+    Ok(out)
+}
+
+/// LAMMPS's loop time and its `Pair` and `Modify` rows (s) from `log.lammps`.
+fn lammps_times(work: &Path) -> Result<(f64, f64, f64)> {
+    let path = work.join("log.lammps");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let line = text.lines().rev().find(|l| l.starts_with("Loop time of")).ok_or("log.lammps has no loop time")?;
+    let total: f64 = line.split_whitespace().nth(3).ok_or("loop time line")?.parse()?;
+    // Rows of the timing table: `Pair    | min | avg | max | %varavg | %total`.
+    let row = |name: &str| -> Result<f64> {
+        let l = text.lines().rev().find(|l| l.split('|').next().map(str::trim) == Some(name)).ok_or_else(|| format!("log.lammps has no {name} row"))?;
+        Ok(l.split('|').nth(2).ok_or("timing row")?.trim().parse()?)
+    };
+    Ok((total, row("Pair")?, row("Modify")?))
+}
+
+fn compare(granula: &Path, work: &Path) -> Result<()> {
+    use granula::force_curve::metrics;
+    let s = summary(granula)?;
+    let dt = number(&s, &["dt"])?;
+    let (ours, theirs) = (granula_rod(granula)?, lammps_rod(work, dt)?);
+    let (a, b) = (metrics(&ours), metrics(&theirs));
+    let rel = |x: f64, y: f64| format!("{:+.2} %", 100.0 * (x - y) / y);
+    println!("axial force on the rod (head + shaft), granula (exact rod) vs LAMMPS (exact region rod), same packing and dt");
+    println!("{:<36} {:>12} {:>12} {:>12}", "", "granula", "LAMMPS", "difference");
+    println!("{:<36} {:>12.4} {:>12.4} {:>12}", "peak, per step (kN)", a.peak / 1e3, b.peak / 1e3, rel(a.peak, b.peak));
+    println!("{:<36} {:>12.4} {:>12.4} {:>+9.2} µs", "time of that peak (µs)", a.peak_time, b.peak_time, a.peak_time - b.peak_time);
+    println!("{:<36} {:>12.4} {:>12.4} {:>12}", "peak of the 100-step average (kN)", a.peak_avg100 / 1e3, b.peak_avg100 / 1e3, rel(a.peak_avg100, b.peak_avg100));
+    println!("{:<36} {:>12.4} {:>12.4} {:>+9.2} µs", "time of that peak (µs)", a.peak_avg100_time, b.peak_avg100_time, a.peak_avg100_time - b.peak_avg100_time);
+    println!("{:<36} {:>12.4} {:>12.4} {:>12}", "impulse to 105 µs (N·s)", a.impulse_105us, b.impulse_105us, rel(a.impulse_105us, b.impulse_105us));
+    println!("{:<36} {:>12.4} {:>12.4} {:>12}", "impulse to 200 µs (N·s)", a.impulse_200us, b.impulse_200us, rel(a.impulse_200us, b.impulse_200us));
+    let (loop_s, pair_s, modify_s) = lammps_times(work)?;
+    let ours_loop = number(&s, &["wall_seconds"])?;
+    let stage = number(&s, &["phase_seconds", "pair_forces"])? + number(&s, &["phase_seconds", "accumulate"])?;
+    let cpu = s.get("cpu").and_then(|c| c.as_str()).unwrap_or("unknown CPU");
+    println!("wall clock, one core each, on {cpu}");
+    println!("  LAMMPS:  Loop time {loop_s:.2} s (Pair {pair_s:.2}, Modify {modify_s:.2}: the rod and the integration)");
+    println!("  granula: time loop {ours_loop:.2} s (pair stage {stage:.2} s)");
+    println!("  whole run:     {:.2}x", loop_s / ours_loop);
+    println!("  contact stage: {:.2}x (LAMMPS Pair / granula pair_forces + accumulate)", pair_s / stage);
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: lammps_peer deck|compare GRANULA_OUT WORK";
+    let (command, granula, work) = match args.as_slice() {
+        [c, g, w] => (c.as_str(), PathBuf::from(g), PathBuf::from(w)),
+        _ => return Err(usage.into()),
+    };
+    match command {
+        "deck" => deck(&granula, &work),
+        "compare" => compare(&granula, &work),
+        _ => Err(usage.into()),
+    }
+}
