@@ -17,14 +17,8 @@ out="${OUT:-$root/out/peers_lammps}"
 mkdir -p "$out/lammps"
 
 # 1. LAMMPS if missing: as root, no sudo.
-if ! command -v lmp >/dev/null 2>&1; then
-    if [ "$(id -u)" -ne 0 ]; then
-        echo "lammps is not installed and this is not root: run 'apt-get install -y lammps' as root" >&2
-        exit 1
-    fi
-    echo "== installing lammps (apt-get install -y lammps)"
-    apt-get install -y lammps || { apt-get update && apt-get install -y lammps; }
-fi
+source "$here/../install.sh"
+install_if_missing lmp lammps
 
 # 2. granula and the peer program, release build.
 cd "$root"

@@ -18,14 +18,8 @@ dt="${DT:-1e-8}"
 out="${OUT:-$root/out/peers}"
 
 # 1. LIGGGHTS (Debian's liggghts 3.8.0) if missing: as root, no sudo.
-if ! command -v liggghts >/dev/null 2>&1; then
-    if [ "$(id -u)" -ne 0 ]; then
-        echo "liggghts is not installed and this is not root: run 'apt-get install -y liggghts' as root" >&2
-        exit 1
-    fi
-    echo "== installing liggghts (apt-get install -y liggghts)"
-    apt-get install -y liggghts || { apt-get update && apt-get install -y liggghts; }
-fi
+source "$here/../install.sh"
+install_if_missing liggghts liggghts
 
 # 2. granula, release build.
 cd "$root"
