@@ -10,6 +10,10 @@
 //! force on the whole rod (granula's head plus shaft against LAMMPS's `WORK/forces.txt`) and the
 //! time loops (`WORK/log.lammps`), and prints the table.
 //!
+//! `cargo run --release --example lammps_peer -- one-ball WORK` runs one elastic ball at 160 m/s
+//! onto a plane and a sphere region with the wall's E as given and divided by `1 + ν`, and
+//! prints LAMMPS's peak wall force against Hertz's.
+//!
 //! The law is granula's `damping = "paper"` written in LAMMPS 2021's `pair_style granular`:
 //! * normal `hertz/material`, `F_n = (4/3) E* a δ` with `a = √(R* δ)`, damping `tsuji`, whose
 //!   `η_n = α √(m* (4/3) E* a)` is granula's `c_n = γ_n √(k_n m*)` when `α = γ_n`. LAMMPS takes
@@ -22,14 +26,15 @@
 //! * `limit_damping`: the total normal force is kept ≥ 0, as granula's paper damping does.
 //!
 //! Two LAMMPS details the deck corrects or reports: `fix wall/gran` with `hertz/material`
-//! acts as if it combined the wall's modulus as `E/(2(1 − ν))`, not `E/(2(1 − ν²))` (measured: one ball
-//! at 160 m/s onto a flat wall peaks at 8.38 kN instead of Hertz's 7.55 kN; with the wall's E
-//! divided by `1 + ν` it gives 7548 N, and 7405 N on the 10 mm head sphere, where granula gives
-//! 7550 N and 7.41 kN), so the deck passes `E/(1 + ν)` for the wall; and the head force alone
+//! acts as if it combined the wall's modulus as `E/(2(1 − ν))`, not `E/(2(1 − ν²))` (measured with
+//! `one-ball`, Δt = 1e-9 s, no damping: 8 385.6 N on a plane and 8 227.3 N on a 10 mm sphere
+//! against Hertz's 7 550.2 N and 7 407.6 N, the ratio `(1 + ν)^(2/5)` = 1.1107 of a stiffness
+//! `1 + ν` too large; with the wall's E divided by `1 + ν`, Hertz's to five digits), so the deck
+//! passes `E/(1 + ν)` for the wall; and the head force alone
 //! would need a per-atom variable evaluated every step, so the rod's total axial force is
 //! compared (the shaft carries a small part of it).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
 
@@ -209,16 +214,74 @@ fn compare(granula: &Path, work: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Hertz's peak force of an elastic normal impact at `speed` of a sphere of mass `mass` with
+/// effective radius `radius` and effective modulus `y_star`: `(1/2) m v² = (2/5) k δ^(5/2)`
+/// with `k = (4/3) Y* √R*`, so `δ = (5 m v² / (4 k))^(2/5)` and `F = k δ^(3/2)`.
+fn hertz_peak(mass: f64, radius: f64, y_star: f64, speed: f64) -> f64 {
+    let k = 4.0 / 3.0 * y_star * radius.sqrt();
+    let overlap = (5.0 * mass * speed * speed / (4.0 * k)).powf(0.4);
+    k * overlap.powf(1.5)
+}
+
+/// One steel ball (R = 1 mm) at 160 m/s onto a `plane` region and onto a 10 mm `sphere`
+/// region, elastic, with the wall's E as given and divided by `1 + ν`: LAMMPS's peak wall
+/// force against Hertz's, each case a deck in `work` run by `lmp`.
+fn one_ball(work: &Path) -> Result<()> {
+    let (youngs, nu, r, density, speed, head) = (2e11, 0.3, 1e-3, 7800.0, 160.0, 1e-2);
+    let mass = density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    let y_star = youngs / (2.0 * (1.0 - nu * nu));
+    println!("one ball (R = 1 mm, steel, 160 m/s, elastic) onto LAMMPS wall regions: peak wall force");
+    println!("{:<8} {:<16} {:>12} {:>12} {:>10}", "region", "wall E", "LAMMPS (N)", "Hertz (N)", "ratio");
+    for (name, region, r_star) in [("plane", format!("plane 0 0 {:e} 0 0 -1", 2.0 * r), r), ("sphere", format!("sphere 0 0 {:e} {head:e} side out", 2.0 * r + head), r * head / (r + head))] {
+        for (label, wall_youngs) in [("E", youngs), ("E/(1 + nu)", youngs / (1.0 + nu))] {
+            let case = format!("{name}_{}", if wall_youngs == youngs { "e" } else { "corrected" });
+            let deck = format!(
+                "units si
+atom_style sphere
+boundary f f f
+comm_modify vel yes
+region box block -0.02 0.02 -0.02 0.02 -0.01 0.05
+create_box 1 box
+create_atoms 1 single 0 0 0
+set atom 1 diameter {d:e} density {density:e}
+velocity all set 0 0 {speed:e}
+neighbor 5e-4 bin
+pair_style granular
+pair_coeff * * hertz/material {youngs:e} 0 {nu} tangential linear_nohistory 0 0 damping velocity
+region wall {region}
+fix wall all wall/gran/region granular hertz/material {wall_youngs:e} 0 {nu} tangential linear_nohistory 0 0 damping velocity region wall contacts
+fix integr all nve/sphere
+compute fz all reduce sum f_wall[4]
+variable n equal step
+variable fz equal c_fz
+fix out all print 1 \"${{n}} ${{fz}}\" file {case}.txt screen no
+timestep 1e-9
+run 20000
+",
+                d = 2.0 * r,
+            );
+            let path = work.join(format!("{case}.in"));
+            std::fs::write(&path, deck).map_err(|e| format!("{}: {e}", path.display()))?;
+            let status = std::process::Command::new("lmp").args(["-in", &format!("{case}.in"), "-log", "none", "-screen", "none"]).current_dir(work).status().map_err(|e| format!("running lmp: {e}"))?;
+            if !status.success() {
+                return Err(format!("lmp failed on {}", path.display()).into());
+            }
+            let forces = std::fs::read_to_string(work.join(format!("{case}.txt")))?;
+            let peak = forces.lines().filter_map(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()).fold(0.0f64, |m, f| m.max(f.abs()));
+            let hertz = hertz_peak(mass, r_star, y_star, speed);
+            println!("{name:<8} {label:<16} {peak:>12.1} {hertz:>12.1} {:>10.4}", peak / hertz);
+        }
+    }
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: lammps_peer deck|compare GRANULA_OUT WORK";
-    let (command, granula, work) = match args.as_slice() {
-        [c, g, w] => (c.as_str(), PathBuf::from(g), PathBuf::from(w)),
-        _ => return Err(usage.into()),
-    };
-    match command {
-        "deck" => deck(&granula, &work),
-        "compare" => compare(&granula, &work),
+    let usage = "usage: lammps_peer deck|compare GRANULA_OUT WORK, or lammps_peer one-ball WORK";
+    match args.as_slice() {
+        [c, w] if c == "one-ball" => one_ball(Path::new(w)),
+        [c, g, w] if c == "deck" => deck(Path::new(g), Path::new(w)),
+        [c, g, w] if c == "compare" => compare(Path::new(g), Path::new(w)),
         _ => Err(usage.into()),
     }
 }

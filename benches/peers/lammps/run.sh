@@ -6,7 +6,8 @@
 #
 # Environment: PACKING (default assets/packing_400g.csv), DT (default 1e-8 s, the same on both
 # sides), OUT (default out/peers_lammps), GRANULA_OUT=DIR to reuse a finished
-# `granula impact --threads 1` run in DIR instead of running it again.
+# `granula impact --threads 1` run in DIR instead of running it again, SKIP_ONE_BALL=1 to skip
+# the one-ball check of LAMMPS's wall stiffness (2 s).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -45,3 +46,11 @@ cp "$out/liggghts_deck/data.balls" "$out/lammps/data.balls"
 "$peer" deck "$granula_out" "$out/lammps"
 (cd "$out/lammps" && lmp -in in.impact -log log.lammps > screen.txt)
 "$peer" compare "$granula_out" "$out/lammps" | tee "$out/lammps/comparison.txt"
+
+# 5. One ball onto a plane and a sphere region, elastic, the wall's E as given and divided by
+#    1 + nu, against Hertz: why the deck divides it.
+if [ "${SKIP_ONE_BALL:-0}" != 1 ]; then
+    echo "== one ball onto LAMMPS wall regions"
+    mkdir -p "$out/one_ball"
+    "$peer" one-ball "$out/one_ball" | tee "$out/one_ball/one_ball.txt"
+fi
