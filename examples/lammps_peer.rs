@@ -1,7 +1,8 @@
 //! LAMMPS beside granula on the impact benchmark (`benches/peers/lammps/run.sh` runs it).
 //!
 //! `cargo run --release --example lammps_peer -- deck GRANULA_OUT WORK` writes `WORK/in.impact`,
-//! a LAMMPS deck for the `granula impact` run in `GRANULA_OUT` (its `summary.json`): the same
+//! a LAMMPS deck for the `granula impact` run in `GRANULA_OUT` (its scene and rod rebuilt from
+//! its `summary.json` as `granula liggghts` does, `granula::peers::liggghts::granula_scene`): the same
 //! balls (`WORK/data.balls`, the data file `granula liggghts --deck-only` writes), Δt, steps,
 //! skin, e, μ, E and ν, with the rod as an exact region (a sphere for the head and a cylinder
 //! for the shaft; the balls live in the intersection of their outsides) instead of LIGGGHTS's STL mesh.
@@ -18,11 +19,11 @@
 //! * normal `hertz/material`, `F_n = (4/3) E* a δ` with `a = √(R* δ)`, damping `tsuji`, whose
 //!   `η_n = α √(m* (4/3) E* a)` is granula's `c_n = γ_n √(k_n m*)` when `α = γ_n`. LAMMPS takes
 //!   α from a restitution through Tsuji's polynomial α(e); the deck passes the `e` at which
-//!   that polynomial equals granula's `γ_n = √5 |β(e)|` (found by bisection below), not e
-//!   itself;
+//!   that polynomial equals the run's `γ_n` (`granula::world::pair_law`; `√5 |β(e)|` for the
+//!   paper damping; found by bisection below), not e itself;
 //! * tangential `mindlin` with `k_t = 8 G*` (times `a` in LAMMPS, as `k_t = 8 G* s` in granula),
-//!   the damping `η_t = x η_n` with `x = c_t / c_n = √(2/3) √(8 G* / ((4/3) E*))` (constant for
-//!   one material), μ;
+//!   the damping `η_t = x η_n` with `x = c_t / c_n = (γ_t/γ_n) √(8 G* / ((4/3) E*))` (constant
+//!   for one material; `γ_t/γ_n = √(2/3)` for the paper damping), μ;
 //! * `limit_damping`: the total normal force is kept ≥ 0, as granula's paper damping does.
 //!
 //! Two LAMMPS details the deck corrects or reports: `fix wall/gran` with `hertz/material`
@@ -35,6 +36,11 @@
 //! compared (the shaft carries a small part of it).
 
 use std::path::Path;
+
+use granula::kernels::material::{effective_youngs_modulus, sphere_mass};
+use granula::peers::liggghts::{granula_scene, parse_log, read_granula};
+use granula::scales::HertzCollision;
+use granula::world::pair_law;
 
 type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
 
@@ -57,43 +63,21 @@ fn tsuji_restitution(alpha: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-fn number(v: &serde_json::Value, path: &[&str]) -> Result<f64> {
-    let mut x = v;
-    for key in path {
-        x = x.get(key).ok_or_else(|| format!("summary.json has no {}", path.join(".")))?;
-    }
-    x.as_f64().ok_or_else(|| format!("summary.json: {} is not a number", path.join(".")).into())
-}
-
-fn summary(granula: &Path) -> Result<serde_json::Value> {
-    let path = granula.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(serde_json::from_str(&text)?)
-}
-
 fn deck(granula: &Path, work: &Path) -> Result<()> {
-    let s = summary(granula)?;
-    let (dt, steps, skin) = (number(&s, &["dt"])?, number(&s, &["steps"])?, number(&s, &["skin"])?);
-    let (e, mu) = (number(&s, &["restitution"])?, number(&s, &["friction"])?);
-    let (youngs, nu) = (number(&s, &["material", "youngs_modulus"])?, number(&s, &["material", "poisson_ratio"])?);
-    let radius = number(&s, &["rod", "radius"])?;
-    let length = number(&s, &["rod", "length"])?;
-    let tip = s["rod"]["tip"].as_array().ok_or("summary.json: rod.tip is not an array")?;
-    let axis = s["rod"]["axis"].as_array().ok_or("summary.json: rod.axis is not an array")?;
-    let coord = |a: &Vec<serde_json::Value>, k: usize| a.get(k).and_then(|x| x.as_f64()).ok_or("summary.json: rod vector");
-    if (coord(axis, 0)?, coord(axis, 1)?, coord(axis, 2)?) != (0.0, 0.0, 1.0) || (coord(tip, 0)?, coord(tip, 1)?) != (0.0, 0.0) {
-        return Err("the deck places the rod on the z axis, pointing up from its tip: this run's rod is elsewhere".into());
-    }
-    let (tip_z, centre) = (coord(tip, 2)?, coord(tip, 2)? + radius);
-    let top = tip_z + length;
-    // granula's paper damping (granula_kernels::damping): γ_n = √5 |β|, γ_t = γ_n √(2/3).
-    let beta = e.ln() / (e.ln().powi(2) + std::f64::consts::PI.powi(2)).sqrt();
-    let gamma_n = 5f64.sqrt() * beta.abs();
+    let run = read_granula(granula)?;
+    // The impact scene's rod lies on the z axis, pointing up from its tip (`granula::impact::scene`).
+    let (scene, rod) = granula_scene(&run, granula)?;
+    let material = scene.materials.first().ok_or("the run's scene has no material")?;
+    let (youngs, nu, e) = (material.youngs_modulus, material.poisson_ratio, material.restitution);
+    let (dt, steps, skin, radius) = (scene.dt, scene.steps(), scene.skin, rod.radius);
+    let (centre, top) = (rod.tip[2] + radius, rod.tip[2] + rod.length);
+    // The run's law between two balls: effective moduli Y*, G* and the damping factors with
+    // c_n = γ_n √(k_n m*), c_t = γ_t √(k_t m*).
+    let law = pair_law(&scene, 0, 0);
+    let (gamma_n, mu) = (law.gamma_n, law.friction);
     let e_tsuji = tsuji_restitution(gamma_n);
-    let y_star = youngs / (2.0 * (1.0 - nu * nu));
-    let g_star = youngs / (2.0 * (1.0 + nu)) / (2.0 * (2.0 - nu));
-    let k_t = 8.0 * g_star;
-    let x_t = (2.0f64 / 3.0).sqrt() * (k_t / (4.0 / 3.0 * y_star)).sqrt();
+    let k_t = 8.0 * law.shear_modulus;
+    let x_t = law.gamma_t / gamma_n * (k_t / (4.0 / 3.0 * law.youngs_modulus)).sqrt();
     let wall_youngs = youngs / (1.0 + nu);
     let law = |e_mod: f64| format!("hertz/material {e_mod:e} {e_tsuji:.15} {nu} tangential mindlin {k_t:e} {x_t:.15} {mu} damping tsuji limit_damping");
     let text = format!(
@@ -131,7 +115,6 @@ run {steps}
         granula = granula.display(),
         pair = law(youngs),
         wall = law(wall_youngs),
-        steps = steps as u64,
     );
     let path = work.join("in.impact");
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -173,24 +156,10 @@ fn lammps_rod(work: &Path, dt: f64) -> Result<Vec<(f64, f64)>> {
     Ok(out)
 }
 
-/// LAMMPS's loop time and its `Pair` and `Modify` rows (s) from `log.lammps`.
-fn lammps_times(work: &Path) -> Result<(f64, f64, f64)> {
-    let path = work.join("log.lammps");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let line = text.lines().rev().find(|l| l.starts_with("Loop time of")).ok_or("log.lammps has no loop time")?;
-    let total: f64 = line.split_whitespace().nth(3).ok_or("loop time line")?.parse()?;
-    // Rows of the timing table: `Pair    | min | avg | max | %varavg | %total`.
-    let row = |name: &str| -> Result<f64> {
-        let l = text.lines().rev().find(|l| l.split('|').next().map(str::trim) == Some(name)).ok_or_else(|| format!("log.lammps has no {name} row"))?;
-        Ok(l.split('|').nth(2).ok_or("timing row")?.trim().parse()?)
-    };
-    Ok((total, row("Pair")?, row("Modify")?))
-}
-
 fn compare(granula: &Path, work: &Path) -> Result<()> {
     use granula::force_curve::metrics;
-    let s = summary(granula)?;
-    let dt = number(&s, &["dt"])?;
+    let run = read_granula(granula)?;
+    let dt = run.dt;
     let (ours, theirs) = (granula_rod(granula)?, lammps_rod(work, dt)?);
     let (a, b) = (metrics(&ours), metrics(&theirs));
     let rel = |x: f64, y: f64| format!("{:+.2} %", 100.0 * (x - y) / y);
@@ -202,10 +171,12 @@ fn compare(granula: &Path, work: &Path) -> Result<()> {
     println!("{:<36} {:>12.4} {:>12.4} {:>+9.2} µs", "time of that peak (µs)", a.peak_avg100_time, b.peak_avg100_time, a.peak_avg100_time - b.peak_avg100_time);
     println!("{:<36} {:>12.4} {:>12.4} {:>12}", "impulse to 105 µs (N·s)", a.impulse_105us, b.impulse_105us, rel(a.impulse_105us, b.impulse_105us));
     println!("{:<36} {:>12.4} {:>12.4} {:>12}", "impulse to 200 µs (N·s)", a.impulse_200us, b.impulse_200us, rel(a.impulse_200us, b.impulse_200us));
-    let (loop_s, pair_s, modify_s) = lammps_times(work)?;
-    let ours_loop = number(&s, &["wall_seconds"])?;
-    let stage = number(&s, &["phase_seconds", "pair_forces"])? + number(&s, &["phase_seconds", "accumulate"])?;
-    let cpu = s.get("cpu").and_then(|c| c.as_str()).unwrap_or("unknown CPU");
+    // LAMMPS's log has the timing table that `granula liggghts` reads from LIGGGHTS's.
+    let log = work.join("log.lammps");
+    let timing = parse_log(&std::fs::read_to_string(&log).map_err(|e| format!("{}: {e}", log.display()))?).map_err(|e| format!("{}: {e}", log.display()))?;
+    let (loop_s, pair_s, modify_s) = (timing.loop_time, timing.pair, timing.modify);
+    let (ours_loop, stage) = (run.wall_seconds, run.pair_seconds + run.accumulate_seconds);
+    let cpu = run.summary.get("cpu").and_then(|c| c.as_str()).unwrap_or("unknown CPU");
     println!("wall clock, one core each, on {cpu}");
     println!("  LAMMPS:  Loop time {loop_s:.2} s (Pair {pair_s:.2}, Modify {modify_s:.2}: the rod and the integration)");
     println!("  granula: time loop {ours_loop:.2} s (pair stage {stage:.2} s)");
@@ -214,22 +185,12 @@ fn compare(granula: &Path, work: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Hertz's peak force of an elastic normal impact at `speed` of a sphere of mass `mass` with
-/// effective radius `radius` and effective modulus `y_star`: `(1/2) m v² = (2/5) k δ^(5/2)`
-/// with `k = (4/3) Y* √R*`, so `δ = (5 m v² / (4 k))^(2/5)` and `F = k δ^(3/2)`.
-fn hertz_peak(mass: f64, radius: f64, y_star: f64, speed: f64) -> f64 {
-    let k = 4.0 / 3.0 * y_star * radius.sqrt();
-    let overlap = (5.0 * mass * speed * speed / (4.0 * k)).powf(0.4);
-    k * overlap.powf(1.5)
-}
-
 /// One steel ball (R = 1 mm) at 160 m/s onto a `plane` region and onto a 10 mm `sphere`
 /// region, elastic, with the wall's E as given and divided by `1 + ν`: LAMMPS's peak wall
 /// force against Hertz's, each case a deck in `work` run by `lmp`.
 fn one_ball(work: &Path) -> Result<()> {
     let (youngs, nu, r, density, speed, head) = (2e11, 0.3, 1e-3, 7800.0, 160.0, 1e-2);
-    let mass = density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-    let y_star = youngs / (2.0 * (1.0 - nu * nu));
+    let (mass, y_star) = (sphere_mass(r, density), effective_youngs_modulus(youngs, nu, youngs, nu));
     println!("one ball (R = 1 mm, steel, 160 m/s, elastic) onto LAMMPS wall regions: peak wall force");
     println!("{:<8} {:<16} {:>12} {:>12} {:>10}", "region", "wall E", "LAMMPS (N)", "Hertz (N)", "ratio");
     for (name, region, r_star) in [("plane", format!("plane 0 0 {:e} 0 0 -1", 2.0 * r), r), ("sphere", format!("sphere 0 0 {:e} {head:e} side out", 2.0 * r + head), r * head / (r + head))] {
@@ -268,7 +229,7 @@ run 20000
             }
             let forces = std::fs::read_to_string(work.join(format!("{case}.txt")))?;
             let peak = forces.lines().filter_map(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()).fold(0.0f64, |m, f| m.max(f.abs()));
-            let hertz = hertz_peak(mass, r_star, y_star, speed);
+            let hertz = HertzCollision::new(r_star, mass, y_star, speed).peak_force;
             println!("{name:<8} {label:<16} {peak:>12.1} {hertz:>12.1} {:>10.4}", peak / hertz);
         }
     }

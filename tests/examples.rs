@@ -52,12 +52,10 @@ fn example_with(name: &str, args: &[&str]) -> (bool, String) {
     (o.status.success(), format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)))
 }
 
-/// A `summary.json` with the fields the LAMMPS deck reads, the rod's axis as given.
-fn impact_summary(dir: &std::path::Path, axis: [f64; 3]) {
+/// A `summary.json` with the fields the LAMMPS comparison reads.
+fn impact_summary(dir: &std::path::Path) {
     let summary = serde_json::json!({
-        "dt": 1e-8, "steps": 20000, "skin": 5e-4, "restitution": 0.9, "friction": 0.3,
-        "material": { "youngs_modulus": 2e11, "poisson_ratio": 0.3, "density": 7800.0 },
-        "rod": { "radius": 0.01, "length": 0.1, "tip": [0.0, 0.0, 0.036], "axis": axis },
+        "dt": 1e-8, "steps": 200, "first_contact_time_s": 1e-8,
         "wall_seconds": 10.0, "phase_seconds": { "pair_forces": 5.0, "accumulate": 2.0 },
         "cpu": "test CPU",
     });
@@ -66,10 +64,11 @@ fn impact_summary(dir: &std::path::Path, axis: [f64; 3]) {
 
 #[test]
 fn lammps_deck_writes_granula_paper_damping_in_lammps_terms() {
+    // A two-step impact on the committed packing: the deck is written from its scene.
     let dir = std::env::temp_dir().join(format!("granula_lammps_deck_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    impact_summary(&dir, [0.0, 0.0, 1.0]);
     let d = dir.to_str().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_granula")).args(["impact", "--dt", "1e-8", "--t-end", "2e-8", "--threads", "1", "--out", d]).output().expect("granula runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (ok, out) = example_with("lammps_peer", &["deck", d, d]);
     assert!(ok, "{out}");
     let deck = std::fs::read_to_string(dir.join("in.impact")).unwrap();
@@ -91,13 +90,18 @@ fn lammps_deck_writes_granula_paper_damping_in_lammps_terms() {
     // The wall's E is divided by 1 + ν; its other terms are the pair's.
     assert!((after(&wall, "hertz/material", 1) - 2e11 / 1.3).abs() < 1e-3);
     assert_eq!(after(&wall, "hertz/material", 2), e);
-    // The head sphere's centre is one radius above the tip; Δt and the step count are the run's.
-    assert_eq!(words("region head")[5..7], ["4.6e-2", "1e-2"]);
-    assert!(deck.contains("timestep 1e-8") && deck.contains("run 20000"), "{deck}");
+    // The head sphere's centre is one radius above the run's tip; Δt and the step count are the run's.
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let tip_z = summary["rod"]["tip"][2].as_f64().unwrap();
+    let head = words("region head");
+    assert_eq!((head[5].parse::<f64>().unwrap(), head[6].parse::<f64>().unwrap()), (tip_z + 1e-2, 1e-2));
+    assert!(deck.contains("timestep 1e-8") && deck.contains("run 2\n"), "{deck}");
 
-    impact_summary(&dir, [1.0, 0.0, 0.0]);
+    // A summary whose rod is not the one its scene rebuilds to is refused.
+    let tampered = std::fs::read_to_string(dir.join("summary.json")).unwrap().replacen(&format!("{tip_z}"), "0.05", 1);
+    std::fs::write(dir.join("summary.json"), tampered).unwrap();
     let (ok, out) = example_with("lammps_peer", &["deck", d, d]);
-    assert!(!ok && out.contains("on the z axis"), "{out}");
+    assert!(!ok && out.contains("differs from the rebuilt scene"), "{out}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -105,7 +109,7 @@ fn lammps_deck_writes_granula_paper_damping_in_lammps_terms() {
 fn lammps_comparison_reads_both_curves_and_the_timing_table() {
     let dir = std::env::temp_dir().join(format!("granula_lammps_compare_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    impact_summary(&dir, [0.0, 0.0, 1.0]);
+    impact_summary(&dir);
     // granula: head and shaft; LAMMPS: the rod, 10 % more, on the same steps of 1e-8 s.
     let pulse = |k: usize| 1e3 * (100 - k.abs_diff(100)) as f64;
     let mut ours = String::from("time_us,head_force_N,shaft_force_N\n");
