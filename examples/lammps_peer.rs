@@ -79,7 +79,7 @@ fn deck(granula: &Path, work: &Path) -> Result<()> {
     let k_t = 8.0 * law.shear_modulus;
     let x_t = law.gamma_t / gamma_n * (k_t / (4.0 / 3.0 * law.youngs_modulus)).sqrt();
     let wall_youngs = youngs / (1.0 + nu);
-    let law = |e_mod: f64| format!("hertz/material {e_mod:e} {e_tsuji:.15} {nu} tangential mindlin {k_t:e} {x_t:.15} {mu} damping tsuji limit_damping");
+    let coefficients = |e_mod: f64| format!("hertz/material {e_mod:e} {e_tsuji:.15} {nu} tangential mindlin {k_t:e} {x_t:.15} {mu} damping tsuji limit_damping");
     let text = format!(
         "# LAMMPS deck written by granula's examples/lammps_peer.rs for the granula run in {granula}
 # Same balls, dt, steps, skin, e, mu, E, nu; the rod exact (sphere + cylinder regions).
@@ -113,8 +113,8 @@ thermo_modify lost ignore norm no
 run {steps}
 ",
         granula = granula.display(),
-        pair = law(youngs),
-        wall = law(wall_youngs),
+        pair = coefficients(youngs),
+        wall = coefficients(wall_youngs),
     );
     let path = work.join("in.impact");
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
