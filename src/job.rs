@@ -147,7 +147,7 @@ impl Control<'_> {
             After::Halt(Halt::Interrupted)
         } else if self.stop_at.is_some_and(|s| step >= s) {
             After::Halt(Halt::StopAt)
-        } else if self.checkpoint_every.is_some_and(|n| step % n == 0) {
+        } else if self.checkpoint_every.is_some_and(|n| step.is_multiple_of(n)) {
             After::Checkpoint
         } else {
             After::Continue

@@ -5,6 +5,10 @@
 //! velocity-Verlet integration. The compute kernels live in the `granula-kernels` crate;
 //! this crate holds the scene format, the world and its time loop, outputs and the CLI.
 
+// `!(x > 0.0)` and the like reject NaN together with the out-of-range values; the
+// `partial_cmp` form clippy suggests would hide that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod checkpoint;
 #[cfg(feature = "plots")]
 pub mod convergence;

@@ -480,7 +480,7 @@ fn impact(
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut progress = |s: u64, n: u64| {
-        if s % 100 == 0 || s == n {
+        if s.is_multiple_of(100) || s == n {
             bar.set_length(n);
             bar.set_position(s);
         }

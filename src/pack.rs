@@ -1231,7 +1231,7 @@ fn place(o: &PackOptions, progress: &mut dyn FnMut(PackProgress)) -> Result<(Vec
         }
         grid.insert(c, out.len() as u32);
         out.push(c);
-        if out.len() % report_every == 0 || out.len() == o.count {
+        if out.len().is_multiple_of(report_every) || out.len() == o.count {
             progress(PackProgress {
                 phase: PackPhase::Placement,
                 done: out.len() as u64,

@@ -34,7 +34,7 @@ pub enum RunError {
     #[error("{instability}; the state at step {last_good_step} (t = {last_good_time:.4e} s), the last that passed the watch, is in {}", last_good.display())]
     Unstable {
         /// What was violated.
-        instability: Instability,
+        instability: Box<Instability>,
         /// Step of the state written to `last_good`.
         last_good_step: u64,
         /// Its time, s.
@@ -175,7 +175,7 @@ impl RunJob<'_> {
         while world.steps() < steps {
             world.step();
             let s = world.steps();
-            if s % every == 0 {
+            if s.is_multiple_of(every) {
                 self.write_rows(&world)?;
             }
             let watched = if s == steps { self.guardian.finish(&world) } else { self.guardian.after_step(&world) };
@@ -185,13 +185,13 @@ impl RunJob<'_> {
                 let last_good = out.join("state_last_good.csv");
                 write_particles(&last_good, &stopped.last_good)?;
                 return Err(RunError::Unstable {
-                    instability: stopped.instability,
+                    instability: Box::new(stopped.instability),
                     last_good_step: stopped.last_good_step,
                     last_good_time: stopped.last_good_time,
                     last_good,
                 });
             }
-            if scene.output.state_every > 0 && s % scene.output.state_every == 0 {
+            if scene.output.state_every > 0 && s.is_multiple_of(scene.output.state_every) {
                 let name = format!("state_{s:08}.csv");
                 write_state(&out.join(&name), &world)?;
                 self.finished.push(OutputRecord::of_file(out, &name)?);

@@ -129,11 +129,10 @@ impl Scales {
                 }
                 let (ma, ra) = (&scene.materials[a], r_min[a]);
                 let mass_a = sphere_mass(ra, ma.density);
-                for b in a..nm {
-                    if !r_min[b].is_finite() {
+                for (mb, &rb) in scene.materials.iter().zip(&r_min).skip(a) {
+                    if !rb.is_finite() {
                         continue;
                     }
-                    let (mb, rb) = (&scene.materials[b], r_min[b]);
                     let mass_b = sphere_mass(rb, mb.density);
                     let y = effective_youngs_modulus(ma.youngs_modulus, ma.poisson_ratio, mb.youngs_modulus, mb.poisson_ratio);
                     let c = HertzCollision::new(ra * rb / (ra + rb), mass_a * mass_b / (mass_a + mass_b), y, relative_speed);

@@ -724,12 +724,15 @@ fn lower(
     Ok(Scene { dt, t_end, gravity, skin, bounds, damping, materials, pairs, particles, walls, output })
 }
 
+/// Looks up a material by name for a field, or the error naming the field and its line.
+type MaterialIndex<'a> = dyn Fn(&str, String, Option<usize>) -> Result<usize, SceneError> + 'a;
+
 fn lower_wall(
     k: usize,
     w: RawWall,
     lines: &LineIndex,
     spans: &mut HashMap<String, usize>,
-    material_index: &dyn Fn(&str, String, Option<usize>) -> Result<usize, SceneError>,
+    material_index: &MaterialIndex,
 ) -> Result<WallSpec, SceneError> {
     let wall_line = spans.get(&format!("wall[{k}]")).copied();
     let kind_line = Some(lines.line(w.kind.span().start));

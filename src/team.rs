@@ -203,7 +203,7 @@ fn wait_for_epoch(s: &State, seen: u64) -> u64 {
             return e;
         }
         relax(&mut spins);
-        if spins % 64 == 0 && start.elapsed() > SPIN {
+        if spins.is_multiple_of(64) && start.elapsed() > SPIN {
             break;
         }
     }

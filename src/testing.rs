@@ -16,6 +16,9 @@
 //! assert!(result.is_ok(), "{result:?}");
 //! ```
 
+// The checkers return proptest's own error, which holds the shrunk counterexample by value.
+#![allow(clippy::result_large_err)]
+
 use std::ops::RangeInclusive;
 
 use granula_kernels::damping::DampingMode;

@@ -256,7 +256,7 @@ impl Guardian {
 
     /// Checks the world every [`WATCH_EVERY`] steps.
     pub fn after_step(&mut self, world: &World) -> Result<(), Box<Stopped>> {
-        if world.steps() % WATCH_EVERY == 0 {
+        if world.steps().is_multiple_of(WATCH_EVERY) {
             self.check(world)
         } else {
             Ok(())

@@ -720,7 +720,7 @@ fn shift_chain(name: &str, masks: &[u64; 5]) -> String {
 fn morton_prelude(masks: &[u64; 5]) -> String {
     assert_eq!(morton_body("encode"), ["spread(x) | (spread(y) << 1) | (spread(z) << 2)"], "morton.rs encode changed");
     assert_eq!(morton_body("decode"), ["(compact(code), compact(code >> 1), compact(code >> 2))"], "morton.rs decode changed");
-    assert!(3 * BITS <= 64 && BITS <= 32, "BITS = {BITS} does not fit the 64-bit code");
+    const { assert!(3 * BITS <= 64 && BITS <= 32, "BITS does not fit the 64-bit code") };
     let spread_spec: Vec<String> = (0..64u32)
         .rev()
         .map(|i| if i % 3 == 0 && i / 3 < BITS { format!("((_ extract {0} {0}) v)", i / 3) } else { "#b0".into() })

@@ -155,6 +155,6 @@ fn horizons_change_no_bit_for_a_pair_that_parts_at_a_rebuild() {
     let (on, partings, builds) = run(true);
     let (off, _, _) = run(false);
     assert!(partings >= 2, "the balls must part and collide again, parted {partings} times");
-    assert!(builds as u64 >= scene.steps(), "the list must be rebuilt every step, {builds} builds");
+    assert!(builds >= scene.steps(), "the list must be rebuilt every step, {builds} builds");
     assert!(on == off, "the horizons changed the trajectory");
 }

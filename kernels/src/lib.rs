@@ -8,6 +8,10 @@
 //! The physics is stated in MODEL.md of the granula repository; each function's doc comment
 //! gives the formula it implements, in SI units.
 
+// `!(x > 0.0)` and the like reject NaN together with the out-of-range values; the
+// `partial_cmp` form clippy suggests would hide that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod damping;
 pub mod hertz_mindlin;
 pub mod horizon;
