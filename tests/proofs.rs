@@ -650,18 +650,24 @@ fn skin_per_axis_refuted() -> String {
 // ---------------------------------------------------------------------------------------
 // Generated lemmas: Morton codes (masks, BITS, MAX_COORD and the statements of morton.rs).
 
-/// The statements of `pub fn <name>(` in morton.rs, trimmed, without blank or comment lines.
-fn morton_body(name: &str) -> Vec<&'static str> {
-    let start = MORTON_RS
+/// The statements of `pub fn <name>(` in `source` (the text of `kernels/src/<file>`),
+/// trimmed, without blank or comment lines.
+fn function_body(source: &'static str, file: &str, name: &str) -> Vec<&'static str> {
+    let start = source
         .find(&format!("pub fn {name}("))
-        .unwrap_or_else(|| panic!("kernels/src/morton.rs has no `pub fn {name}(`: update tests/proofs.rs"));
-    MORTON_RS[start..]
+        .unwrap_or_else(|| panic!("kernels/src/{file} has no `pub fn {name}(`: update tests/proofs.rs"));
+    source[start..]
         .lines()
         .skip(1)
         .take_while(|l| *l != "}")
         .map(str::trim)
         .filter(|l| !l.is_empty() && !l.starts_with("//"))
         .collect()
+}
+
+/// The statements of `pub fn <name>(` in morton.rs ([`function_body`]).
+fn morton_body(name: &str) -> Vec<&'static str> {
+    function_body(MORTON_RS, "morton.rs", name)
 }
 
 fn bv64(x: u64) -> String {
@@ -1387,21 +1393,6 @@ fn horizon_rounding_lemma(margin: f64) -> String {
 // ---------------------------------------------------------------------------------------
 // Generated lemma: accumulation order of the slot ranges (parsed from reference.rs).
 
-/// The statements of `pub fn <name>(` in reference.rs, trimmed, without blank or comment
-/// lines.
-fn reference_body(name: &str) -> Vec<&'static str> {
-    let start = REFERENCE_RS
-        .find(&format!("pub fn {name}("))
-        .unwrap_or_else(|| panic!("kernels/src/reference.rs has no `pub fn {name}(`: update tests/proofs.rs"));
-    REFERENCE_RS[start..]
-        .lines()
-        .skip(1)
-        .take_while(|l| *l != "}")
-        .map(str::trim)
-        .filter(|l| !l.is_empty() && !l.starts_with("//"))
-        .collect()
-}
-
 /// A condition of the code over the slots `i`, `j`, `lo`, `hi` (comparisons joined by `||`
 /// or `&&`) as an SMT-LIB term.
 fn smt_condition(code: &str) -> String {
@@ -1427,7 +1418,7 @@ fn smt_condition(code: &str) -> String {
 /// over the pairs below `own` (beside `!in_contact[k]`), break of the loop from `own`, and
 /// whether that loop adds to the second slot.
 fn scatter_conditions() -> [(String, String); 3] {
-    let body = reference_body("scatter_pairs_range");
+    let body = function_body(REFERENCE_RS, "reference.rs", "scatter_pairs_range");
     let find = |s: &str| body.iter().position(|l| *l == s).unwrap_or_else(|| panic!("reference.rs scatter_pairs_range lacks `{s}`: update tests/proofs.rs"));
     let incoming = find("for k in 0..own.min(n) {");
     let own_loop = find("for k in own..n {");
