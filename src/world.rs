@@ -287,7 +287,9 @@ pub struct World {
     /// Working memory of the SIMD path's accumulation ([`simd::scatter_pairs_range`]), one
     /// per member of the team.
     sum_scratch: Vec<simd::SumScratch>,
-    chunk_counts: Vec<usize>,
+    /// How many candidates each member's chunks woke (their run starts at the member's
+    /// share of the list).
+    member_woken: Vec<usize>,
     /// Largest squared speed in each member's share of the particles, absolute and in the
     /// list's frame.
     member_max: Vec<[f64; 2]>,
@@ -319,16 +321,15 @@ pub struct World {
     frame_speeds: Vec<f32>,
     /// Horizon of each listed candidate, m, rounded down to f32 (`horizon::stored_horizon`).
     horizons: Vec<f32>,
-    /// Candidates the horizons woke at the last force evaluation: indices into the list
-    /// (the first `awake_first.len()` entries), then their slots and forces. Their springs
-    /// stay in the list, which the SIMD kernel updates in place ([`simd::ListedSprings`]),
-    /// so the list holds every current spring at all times.
+    /// Candidates the horizons woke at the last force evaluation: indices into the list,
+    /// their slots (the first `n_awake` entries of each; the buffers keep the list's length,
+    /// since the horizon test writes into them chunk by chunk before they are compacted) and
+    /// their forces. Their springs stay in the list, which the SIMD kernel updates in place
+    /// ([`simd::ListedSprings`]), so the list holds every current spring at all times.
     awake: Vec<u32>,
     awake_first: Vec<u32>,
     awake_second: Vec<u32>,
-    /// The slots the horizon test wrote beside `awake`, chunk by chunk (uncompacted).
-    woken_first: Vec<u32>,
-    woken_second: Vec<u32>,
+    n_awake: usize,
     awake_forces: PairForces,
     /// The awake candidates' springs in their order, for the reference kernel (gathered
     /// from the list and written back within the force evaluation).
@@ -460,7 +461,7 @@ impl World {
             member_seconds: Vec::new(),
             chunk_sums: Vec::new(),
             sum_scratch: Vec::new(),
-            chunk_counts: Vec::new(),
+            member_woken: Vec::new(),
             member_max: Vec::new(),
             block_tallies: Vec::new(),
             wall_contacts: ContactList::default(),
@@ -485,8 +486,7 @@ impl World {
             awake: Vec::new(),
             awake_first: Vec::new(),
             awake_second: Vec::new(),
-            woken_first: Vec::new(),
-            woken_second: Vec::new(),
+            n_awake: 0,
             awake_forces: PairForces::default(),
             awake_springs: Vec::new(),
         };
@@ -582,7 +582,7 @@ impl World {
     /// their contact horizon. Slots change at Morton re-sorts; see [`World::slot_of`]. Empty
     /// after [`World::rebuild_contacts`] until the next step.
     pub fn pair_contacts(&self) -> (&[u32], &[u32], &PairForces) {
-        (&self.awake_first, &self.awake_second, &self.awake_forces)
+        (&self.awake_first[..self.n_awake], &self.awake_second[..self.n_awake], &self.awake_forces)
     }
 
     /// The whole candidate list (storage slots, `first < second`, sorted): every pair
@@ -680,7 +680,8 @@ impl World {
                 worst = Some(o);
             }
         };
-        for (a, (&i, &j)) in self.awake_first.iter().zip(&self.awake_second).enumerate() {
+        let n = self.n_awake;
+        for (a, (&i, &j)) in self.awake_first[..n].iter().zip(&self.awake_second[..n]).enumerate() {
             if !self.awake_forces.in_contact[a] {
                 continue;
             }
@@ -818,8 +819,7 @@ impl World {
     /// Empties the awake set and its forces ([`World::pair_contacts`]; its springs are the
     /// list's): their slots are stale once the list is rebuilt or replaced.
     fn forget_awake(&mut self) {
-        self.awake_first.clear();
-        self.awake_second.clear();
+        self.n_awake = 0;
         self.awake_forces.resize(0);
     }
 
@@ -937,51 +937,63 @@ impl World {
         // `granula_kernels::horizon`; the others keep zero force and a zero spring), per
         // chunk of the list. The test writes each woken candidate's slots beside its list
         // index, while the list's slots are in registers: the contact stage does not read the
-        // list again for them.
+        // list again for them. Each member writes its chunks' woken candidates one after the
+        // other from the start of its share of the list (a chunk's output starts at or before
+        // the chunk itself, so within the share), and the members' runs are then moved
+        // together: with one thread nothing is moved.
         let chunks = len.div_ceil(CHUNK);
-        for column in [&mut self.awake, &mut self.woken_first, &mut self.woken_second] {
+        for column in [&mut self.awake, &mut self.awake_first, &mut self.awake_second] {
             if column.len() < len {
                 column.resize(len, 0);
             }
         }
-        self.chunk_counts.clear();
-        self.chunk_counts.resize(chunks, 0);
+        self.member_woken.clear();
+        self.member_woken.resize(members, 0);
         {
-            let (awake, woken_first, woken_second) = (Disjoint::new(&mut self.awake[..len]), Disjoint::new(&mut self.woken_first[..len]), Disjoint::new(&mut self.woken_second[..len]));
-            let counts = Disjoint::new(&mut self.chunk_counts);
+            let (awake, awake_first, awake_second) = (Disjoint::new(&mut self.awake[..len]), Disjoint::new(&mut self.awake_first[..len]), Disjoint::new(&mut self.awake_second[..len]));
+            let counts = Disjoint::new(&mut self.member_woken);
             let (pairs, travel, horizons) = (&self.pairs, &self.travel, &self.horizons);
             let use_horizons = self.options.horizons;
             run(team, &|t| {
                 let mine = share(chunks, members, t, 1);
-                // SAFETY (every `range` below): the members' shares are disjoint.
-                let counts = unsafe { counts.range(mine.clone()) };
-                for (c, count) in mine.zip(counts) {
+                let start = (mine.start * CHUNK).min(len);
+                let mut end = start;
+                for c in mine {
                     let r = c * CHUNK..((c + 1) * CHUNK).min(len);
-                    let mut out = unsafe { horizon::Woken { index: awake.range(r.clone()), first: woken_first.range(r.clone()), second: woken_second.range(r.clone()) } };
+                    let at = end..end + r.len();
+                    // SAFETY: `at` lies in this member's share of the list (`end ≤ r.start`),
+                    // disjoint from the other members' shares; the slices of one chunk are
+                    // dropped before the next chunk's are taken.
+                    let mut out = unsafe { horizon::Woken { index: awake.range(at.clone()), first: awake_first.range(at.clone()), second: awake_second.range(at) } };
                     let (list_first, list_second) = (&pairs.first[r.clone()], &pairs.second[r.clone()]);
-                    *count = if use_horizons {
+                    let count = if use_horizons {
                         horizon::wake_into(travel, list_first, list_second, &horizons[r.clone()], &frames.speeds[r.clone()], frames.time, &mut out)
                     } else {
                         out.first.copy_from_slice(list_first);
                         out.second.copy_from_slice(list_second);
                         r.len()
                     };
-                    for (a, k) in out.index[..*count].iter_mut().zip(0u32..) {
+                    for (a, k) in out.index[..count].iter_mut().zip(0u32..) {
                         *a = if use_horizons { *a + r.start as u32 } else { r.start as u32 + k };
                     }
+                    end += count;
                 }
+                // SAFETY: each member writes its own entry.
+                let slot = unsafe { counts.range(t..t + 1) };
+                slot[0] = end - start;
             });
         }
         let mut n_awake = 0;
-        self.awake_first.clear();
-        self.awake_second.clear();
-        for (c, &count) in self.chunk_counts.iter().enumerate() {
-            let woken = c * CHUNK..c * CHUNK + count;
-            self.awake.copy_within(woken.clone(), n_awake);
-            self.awake_first.extend_from_slice(&self.woken_first[woken.clone()]);
-            self.awake_second.extend_from_slice(&self.woken_second[woken]);
+        for (t, &count) in self.member_woken.iter().enumerate() {
+            let start = (share(chunks, members, t, 1).start * CHUNK).min(len);
+            if start != n_awake {
+                for column in [&mut self.awake, &mut self.awake_first, &mut self.awake_second] {
+                    column.copy_within(start..start + count, n_awake);
+                }
+            }
             n_awake += count;
         }
+        self.n_awake = n_awake;
         self.stats.listed += len as u64;
         self.stats.evaluated += n_awake as u64;
         self.awake_forces.resize(n_awake);
@@ -1000,7 +1012,7 @@ impl World {
             let awake = &self.awake[..n_awake];
             let list_cut = |a: usize| list_cut(awake, len, a);
             let list_springs = Disjoint::new(&mut self.pairs.springs[..len]);
-            let (awake_first, awake_second) = (&self.awake_first[..], &self.awake_second[..]);
+            let (awake_first, awake_second) = (&self.awake_first[..n_awake], &self.awake_second[..n_awake]);
             let PairForces { in_contact, fx, fy, fz, cx, cy, cz } = &mut self.awake_forces;
             let out = (Disjoint::new(&mut in_contact[..]), [fx, fy, fz, cx, cy, cz].map(|c| Disjoint::new(&mut c[..])));
             let tallies = Disjoint::new(&mut self.block_tallies[..]);
@@ -1062,7 +1074,7 @@ impl World {
             let (awake, springs) = (&self.awake[..n_awake], &mut self.pairs.springs);
             self.awake_springs.clear();
             self.awake_springs.extend(awake.iter().map(|&k| springs[k as usize]));
-            let tally = reference::pair_forces(&self.particles, &self.awake_first, &self.awake_second, &self.laws, &mut self.awake_springs, spring_dt, &mut self.awake_forces);
+            let tally = reference::pair_forces(&self.particles, &self.awake_first[..n_awake], &self.awake_second[..n_awake], &self.laws, &mut self.awake_springs, spring_dt, &mut self.awake_forces);
             for (&k, &spring) in awake.iter().zip(&self.awake_springs) {
                 springs[k as usize] = spring;
             }
@@ -1072,7 +1084,7 @@ impl World {
             // The reference kernel ran on all awake candidates at once: back into the list.
             let awake = &self.awake[..n_awake];
             let (p, travel, f) = (&self.particles, &self.travel, &self.awake_forces);
-            write_back(awake, 0, &self.awake_first, &self.awake_second, &f.in_contact, &mut self.horizons[..len], p, travel, &frames);
+            write_back(awake, 0, &self.awake_first[..n_awake], &self.awake_second[..n_awake], &f.in_contact, &mut self.horizons[..len], p, travel, &frames);
         }
         self.seconds.pair_forces += lap(clock);
         self.accumulate(team);
@@ -1111,7 +1123,8 @@ impl World {
     /// bits as the serial pass for any split. A range starts where its member's share of
     /// the awake pairs starts.
     fn accumulate(&mut self, team: Option<&Team>) {
-        let (first, second, f) = (&self.awake_first, &self.awake_second, &self.awake_forces);
+        let n_awake = self.n_awake;
+        let (first, second, f) = (&self.awake_first[..n_awake], &self.awake_second[..n_awake], &self.awake_forces);
         let n = self.particles.len();
         let packed = self.options.kernel == Kernel::Simd;
         let members = team.map_or(1, Team::threads);
@@ -1349,7 +1362,7 @@ impl World {
     /// Adds the work of the latest contact forces on the current (full-step) velocities to
     /// the energy ledger. Reads the state only.
     fn record_work(&mut self) {
-        let pairs = reference::pair_power(&self.particles, &self.awake_first, &self.awake_second, &self.laws, &self.awake_forces);
+        let pairs = reference::pair_power(&self.particles, &self.awake_first[..self.n_awake], &self.awake_second[..self.n_awake], &self.laws, &self.awake_forces);
         let walls = reference::wall_power(
             &self.particles,
             &self.wall_contacts.first,
