@@ -28,8 +28,9 @@ use crate::world::{World, WorldOptions};
 /// Format version; a checkpoint of another version is refused. Version 2 added the job
 /// section, version 3 the particles' frame velocities and the steps since the list build
 /// (contact horizons measured in a frame per particle), version 4 the list's frame velocity
-/// and the displacement measured in it (the skin criterion in the list's frame).
-pub const VERSION: u32 = 4;
+/// and the displacement measured in it (the skin criterion in the list's frame), version 5 the
+/// scene's `output.vtk_every`.
+pub const VERSION: u32 = 5;
 
 const MAGIC: &[u8] = b"GRANULA-CHECKPOINT\0";
 

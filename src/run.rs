@@ -22,6 +22,9 @@ pub enum RunError {
     /// A checkpoint could not be written or read.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+    /// A ParaView snapshot (`output.vtk_every`) or its collection could not be written.
+    #[error(transparent)]
+    Vtk(#[from] crate::vtk::VtkError),
     /// The outputs of a checkpoint could not be restored for a resumed run.
     #[error(transparent)]
     Restore(#[from] RestoreError),
@@ -80,6 +83,7 @@ pub fn run_with(scene: &Scene, out: &Path, options: WorldOptions, control: &Cont
     let guardian = Guardian::new(&world, scene);
     let mut job = RunJob { scene, options, parts, walls_csv, energy_csv, finished: Vec::new(), guardian, seconds_before: 0.0 };
     job.write_rows(&world)?;
+    job.snapshot(out, &world)?;
     job.advance(out, world, control)
 }
 
@@ -128,14 +132,53 @@ struct RunJob<'a> {
     parts: Vec<String>,
     walls_csv: Csv,
     energy_csv: Csv,
-    /// Intermediate state files written so far.
+    /// Intermediate state files and snapshots written so far.
     finished: Vec<OutputRecord>,
     guardian: Guardian,
     /// Wall-clock seconds of the time loop before this piece of the run.
     seconds_before: f64,
 }
 
+/// The name of the ParaView snapshot of step `step`.
+fn snapshot_name(step: u64) -> String {
+    format!("particles_{step:08}.vtp")
+}
+
 impl RunJob<'_> {
+    /// Writes `particles_NNNNNNNN.vtp` if the world's step is a multiple of
+    /// `output.vtk_every` (0: never).
+    fn snapshot(&mut self, out: &Path, world: &World) -> Result<(), RunError> {
+        let every = self.scene.output.vtk_every;
+        if every == 0 || !world.steps().is_multiple_of(every) {
+            return Ok(());
+        }
+        let name = snapshot_name(world.steps());
+        crate::vtk::write_particles_of(&out.join(&name), &world.particles, crate::vtk::Encoding::Base64)?;
+        self.finished.push(OutputRecord::of_file(out, &name)?);
+        Ok(())
+    }
+
+    /// Writes `particles.pvd` listing the snapshots written (before and after any resume),
+    /// at their times `step Δt`; nothing without snapshots.
+    fn snapshot_collection(&self, out: &Path) -> Result<(), RunError> {
+        let every = self.scene.output.vtk_every;
+        if every == 0 {
+            return Ok(());
+        }
+        let entries: Vec<(f64, &str)> = self
+            .finished
+            .iter()
+            .filter_map(|r| {
+                let step: u64 = r.name.strip_prefix("particles_")?.strip_suffix(".vtp")?.parse().ok()?;
+                Some((step as f64 * self.scene.dt, r.name.as_str()))
+            })
+            .collect();
+        if !entries.is_empty() {
+            crate::vtk::write_collection(&out.join("particles.pvd"), &entries)?;
+        }
+        Ok(())
+    }
+
     fn write_rows(&mut self, world: &World) -> Result<(), OutputError> {
         let mut row = Vec::with_capacity(1 + 3 * self.parts.len());
         row.push(world.time());
@@ -196,6 +239,7 @@ impl RunJob<'_> {
                 write_state(&out.join(&name), &world)?;
                 self.finished.push(OutputRecord::of_file(out, &name)?);
             }
+            self.snapshot(out, &world)?;
             match control.after(s, steps) {
                 After::Continue => {}
                 After::Checkpoint => {
@@ -214,6 +258,7 @@ impl RunJob<'_> {
             }
         }
         let wall_seconds = loop_seconds(checkpoint_seconds);
+        self.snapshot_collection(out)?;
         self.walls_csv.finish()?;
         self.energy_csv.finish()?;
         write_state(&out.join("state.csv"), &world)?;

@@ -138,6 +138,9 @@ pub struct OutputSpec {
     pub wall_every: u64,
     /// Steps between intermediate `state_NNNNNNNN.csv` files; 0: final state only.
     pub state_every: u64,
+    /// Steps between ParaView snapshots `particles_NNNNNNNN.vtp` (from step 0 on, listed in
+    /// `particles.pvd` at the end of the run); 0: none.
+    pub vtk_every: u64,
 }
 
 /// A validated scene in SI units.
@@ -573,6 +576,8 @@ struct RawOutput {
     wall_every: Option<S<i64>>,
     #[serde(default)]
     state_every: Option<S<i64>>,
+    #[serde(default)]
+    vtk_every: Option<S<i64>>,
 }
 
 /// Records the line of `path` and returns the value.
@@ -698,7 +703,7 @@ fn lower(
     }
 
     let output = match raw.output {
-        None => OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0 },
+        None => OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0, vtk_every: 0 },
         Some(o) => {
             let count = |v: Option<S<i64>>, name: &str, default: u64, spans: &mut HashMap<String, usize>| {
                 let Some(v) = v else { return Ok(default) };
@@ -715,6 +720,7 @@ fn lower(
                 dir: PathBuf::from(o.dir.unwrap_or_else(|| "out".into())),
                 wall_every: count(o.wall_every, "wall_every", 1, spans)?,
                 state_every: count(o.state_every, "state_every", 0, spans)?,
+                vtk_every: count(o.vtk_every, "vtk_every", 0, spans)?,
             }
         }
     };
@@ -848,7 +854,7 @@ impl Scene {
             pairs: Vec::new(),
             particles: Vec::new(),
             walls: Vec::new(),
-            output: OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0 },
+            output: OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0, vtk_every: 0 },
         }
     }
 

@@ -139,6 +139,29 @@ fn check_and_run_example(name: &str) {
         assert_eq!(ids, expected, "{name}: {} holds every particle once, by id", state.display());
     }
 
+    // ParaView snapshots from step 0 on every `vtk_every` steps (0: none), each with every
+    // particle, listed with their times in `particles.pvd`.
+    let every = scene.output.vtk_every;
+    let snapshot_steps: Vec<u64> = scene.steps().checked_div(every).map_or(Vec::new(), |last| (0..=last).map(|k| k * every).collect());
+    for &step in &snapshot_steps {
+        let vtp = fs::read_to_string(out.join(format!("particles_{step:08}.vtp"))).unwrap_or_else(|e| panic!("{name}: snapshot of step {step}: {e}"));
+        assert!(vtp.contains(&format!("NumberOfPoints=\"{n}\"")), "{name}: the snapshot of step {step} holds {n} points");
+    }
+    if snapshot_steps.is_empty() {
+        assert!(!out.join("particles.pvd").exists(), "{name}: no collection without snapshots");
+    } else {
+        let pvd = fs::read_to_string(out.join("particles.pvd")).expect("particles.pvd");
+        let listed: Vec<(f64, String)> = pvd
+            .lines()
+            .filter_map(|l| {
+                let attr = |key: &str| l.split(&format!("{key}=\"")).nth(1)?.split('"').next().map(str::to_string);
+                Some((attr("timestep")?.parse().ok()?, attr("file")?))
+            })
+            .collect();
+        let expected: Vec<(f64, String)> = snapshot_steps.iter().map(|&s| (s as f64 * scene.dt, format!("particles_{s:08}.vtp"))).collect();
+        assert_eq!(listed, expected, "{name}: particles.pvd lists every snapshot at step × dt");
+    }
+
     let summary: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(out.join("summary.json")).expect("summary.json exists"))
             .expect("summary.json is JSON");
