@@ -29,7 +29,7 @@ use crate::world::{World, WorldOptions};
 /// section, version 3 the particles' frame velocities and the steps since the list build
 /// (contact horizons measured in a frame per particle), version 4 the list's frame velocity
 /// and the displacement measured in it (the skin criterion in the list's frame), version 5 the
-/// scene's `output.vtk_every`.
+/// scene's `output.vtk_every` and `output.contacts_every`.
 pub const VERSION: u32 = 5;
 
 const MAGIC: &[u8] = b"GRANULA-CHECKPOINT\0";

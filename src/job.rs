@@ -302,6 +302,7 @@ pub fn encode_scene(e: &mut Encoder, s: &Scene) -> Result<(), String> {
     e.u64(s.output.wall_every);
     e.u64(s.output.state_every);
     e.u64(s.output.vtk_every);
+    e.u64(s.output.contacts_every);
     Ok(())
 }
 
@@ -340,7 +341,7 @@ pub fn decode_scene(d: &mut Decoder<'_>) -> Result<Scene, String> {
             Ok(WallSpec { name, kind, material })
         })
         .collect::<Result<Vec<_>, String>>()?;
-    let output = OutputSpec { dir: PathBuf::from(d.str()?), wall_every: d.u64()?, state_every: d.u64()?, vtk_every: d.u64()? };
+    let output = OutputSpec { dir: PathBuf::from(d.str()?), wall_every: d.u64()?, state_every: d.u64()?, vtk_every: d.u64()?, contacts_every: d.u64()? };
     let scene = Scene { dt, t_end, gravity, skin, bounds: has_bounds.then_some(bounds), damping, materials, pairs, particles, walls, output };
     scene.validate().map_err(|e| format!("the scene it holds is not valid: {e}"))?;
     Ok(scene)

@@ -215,6 +215,49 @@ pub fn write_particles(path: &Path, p: &granula_kernels::particles::Particles) -
     std::fs::rename(&tmp, path).at(path)
 }
 
+/// Header of the contact files (`output.contacts_every`).
+pub const CONTACTS_HEADER: &str = "id_i,id_j,overlap_m,normal_force_N,tangential_force_N,fx_N,fy_N,fz_N";
+
+/// Writes the particle–particle contacts of the world's last force evaluation to `path`
+/// ([`CONTACTS_HEADER`]), one row per contact with `id_i < id_j` (stable ids), sorted by
+/// them: the overlap `δ = R_i + R_j − |x_i − x_j|` at the current positions (those the forces
+/// were computed at), the force `F` on `id_i` (on `id_j` it is `−F`), its normal part `F·n`
+/// (`n` from `id_j` to `id_i`; positive pushes the balls apart) and the length of its
+/// tangential part `|F − (F·n) n|`. Written to `NAME.tmp`, synced and renamed, like
+/// [`write_particles`]. Wall contacts are not listed: their forces are in `walls.csv`.
+pub fn write_contacts(path: &Path, world: &World) -> Result<(), OutputError> {
+    let p = &world.particles;
+    let (first, second, forces) = world.pair_contacts();
+    // (id_i, id_j, overlap, F·n, |F_t|, F)
+    let mut rows: Vec<(u32, u32, f64, f64, f64, [f64; 3])> = Vec::new();
+    for (k, (&a, &b)) in first.iter().zip(second).enumerate() {
+        if !forces.in_contact[k] {
+            continue;
+        }
+        let (a, b) = (a as usize, b as usize);
+        let f = [forces.fx[k], forces.fy[k], forces.fz[k]];
+        // The row's first particle is the one with the smaller id; the force is on it.
+        let (i, j, f) = if p.id[a] < p.id[b] { (a, b, f) } else { (b, a, f.map(|c| -c)) };
+        let r = [p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]];
+        let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        let n = r.map(|c| c / d);
+        let normal = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
+        let t = [f[0] - normal * n[0], f[1] - normal * n[1], f[2] - normal * n[2]];
+        let tangential = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+        rows.push((p.id[i], p.id[j], (p.radius[i] + p.radius[j]) - d, normal, tangential, f));
+    }
+    rows.sort_unstable_by_key(|&(i, j, ..)| (i, j));
+    let tmp = path.with_extension("csv.tmp");
+    let mut w = BufWriter::new(File::create(&tmp).at(&tmp)?);
+    writeln!(w, "{CONTACTS_HEADER}").at(&tmp)?;
+    for (i, j, overlap, normal, tangential, [fx, fy, fz]) in rows {
+        writeln!(w, "{i},{j},{overlap:?},{normal:?},{tangential:?},{fx:?},{fy:?},{fz:?}").at(&tmp)?;
+    }
+    let file = w.into_inner().map_err(|e| e.into_error()).at(&tmp)?;
+    file.sync_all().at(&tmp)?;
+    std::fs::rename(&tmp, path).at(path)
+}
+
 /// Writes `value` as pretty JSON to `path` through a temporary file and a rename.
 pub fn write_json_atomic(path: &Path, value: &serde_json::Value) -> Result<(), OutputError> {
     let tmp = path.with_extension("json.tmp");

@@ -145,16 +145,20 @@ fn snapshot_name(step: u64) -> String {
 }
 
 impl RunJob<'_> {
-    /// Writes `particles_NNNNNNNN.vtp` if the world's step is a multiple of
-    /// `output.vtk_every` (0: never).
+    /// Writes `particles_NNNNNNNN.vtp` and `contacts_NNNNNNNN.csv` if the world's step is a
+    /// multiple of `output.vtk_every` and `output.contacts_every` (0: never).
     fn snapshot(&mut self, out: &Path, world: &World) -> Result<(), RunError> {
-        let every = self.scene.output.vtk_every;
-        if every == 0 || !world.steps().is_multiple_of(every) {
-            return Ok(());
+        let due = |every: u64| every > 0 && world.steps().is_multiple_of(every);
+        if due(self.scene.output.vtk_every) {
+            let name = snapshot_name(world.steps());
+            crate::vtk::write_particles_of(&out.join(&name), &world.particles, crate::vtk::Encoding::Base64)?;
+            self.finished.push(OutputRecord::of_file(out, &name)?);
         }
-        let name = snapshot_name(world.steps());
-        crate::vtk::write_particles_of(&out.join(&name), &world.particles, crate::vtk::Encoding::Base64)?;
-        self.finished.push(OutputRecord::of_file(out, &name)?);
+        if due(self.scene.output.contacts_every) {
+            let name = format!("contacts_{:08}.csv", world.steps());
+            crate::output::write_contacts(&out.join(&name), world)?;
+            self.finished.push(OutputRecord::of_file(out, &name)?);
+        }
         Ok(())
     }
 

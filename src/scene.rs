@@ -141,6 +141,9 @@ pub struct OutputSpec {
     /// Steps between ParaView snapshots `particles_NNNNNNNN.vtp` (from step 0 on, listed in
     /// `particles.pvd` at the end of the run); 0: none.
     pub vtk_every: u64,
+    /// Steps between `contacts_NNNNNNNN.csv` files of the particle–particle contacts (from
+    /// step 0 on, [`crate::output::write_contacts`]); 0: none.
+    pub contacts_every: u64,
 }
 
 /// A validated scene in SI units.
@@ -578,6 +581,8 @@ struct RawOutput {
     state_every: Option<S<i64>>,
     #[serde(default)]
     vtk_every: Option<S<i64>>,
+    #[serde(default)]
+    contacts_every: Option<S<i64>>,
 }
 
 /// Records the line of `path` and returns the value.
@@ -703,7 +708,7 @@ fn lower(
     }
 
     let output = match raw.output {
-        None => OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0, vtk_every: 0 },
+        None => OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0, vtk_every: 0, contacts_every: 0 },
         Some(o) => {
             let count = |v: Option<S<i64>>, name: &str, default: u64, spans: &mut HashMap<String, usize>| {
                 let Some(v) = v else { return Ok(default) };
@@ -721,6 +726,7 @@ fn lower(
                 wall_every: count(o.wall_every, "wall_every", 1, spans)?,
                 state_every: count(o.state_every, "state_every", 0, spans)?,
                 vtk_every: count(o.vtk_every, "vtk_every", 0, spans)?,
+                contacts_every: count(o.contacts_every, "contacts_every", 0, spans)?,
             }
         }
     };
@@ -854,7 +860,7 @@ impl Scene {
             pairs: Vec::new(),
             particles: Vec::new(),
             walls: Vec::new(),
-            output: OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0, vtk_every: 0 },
+            output: OutputSpec { dir: PathBuf::from("out"), wall_every: 1, state_every: 0, vtk_every: 0, contacts_every: 0 },
         }
     }
 

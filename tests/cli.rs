@@ -767,3 +767,72 @@ fn convergence_of_two_balls_against_hertz() {
     }
     assert!(out.join("convergence.png").exists());
 }
+
+/// `[output] contacts_every`: a head-on elastic, frictionless collision of two 1 mm steel
+/// balls at 10 m/s. Every file from step 0 on lists the one contact while it lasts, with the
+/// force of Hertz's law for the overlap it gives (`F_n = 4/3 Y* √R* δ^(3/2)`, MODEL.md) and no
+/// tangential part, and the collision reaches most of Hertz's peak overlap.
+#[test]
+fn contact_files_hold_each_contacts_overlap_and_hertz_force() {
+    let (e, nu, radius, speed) = (200e9_f64, 0.3_f64, 1e-3_f64, 10.0_f64);
+    let every = 20u64;
+    let scene = format!(
+        r#"[simulation]
+dt = 1e-8
+t_end = 6e-6
+
+[[material]]
+name = "steel"
+youngs_modulus = {e:e}
+poisson_ratio = {nu}
+density = 7800.0
+restitution = 1.0
+friction = 0.0
+
+[[particle]]
+material = "steel"
+radius = {radius:e}
+position = [0.0, 0.0, 0.0]
+
+[[particle]]
+material = "steel"
+radius = {radius:e}
+position = [0.0, 0.0, 2.001e-3]
+velocity = [0.0, 0.0, -{speed:e}]
+
+[output]
+contacts_every = {every}
+"#
+    );
+    let dir = fresh_dir("contacts");
+    let path = dir.join("scene.toml");
+    fs::write(&path, &scene).expect("write the scene");
+    let out = dir.join("out");
+    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(run.status.success(), "run failed: {}", text(&run.stderr));
+
+    let y_star = e / (2.0 * (1.0 - nu * nu));
+    let r_star = radius / 2.0;
+    let m_star = 7800.0 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / 2.0;
+    let peak_overlap = (15.0 * m_star * speed * speed / (16.0 * y_star * r_star.sqrt())).powf(0.4);
+    let mut deepest = 0.0_f64;
+    let mut files = 0;
+    for step in (0..=600).step_by(every as usize) {
+        let rows = read_csv(&out.join(format!("contacts_{step:08}.csv")), granula::output::CONTACTS_HEADER);
+        files += 1;
+        assert!(rows.len() <= 1, "step {step}: one pair, at most one contact: {rows:?}");
+        for r in rows {
+            let (id_i, id_j, overlap, normal, tangential, fz) = (r[0], r[1], r[2], r[3], r[4], r[7]);
+            assert_eq!((id_i, id_j), (0.0, 1.0), "step {step}: the pair by stable ids, smaller first");
+            assert!(overlap > 0.0, "step {step}: a listed contact overlaps, δ = {overlap}");
+            let hertz = 4.0 / 3.0 * y_star * r_star.sqrt() * overlap.powf(1.5);
+            assert!((normal - hertz).abs() <= 1e-12 * hertz, "step {step}: F·n = {normal} N, Hertz {hertz} N for δ = {overlap:e} m");
+            assert_eq!(tangential, 0.0, "step {step}: a head-on frictionless contact has no tangential force");
+            assert_eq!((r[5], r[6], fz), (0.0, 0.0, -normal), "step {step}: the force on ball 0 (below) points down");
+            deepest = deepest.max(overlap);
+        }
+    }
+    assert_eq!(files, 31, "a file every {every} steps from step 0 to 600");
+    assert!(deepest > 0.95 * peak_overlap && deepest <= peak_overlap * (1.0 + 1e-6), "deepest listed overlap {deepest:e} m against Hertz's peak {peak_overlap:e} m");
+    fs::remove_dir_all(&dir).expect("remove the temp dir");
+}

@@ -40,13 +40,13 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("a UTF-8 path")
 }
 
-/// `examples/rod_impact_small.toml` run to `t_end` with state files and ParaView snapshots
-/// every `state_every` steps, written into `dir` beside a copy of its packing.
+/// `examples/rod_impact_small.toml` run to `t_end` with state files, ParaView snapshots and
+/// contact files every `state_every` steps, written into `dir` beside a copy of its packing.
 fn scene(dir: &Path, t_end: &str, state_every: u64) -> PathBuf {
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
     let text = fs::read_to_string(examples.join("rod_impact_small.toml")).expect("the example scene");
     assert_eq!(text.matches("t_end = 6e-5").count(), 1);
-    let text = text.replace("t_end = 6e-5", &format!("t_end = {t_end}")).replace("wall_every = 10", &format!("wall_every = 10\nstate_every = {state_every}\nvtk_every = {state_every}"));
+    let text = text.replace("t_end = 6e-5", &format!("t_end = {t_end}")).replace("wall_every = 10", &format!("wall_every = 10\nstate_every = {state_every}\nvtk_every = {state_every}\ncontacts_every = {state_every}"));
     fs::copy(examples.join("rod_packing.csv"), dir.join("rod_packing.csv")).expect("copy the packing");
     let path = dir.join("scene.toml");
     fs::write(&path, text).expect("write the scene");
