@@ -83,7 +83,7 @@ pub fn run_with(scene: &Scene, out: &Path, options: WorldOptions, control: &Cont
     let guardian = Guardian::new(&world, scene);
     let mut job = RunJob { scene, options, parts, walls_csv, energy_csv, finished: Vec::new(), guardian, seconds_before: 0.0 };
     job.write_rows(&world)?;
-    job.snapshot(out, &world)?;
+    job.write_periodic(out, &world)?;
     job.advance(out, world, control)
 }
 
@@ -147,7 +147,7 @@ fn snapshot_name(step: u64) -> String {
 impl RunJob<'_> {
     /// Writes `particles_NNNNNNNN.vtp` and `contacts_NNNNNNNN.csv` if the world's step is a
     /// multiple of `output.vtk_every` and `output.contacts_every` (0: never).
-    fn snapshot(&mut self, out: &Path, world: &World) -> Result<(), RunError> {
+    fn write_periodic(&mut self, out: &Path, world: &World) -> Result<(), RunError> {
         let due = |every: u64| every > 0 && world.steps().is_multiple_of(every);
         if due(self.scene.output.vtk_every) {
             let name = snapshot_name(world.steps());
@@ -243,7 +243,7 @@ impl RunJob<'_> {
                 write_state(&out.join(&name), &world)?;
                 self.finished.push(OutputRecord::of_file(out, &name)?);
             }
-            self.snapshot(out, &world)?;
+            self.write_periodic(out, &world)?;
             match control.after(s, steps) {
                 After::Continue => {}
                 After::Checkpoint => {
