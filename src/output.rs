@@ -258,6 +258,39 @@ pub fn write_contacts(path: &Path, world: &World) -> Result<(), OutputError> {
     std::fs::rename(&tmp, path).at(path)
 }
 
+/// Header of the wall contact files (`output.contacts_every` in a scene with walls).
+pub const WALL_CONTACTS_HEADER: &str = "id,part,overlap_m,normal_force_N,tangential_force_N,fx_N,fy_N,fz_N";
+
+/// Writes the particle–wall contacts of the world's last force evaluation to `path`
+/// ([`WALL_CONTACTS_HEADER`]; [`crate::world::World::wall_contacts`]), one row per contact,
+/// sorted by particle id and part: the particle's stable id, the wall part's name (`parts`,
+/// in the order of [`crate::walls::part_names`]), the overlap, the force `F` of the wall on
+/// the particle, its normal part `F·n` (`n` from the wall towards the particle; positive
+/// pushes it off) and the length of its tangential part. Atomic like [`write_particles`].
+pub fn write_wall_contacts(path: &Path, world: &World, parts: &[String]) -> Result<(), OutputError> {
+    let id = &world.particles.id;
+    let mut rows: Vec<(u32, usize, f64, f64, f64, [f64; 3])> = world
+        .wall_contacts()
+        .map(|c| {
+            let (f, n) = (c.force, c.normal);
+            let normal = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
+            let t = [f[0] - normal * n[0], f[1] - normal * n[1], f[2] - normal * n[2]];
+            (id[c.slot], c.part, c.overlap, normal, (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt(), f)
+        })
+        .collect();
+    rows.sort_unstable_by_key(|&(i, part, ..)| (i, part));
+    let tmp = path.with_extension("csv.tmp");
+    let mut w = BufWriter::new(File::create(&tmp).at(&tmp)?);
+    writeln!(w, "{WALL_CONTACTS_HEADER}").at(&tmp)?;
+    for (i, part, overlap, normal, tangential, [fx, fy, fz]) in rows {
+        let name = &parts[part];
+        writeln!(w, "{i},{name},{overlap:?},{normal:?},{tangential:?},{fx:?},{fy:?},{fz:?}").at(&tmp)?;
+    }
+    let file = w.into_inner().map_err(|e| e.into_error()).at(&tmp)?;
+    file.sync_all().at(&tmp)?;
+    std::fs::rename(&tmp, path).at(path)
+}
+
 /// Writes `value` as pretty JSON to `path` through a temporary file and a rename.
 pub fn write_json_atomic(path: &Path, value: &serde_json::Value) -> Result<(), OutputError> {
     let tmp = path.with_extension("json.tmp");

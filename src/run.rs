@@ -145,8 +145,9 @@ fn snapshot_name(step: u64) -> String {
 }
 
 impl RunJob<'_> {
-    /// Writes `particles_NNNNNNNN.vtp` and `contacts_NNNNNNNN.csv` if the world's step is a
-    /// multiple of `output.vtk_every` and `output.contacts_every` (0: never).
+    /// Writes `particles_NNNNNNNN.vtp`, and `contacts_NNNNNNNN.csv` with (in a scene with
+    /// walls) `wall_contacts_NNNNNNNN.csv`, if the world's step is a multiple of
+    /// `output.vtk_every` and `output.contacts_every` (0: never).
     fn write_periodic(&mut self, out: &Path, world: &World) -> Result<(), RunError> {
         let due = |every: u64| every > 0 && world.steps().is_multiple_of(every);
         if due(self.scene.output.vtk_every) {
@@ -158,6 +159,11 @@ impl RunJob<'_> {
             let name = format!("contacts_{:08}.csv", world.steps());
             crate::output::write_contacts(&out.join(&name), world)?;
             self.finished.push(OutputRecord::of_file(out, &name)?);
+            if !self.parts.is_empty() {
+                let name = format!("wall_contacts_{:08}.csv", world.steps());
+                crate::output::write_wall_contacts(&out.join(&name), world, &self.parts)?;
+                self.finished.push(OutputRecord::of_file(out, &name)?);
+            }
         }
         Ok(())
     }

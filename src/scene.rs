@@ -141,8 +141,10 @@ pub struct OutputSpec {
     /// Steps between ParaView snapshots `particles_NNNNNNNN.vtp` (from step 0 on, listed in
     /// `particles.pvd` at the end of the run); 0: none.
     pub vtk_every: u64,
-    /// Steps between `contacts_NNNNNNNN.csv` files of the particle–particle contacts (from
-    /// step 0 on, [`crate::output::write_contacts`]); 0: none.
+    /// Steps between `contacts_NNNNNNNN.csv` files of the particle–particle contacts and, in
+    /// a scene with walls, `wall_contacts_NNNNNNNN.csv` of the particle–wall contacts (from
+    /// step 0 on, [`crate::output::write_contacts`], [`crate::output::write_wall_contacts`]);
+    /// 0: none.
     pub contacts_every: u64,
 }
 

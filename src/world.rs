@@ -248,6 +248,21 @@ pub struct Overlap {
     pub wall: Option<usize>,
 }
 
+/// A particle–wall contact of the last force evaluation ([`World::wall_contacts`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallContact {
+    /// Storage slot of the particle (see [`World::slot_of`]).
+    pub slot: usize,
+    /// Wall part, an index into [`World::wall_forces`] (see [`crate::walls::part_names`]).
+    pub part: usize,
+    /// Overlap `δ = R − (distance from the centre to the surface)`, m.
+    pub overlap: f64,
+    /// Unit normal `n` from the wall's closest point towards the particle's centre.
+    pub normal: Vec3,
+    /// Force of the wall on the particle, N (the particle pushes the wall with its opposite).
+    pub force: Vec3,
+}
+
 /// A world ready to step.
 #[derive(Clone, Debug)]
 pub struct World {
@@ -583,6 +598,24 @@ impl World {
     /// after [`World::rebuild_contacts`] until the next step.
     pub fn pair_contacts(&self) -> (&[u32], &[u32], &PairForces) {
         (&self.awake_first[..self.n_awake], &self.awake_second[..self.n_awake], &self.awake_forces)
+    }
+
+    /// The particle–wall contacts of the last force evaluation, in the order of the wall
+    /// candidate list, with their geometry at the current positions (those the forces were
+    /// computed at: the second half kick changes only velocities).
+    pub fn wall_contacts(&self) -> impl Iterator<Item = WallContact> + '_ {
+        let (list, forces) = (&self.wall_contacts, &self.wall_contact_forces);
+        list.first.iter().zip(&list.second).enumerate().filter(|&(k, _)| forces.in_contact.get(k) == Some(&true)).filter_map(move |(k, (&slot, &w))| {
+            let (slot, w) = (slot as usize, w as usize);
+            let (kin, part) = reference::wall_kinematics(&self.particles, slot, &self.walls[w])?;
+            Some(WallContact {
+                slot,
+                part: self.part_offset[w] + usize::from(part),
+                overlap: kin.overlap,
+                normal: kin.normal,
+                force: [forces.fx[k], forces.fy[k], forces.fz[k]],
+            })
+        })
     }
 
     /// The whole candidate list (storage slots, `first < second`, sorted): every pair

@@ -836,3 +836,83 @@ contacts_every = {every}
     assert!(deepest > 0.95 * peak_overlap && deepest <= peak_overlap * (1.0 + 1e-6), "deepest listed overlap {deepest:e} m against Hertz's peak {peak_overlap:e} m");
     fs::remove_dir_all(&dir).expect("remove the temp dir");
 }
+
+/// `[output] contacts_every` in a scene with a wall: a 1 mm steel ball hits a steel plane
+/// head-on at 10 m/s (elastic, frictionless). Every `wall_contacts_NNNNNNNN.csv` lists the
+/// contact while it lasts under the wall's name, with Hertz's force for a sphere on a plane
+/// of the same material (`R* = R`, MODEL.md's wall limit) for the listed overlap, no
+/// tangential part and the force along the plane's normal; the collision reaches most of
+/// Hertz's peak overlap; `contacts_*.csv` stay empty (one ball).
+#[test]
+fn wall_contact_files_hold_each_contacts_overlap_and_hertz_force() {
+    let (e, nu, radius, speed) = (200e9_f64, 0.3_f64, 1e-3_f64, 10.0_f64);
+    let every = 20u64;
+    let scene = format!(
+        r#"[simulation]
+dt = 1e-8
+t_end = 5e-6
+
+[[material]]
+name = "steel"
+youngs_modulus = {e:e}
+poisson_ratio = {nu}
+density = 7800.0
+restitution = 1.0
+friction = 0.0
+
+[[particle]]
+material = "steel"
+radius = {radius:e}
+position = [0.0, 0.0, 0.0]
+velocity = [0.0, 0.0, -{speed:e}]
+
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, -1.001e-3]
+normal = [0.0, 0.0, 1.0]
+material = "steel"
+
+[output]
+contacts_every = {every}
+"#
+    );
+    let dir = fresh_dir("wall-contacts");
+    let path = dir.join("scene.toml");
+    fs::write(&path, &scene).expect("write the scene");
+    let out = dir.join("out");
+    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(run.status.success(), "run failed: {}", text(&run.stderr));
+
+    let y_star = e / (2.0 * (1.0 - nu * nu));
+    let mass = 7800.0 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+    let peak_overlap = (15.0 * mass * speed * speed / (16.0 * y_star * radius.sqrt())).powf(0.4);
+    // walls.csv: a row every step (the default wall_every), the force the ball exerts.
+    let walls = read_csv(&out.join("walls.csv"), "t,floor.fx,floor.fy,floor.fz");
+    let mut deepest = 0.0_f64;
+    for step in (0..=500).step_by(every as usize) {
+        let pairs = fs::read_to_string(out.join(format!("contacts_{step:08}.csv"))).expect("contacts file");
+        assert_eq!(pairs.trim_end(), granula::output::CONTACTS_HEADER, "step {step}: one ball, no pair contact");
+        let file = out.join(format!("wall_contacts_{step:08}.csv"));
+        let content = fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let mut lines = content.lines();
+        assert_eq!(lines.next(), Some(granula::output::WALL_CONTACTS_HEADER), "step {step}: header");
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        assert!(rows.len() <= 1, "step {step}: one ball and one wall, at most one contact: {rows:?}");
+        for r in rows {
+            assert_eq!((r[0], r[1]), ("0", "floor"), "step {step}: the ball's id and the wall's name");
+            let v: Vec<f64> = r[2..].iter().map(|x| x.parse().expect("a number")).collect();
+            let (overlap, normal, tangential, f) = (v[0], v[1], v[2], [v[3], v[4], v[5]]);
+            assert!(overlap > 0.0, "step {step}: a listed contact overlaps, δ = {overlap}");
+            let hertz = 4.0 / 3.0 * y_star * radius.sqrt() * overlap.powf(1.5);
+            assert!((normal - hertz).abs() <= 1e-12 * hertz, "step {step}: F·n = {normal} N, Hertz {hertz} N for δ = {overlap:e} m");
+            assert_eq!(tangential, 0.0, "step {step}: a head-on frictionless contact has no tangential force");
+            assert_eq!(f, [0.0, 0.0, normal], "step {step}: the plane pushes the ball up");
+            let on_wall = &walls[step as usize][1..];
+            assert_eq!(f.map(|c| -c), [on_wall[0], on_wall[1], on_wall[2]], "step {step}: the ball pushes the plane with the opposite force (walls.csv)");
+            deepest = deepest.max(overlap);
+        }
+    }
+    assert!(deepest > 0.95 * peak_overlap && deepest <= peak_overlap * (1.0 + 1e-6), "deepest listed overlap {deepest:e} m against Hertz's peak {peak_overlap:e} m");
+    fs::remove_dir_all(&dir).expect("remove the temp dir");
+}
