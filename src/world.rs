@@ -602,7 +602,8 @@ impl World {
 
     /// The particle–wall contacts of the last force evaluation, in the order of the wall
     /// candidate list, with their geometry at the current positions (those the forces were
-    /// computed at: the second half kick changes only velocities).
+    /// computed at: the second half kick changes only velocities). Empty after
+    /// [`World::rebuild_contacts`] until the next step, as [`World::pair_contacts`].
     pub fn wall_contacts(&self) -> impl Iterator<Item = WallContact> + '_ {
         let (list, forces) = (&self.wall_contacts, &self.wall_contact_forces);
         list.first.iter().zip(&list.second).enumerate().filter(|&(k, _)| forces.in_contact.get(k) == Some(&true)).filter_map(move |(k, (&slot, &w))| {
@@ -850,10 +851,12 @@ impl World {
     }
 
     /// Empties the awake set and its forces ([`World::pair_contacts`]; its springs are the
-    /// list's): their slots are stale once the list is rebuilt or replaced.
+    /// list's) and the wall contacts' forces ([`World::wall_contacts`]): their entries are
+    /// stale once the lists are rebuilt or replaced.
     fn forget_awake(&mut self) {
         self.n_awake = 0;
         self.awake_forces.resize(0);
+        self.wall_contact_forces.resize(0);
     }
 
     fn rebuild(&mut self, initial: bool) {
