@@ -136,3 +136,40 @@ fn custom_wall_shape_matches_the_built_in_plane() {
     assert_eq!(a.particles, b.particles, "the custom plane changed the trajectory");
     assert_eq!(a.wall_forces(), b.wall_forces());
 }
+
+/// `World::wall_contacts` lists each particle–wall contact of the last force evaluation with
+/// the force whose opposite `wall_forces` sums per part; after `rebuild_contacts` it is empty
+/// (its list entries are new, the forces old) until the next step, like `pair_contacts`.
+#[test]
+fn wall_contacts_sum_to_the_wall_forces_and_empty_after_a_rebuild() {
+    use granula::scene::WallKind;
+    let mut scene = Scene::new(2e-8, 2e-5, vec![Material::new("steel", 200e9, 0.3, 7800.0, 0.8, 0.4)]);
+    scene.add_particle(0, 1e-3, [0.0, 0.0, 1.0001e-3], [0.5, 0.0, -2.0]);
+    scene.add_particle(0, 0.8e-3, [3e-3, 0.0, 0.8002e-3], [-0.2, 0.3, -1.0]);
+    scene.skin = 1e-4;
+    scene.add_wall("floor", WallKind::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] }, 0);
+    scene.validate().expect("valid");
+    let mut w = World::new(&scene);
+    let mut checked = 0;
+    for _ in 0..200 {
+        w.step();
+        let contacts: Vec<_> = w.wall_contacts().collect();
+        assert_eq!(contacts.len(), w.contacts().1, "one entry per particle–wall contact");
+        let mut sum = [0.0f64; 3];
+        for c in &contacts {
+            assert_eq!(c.part, 0, "a plane has one part");
+            assert!(c.overlap > 0.0 && c.normal == [0.0, 0.0, 1.0], "{c:?}");
+            for (s, f) in sum.iter_mut().zip(c.force) {
+                *s -= f;
+            }
+        }
+        assert_eq!(sum, w.wall_forces()[0], "the contacts' forces, negated and summed in list order, are the wall's");
+        checked += usize::from(!contacts.is_empty());
+    }
+    assert!(checked > 100, "the balls rest on the floor in most steps: {checked}");
+    w.rebuild_contacts();
+    assert_eq!(w.wall_contacts().count(), 0, "no wall contacts between a rebuild and the next step");
+    assert!(w.pair_contacts().0.is_empty(), "no pair contacts either");
+    w.step();
+    assert!(w.wall_contacts().count() > 0, "the next step lists them again");
+}
