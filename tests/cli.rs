@@ -768,72 +768,110 @@ fn convergence_of_two_balls_against_hertz() {
     assert!(out.join("convergence.png").exists());
 }
 
+/// The head-on elastic, frictionless collisions of the contact-file tests: 1 mm steel balls
+/// (MODEL.md's steel with e = 1, μ = 0), Δt = 1e-8 s, a contact file every
+/// [`HEAD_ON_EVERY`] steps.
+const HEAD_ON_E: f64 = 200e9;
+const HEAD_ON_NU: f64 = 0.3;
+const HEAD_ON_RADIUS: f64 = 1e-3;
+const HEAD_ON_DENSITY: f64 = 7800.0;
+const HEAD_ON_SPEED: f64 = 10.0;
+const HEAD_ON_EVERY: u64 = 20;
+
+/// `granula run` on a head-on scene lasting `t_end` whose particles and walls are `bodies`
+/// (TOML), in a fresh directory named by `tag`; returns the directory and its output
+/// directory.
+fn run_head_on(tag: &str, t_end: &str, bodies: &str) -> (PathBuf, PathBuf) {
+    let scene = format!(
+        r#"[simulation]
+dt = 1e-8
+t_end = {t_end}
+
+[[material]]
+name = "steel"
+youngs_modulus = {HEAD_ON_E:e}
+poisson_ratio = {HEAD_ON_NU}
+density = {HEAD_ON_DENSITY:?}
+restitution = 1.0
+friction = 0.0
+{bodies}
+[output]
+contacts_every = {HEAD_ON_EVERY}
+"#
+    );
+    let dir = fresh_dir(tag);
+    let path = dir.join("scene.toml");
+    fs::write(&path, &scene).expect("write the scene");
+    let out = dir.join("out");
+    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(run.status.success(), "run failed: {}", text(&run.stderr));
+    (dir, out)
+}
+
+/// MODEL.md's analytic Hertz contact of the head-on scenes: `(F_n(δ), δ_max)` for effective
+/// radius `r_star` and mass `m_star` at [`HEAD_ON_SPEED`], with `Y*` of steel on steel.
+fn head_on_hertz(r_star: f64, m_star: f64) -> (impl Fn(f64) -> f64, f64) {
+    let y_star = HEAD_ON_E / (2.0 * (1.0 - HEAD_ON_NU * HEAD_ON_NU));
+    let peak_overlap = (15.0 * m_star * HEAD_ON_SPEED * HEAD_ON_SPEED / (16.0 * y_star * r_star.sqrt())).powf(0.4);
+    (move |overlap: f64| 4.0 / 3.0 * y_star * r_star.sqrt() * overlap.powf(1.5), peak_overlap)
+}
+
+/// Mass of a head-on ball, kg.
+fn head_on_mass() -> f64 {
+    HEAD_ON_DENSITY * 4.0 / 3.0 * std::f64::consts::PI * HEAD_ON_RADIUS.powi(3)
+}
+
+/// Checks a listed contact's normal force against Hertz's for its overlap (to 1e-12), and
+/// that it has no tangential part; returns the overlap.
+fn assert_hertz_row(step: u64, overlap: f64, normal: f64, tangential: f64, hertz: &impl Fn(f64) -> f64) -> f64 {
+    assert!(overlap > 0.0, "step {step}: a listed contact overlaps, δ = {overlap}");
+    let expected = hertz(overlap);
+    assert!((normal - expected).abs() <= 1e-12 * expected, "step {step}: F·n = {normal} N, Hertz {expected} N for δ = {overlap:e} m");
+    assert_eq!(tangential, 0.0, "step {step}: a head-on frictionless contact has no tangential force");
+    overlap
+}
+
+/// The deepest listed overlap reaches most of Hertz's peak and not beyond it.
+fn assert_reaches_peak(deepest: f64, peak_overlap: f64) {
+    assert!(deepest > 0.95 * peak_overlap && deepest <= peak_overlap * (1.0 + 1e-6), "deepest listed overlap {deepest:e} m against Hertz's peak {peak_overlap:e} m");
+}
+
 /// `[output] contacts_every`: a head-on elastic, frictionless collision of two 1 mm steel
 /// balls at 10 m/s. Every file from step 0 on lists the one contact while it lasts, with the
 /// force of Hertz's law for the overlap it gives (`F_n = 4/3 Y* √R* δ^(3/2)`, MODEL.md) and no
 /// tangential part, and the collision reaches most of Hertz's peak overlap.
 #[test]
 fn contact_files_hold_each_contacts_overlap_and_hertz_force() {
-    let (e, nu, radius, speed) = (200e9_f64, 0.3_f64, 1e-3_f64, 10.0_f64);
-    let every = 20u64;
-    let scene = format!(
-        r#"[simulation]
-dt = 1e-8
-t_end = 6e-6
-
-[[material]]
-name = "steel"
-youngs_modulus = {e:e}
-poisson_ratio = {nu}
-density = 7800.0
-restitution = 1.0
-friction = 0.0
-
+    let bodies = format!(
+        r#"
 [[particle]]
 material = "steel"
-radius = {radius:e}
+radius = {HEAD_ON_RADIUS:e}
 position = [0.0, 0.0, 0.0]
 
 [[particle]]
 material = "steel"
-radius = {radius:e}
+radius = {HEAD_ON_RADIUS:e}
 position = [0.0, 0.0, 2.001e-3]
-velocity = [0.0, 0.0, -{speed:e}]
-
-[output]
-contacts_every = {every}
+velocity = [0.0, 0.0, -{HEAD_ON_SPEED:e}]
 "#
     );
-    let dir = fresh_dir("contacts");
-    let path = dir.join("scene.toml");
-    fs::write(&path, &scene).expect("write the scene");
-    let out = dir.join("out");
-    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
-    assert!(run.status.success(), "run failed: {}", text(&run.stderr));
-
-    let y_star = e / (2.0 * (1.0 - nu * nu));
-    let r_star = radius / 2.0;
-    let m_star = 7800.0 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / 2.0;
-    let peak_overlap = (15.0 * m_star * speed * speed / (16.0 * y_star * r_star.sqrt())).powf(0.4);
+    let (dir, out) = run_head_on("contacts", "6e-6", &bodies);
+    let (hertz, peak_overlap) = head_on_hertz(HEAD_ON_RADIUS / 2.0, head_on_mass() / 2.0);
     let mut deepest = 0.0_f64;
     let mut files = 0;
-    for step in (0..=600).step_by(every as usize) {
+    for step in (0..=600).step_by(HEAD_ON_EVERY as usize) {
         let rows = read_csv(&out.join(format!("contacts_{step:08}.csv")), granula::output::CONTACTS_HEADER);
         files += 1;
         assert!(rows.len() <= 1, "step {step}: one pair, at most one contact: {rows:?}");
         for r in rows {
-            let (id_i, id_j, overlap, normal, tangential, fz) = (r[0], r[1], r[2], r[3], r[4], r[7]);
-            assert_eq!((id_i, id_j), (0.0, 1.0), "step {step}: the pair by stable ids, smaller first");
-            assert!(overlap > 0.0, "step {step}: a listed contact overlaps, δ = {overlap}");
-            let hertz = 4.0 / 3.0 * y_star * r_star.sqrt() * overlap.powf(1.5);
-            assert!((normal - hertz).abs() <= 1e-12 * hertz, "step {step}: F·n = {normal} N, Hertz {hertz} N for δ = {overlap:e} m");
-            assert_eq!(tangential, 0.0, "step {step}: a head-on frictionless contact has no tangential force");
-            assert_eq!((r[5], r[6], fz), (0.0, 0.0, -normal), "step {step}: the force on ball 0 (below) points down");
-            deepest = deepest.max(overlap);
+            assert_eq!((r[0], r[1]), (0.0, 1.0), "step {step}: the pair by stable ids, smaller first");
+            deepest = deepest.max(assert_hertz_row(step, r[2], r[3], r[4], &hertz));
+            assert_eq!((r[5], r[6], r[7]), (0.0, 0.0, -r[3]), "step {step}: the force on ball 0 (below) points down");
         }
     }
-    assert_eq!(files, 31, "a file every {every} steps from step 0 to 600");
-    assert!(deepest > 0.95 * peak_overlap && deepest <= peak_overlap * (1.0 + 1e-6), "deepest listed overlap {deepest:e} m against Hertz's peak {peak_overlap:e} m");
+    assert_eq!(files, 31, "a file every {HEAD_ON_EVERY} steps from step 0 to 600");
+    assert_reaches_peak(deepest, peak_overlap);
     fs::remove_dir_all(&dir).expect("remove the temp dir");
 }
 
@@ -845,26 +883,13 @@ contacts_every = {every}
 /// Hertz's peak overlap; `contacts_*.csv` stay empty (one ball).
 #[test]
 fn wall_contact_files_hold_each_contacts_overlap_and_hertz_force() {
-    let (e, nu, radius, speed) = (200e9_f64, 0.3_f64, 1e-3_f64, 10.0_f64);
-    let every = 20u64;
-    let scene = format!(
-        r#"[simulation]
-dt = 1e-8
-t_end = 5e-6
-
-[[material]]
-name = "steel"
-youngs_modulus = {e:e}
-poisson_ratio = {nu}
-density = 7800.0
-restitution = 1.0
-friction = 0.0
-
+    let bodies = format!(
+        r#"
 [[particle]]
 material = "steel"
-radius = {radius:e}
+radius = {HEAD_ON_RADIUS:e}
 position = [0.0, 0.0, 0.0]
-velocity = [0.0, 0.0, -{speed:e}]
+velocity = [0.0, 0.0, -{HEAD_ON_SPEED:e}]
 
 [[wall]]
 name = "floor"
@@ -872,25 +897,14 @@ type = "plane"
 point = [0.0, 0.0, -1.001e-3]
 normal = [0.0, 0.0, 1.0]
 material = "steel"
-
-[output]
-contacts_every = {every}
 "#
     );
-    let dir = fresh_dir("wall-contacts");
-    let path = dir.join("scene.toml");
-    fs::write(&path, &scene).expect("write the scene");
-    let out = dir.join("out");
-    let run = granula(&["run".as_ref(), path.as_os_str(), "--out".as_ref(), out.as_os_str()]);
-    assert!(run.status.success(), "run failed: {}", text(&run.stderr));
-
-    let y_star = e / (2.0 * (1.0 - nu * nu));
-    let mass = 7800.0 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
-    let peak_overlap = (15.0 * mass * speed * speed / (16.0 * y_star * radius.sqrt())).powf(0.4);
+    let (dir, out) = run_head_on("wall-contacts", "5e-6", &bodies);
+    let (hertz, peak_overlap) = head_on_hertz(HEAD_ON_RADIUS, head_on_mass());
     // walls.csv: a row every step (the default wall_every), the force the ball exerts.
     let walls = read_csv(&out.join("walls.csv"), "t,floor.fx,floor.fy,floor.fz");
     let mut deepest = 0.0_f64;
-    for step in (0..=500).step_by(every as usize) {
+    for step in (0..=500).step_by(HEAD_ON_EVERY as usize) {
         let pairs = fs::read_to_string(out.join(format!("contacts_{step:08}.csv"))).expect("contacts file");
         assert_eq!(pairs.trim_end(), granula::output::CONTACTS_HEADER, "step {step}: one ball, no pair contact");
         let file = out.join(format!("wall_contacts_{step:08}.csv"));
@@ -902,17 +916,13 @@ contacts_every = {every}
         for r in rows {
             assert_eq!((r[0], r[1]), ("0", "floor"), "step {step}: the ball's id and the wall's name");
             let v: Vec<f64> = r[2..].iter().map(|x| x.parse().expect("a number")).collect();
-            let (overlap, normal, tangential, f) = (v[0], v[1], v[2], [v[3], v[4], v[5]]);
-            assert!(overlap > 0.0, "step {step}: a listed contact overlaps, δ = {overlap}");
-            let hertz = 4.0 / 3.0 * y_star * radius.sqrt() * overlap.powf(1.5);
-            assert!((normal - hertz).abs() <= 1e-12 * hertz, "step {step}: F·n = {normal} N, Hertz {hertz} N for δ = {overlap:e} m");
-            assert_eq!(tangential, 0.0, "step {step}: a head-on frictionless contact has no tangential force");
+            let (normal, f) = (v[1], [v[3], v[4], v[5]]);
+            deepest = deepest.max(assert_hertz_row(step, v[0], normal, v[2], &hertz));
             assert_eq!(f, [0.0, 0.0, normal], "step {step}: the plane pushes the ball up");
             let on_wall = &walls[step as usize][1..];
             assert_eq!(f.map(|c| -c), [on_wall[0], on_wall[1], on_wall[2]], "step {step}: the ball pushes the plane with the opposite force (walls.csv)");
-            deepest = deepest.max(overlap);
         }
     }
-    assert!(deepest > 0.95 * peak_overlap && deepest <= peak_overlap * (1.0 + 1e-6), "deepest listed overlap {deepest:e} m against Hertz's peak {peak_overlap:e} m");
+    assert_reaches_peak(deepest, peak_overlap);
     fs::remove_dir_all(&dir).expect("remove the temp dir");
 }
