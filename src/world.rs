@@ -302,9 +302,9 @@ pub struct World {
     /// Working memory of the SIMD path's accumulation ([`simd::scatter_pairs_range`]), one
     /// per member of the team.
     sum_scratch: Vec<simd::SumScratch>,
-    /// How many candidates each member's chunks woke (their run starts at the member's
-    /// share of the list).
-    member_woken: Vec<usize>,
+    /// Where each member's chunks wrote the candidates they woke (a run from the start of
+    /// the member's share of the list).
+    member_woken: Vec<std::ops::Range<usize>>,
     /// Largest squared speed in each member's share of the particles, absolute and in the
     /// list's frame.
     member_max: Vec<[f64; 2]>,
@@ -337,14 +337,14 @@ pub struct World {
     /// Horizon of each listed candidate, m, rounded down to f32 (`horizon::stored_horizon`).
     horizons: Vec<f32>,
     /// Candidates the horizons woke at the last force evaluation: indices into the list,
-    /// their slots (the first `n_awake` entries of each; the buffers keep the list's length,
-    /// since the horizon test writes into them chunk by chunk before they are compacted) and
-    /// their forces. Their springs stay in the list, which the SIMD kernel updates in place
-    /// ([`simd::ListedSprings`]), so the list holds every current spring at all times.
+    /// their slots (as many leading entries of each as `awake_forces` holds: the buffers
+    /// keep the list's length, since the horizon test writes into them chunk by chunk before
+    /// they are compacted) and their forces. Their springs stay in the list, which the SIMD
+    /// kernel updates in place ([`simd::ListedSprings`]), so the list holds every current
+    /// spring at all times.
     awake: Vec<u32>,
     awake_first: Vec<u32>,
     awake_second: Vec<u32>,
-    n_awake: usize,
     awake_forces: PairForces,
     /// The awake candidates' springs in their order, for the reference kernel (gathered
     /// from the list and written back within the force evaluation).
@@ -501,7 +501,6 @@ impl World {
             awake: Vec::new(),
             awake_first: Vec::new(),
             awake_second: Vec::new(),
-            n_awake: 0,
             awake_forces: PairForces::default(),
             awake_springs: Vec::new(),
         };
@@ -597,7 +596,15 @@ impl World {
     /// their contact horizon. Slots change at Morton re-sorts; see [`World::slot_of`]. Empty
     /// after [`World::rebuild_contacts`] until the next step.
     pub fn pair_contacts(&self) -> (&[u32], &[u32], &PairForces) {
-        (&self.awake_first[..self.n_awake], &self.awake_second[..self.n_awake], &self.awake_forces)
+        let (first, second) = self.awake_slots();
+        (first, second, &self.awake_forces)
+    }
+
+    /// The slots of the awake candidates: the leading entries of `awake_first` and
+    /// `awake_second`, as many as `awake_forces` holds.
+    fn awake_slots(&self) -> (&[u32], &[u32]) {
+        let n = self.awake_forces.in_contact.len();
+        (&self.awake_first[..n], &self.awake_second[..n])
     }
 
     /// The particle–wall contacts of the last force evaluation, in the order of the wall
@@ -714,8 +721,8 @@ impl World {
                 worst = Some(o);
             }
         };
-        let n = self.n_awake;
-        for (a, (&i, &j)) in self.awake_first[..n].iter().zip(&self.awake_second[..n]).enumerate() {
+        let (first, second) = self.awake_slots();
+        for (a, (&i, &j)) in first.iter().zip(second).enumerate() {
             if !self.awake_forces.in_contact[a] {
                 continue;
             }
@@ -854,7 +861,6 @@ impl World {
     /// list's) and the wall contacts' forces ([`World::wall_contacts`]): their entries are
     /// stale once the lists are rebuilt or replaced.
     fn forget_awake(&mut self) {
-        self.n_awake = 0;
         self.awake_forces.resize(0);
         self.wall_contact_forces.resize(0);
     }
@@ -984,10 +990,10 @@ impl World {
             }
         }
         self.member_woken.clear();
-        self.member_woken.resize(members, 0);
+        self.member_woken.resize(members, 0..0);
         {
             let (awake, awake_first, awake_second) = (Disjoint::new(&mut self.awake[..len]), Disjoint::new(&mut self.awake_first[..len]), Disjoint::new(&mut self.awake_second[..len]));
-            let counts = Disjoint::new(&mut self.member_woken);
+            let runs = Disjoint::new(&mut self.member_woken);
             let (pairs, travel, horizons) = (&self.pairs, &self.travel, &self.horizons);
             let use_horizons = self.options.horizons;
             run(team, &|t| {
@@ -1015,21 +1021,19 @@ impl World {
                     end += count;
                 }
                 // SAFETY: each member writes its own entry.
-                let slot = unsafe { counts.range(t..t + 1) };
-                slot[0] = end - start;
+                let slot = unsafe { runs.range(t..t + 1) };
+                slot[0] = start..end;
             });
         }
         let mut n_awake = 0;
-        for (t, &count) in self.member_woken.iter().enumerate() {
-            let start = (share(chunks, members, t, 1).start * CHUNK).min(len);
-            if start != n_awake {
+        for run in &self.member_woken {
+            if run.start != n_awake {
                 for column in [&mut self.awake, &mut self.awake_first, &mut self.awake_second] {
-                    column.copy_within(start..start + count, n_awake);
+                    column.copy_within(run.clone(), n_awake);
                 }
             }
-            n_awake += count;
+            n_awake += run.len();
         }
-        self.n_awake = n_awake;
         self.stats.listed += len as u64;
         self.stats.evaluated += n_awake as u64;
         self.awake_forces.resize(n_awake);
@@ -1159,7 +1163,7 @@ impl World {
     /// bits as the serial pass for any split. A range starts where its member's share of
     /// the awake pairs starts.
     fn accumulate(&mut self, team: Option<&Team>) {
-        let n_awake = self.n_awake;
+        let n_awake = self.awake_forces.in_contact.len();
         let (first, second, f) = (&self.awake_first[..n_awake], &self.awake_second[..n_awake], &self.awake_forces);
         let n = self.particles.len();
         let packed = self.options.kernel == Kernel::Simd;
@@ -1398,7 +1402,8 @@ impl World {
     /// Adds the work of the latest contact forces on the current (full-step) velocities to
     /// the energy ledger. Reads the state only.
     fn record_work(&mut self) {
-        let pairs = reference::pair_power(&self.particles, &self.awake_first[..self.n_awake], &self.awake_second[..self.n_awake], &self.laws, &self.awake_forces);
+        let (first, second) = self.awake_slots();
+        let pairs = reference::pair_power(&self.particles, first, second, &self.laws, &self.awake_forces);
         let walls = reference::wall_power(
             &self.particles,
             &self.wall_contacts.first,
