@@ -13,6 +13,8 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use granula_kernels::vec3::{dot, norm, scale, sub, Vec3};
+
 use crate::world::{Energy, World};
 
 /// An output file that could not be written.
@@ -194,25 +196,39 @@ pub fn write_state(path: &Path, world: &World) -> Result<(), OutputError> {
     write_particles(path, &world.particles)
 }
 
+/// Writes a CSV file `header` then `rows` to `NAME.tmp`, syncs it and renames it to `path`,
+/// so that a crash never leaves a file that looks complete.
+fn write_csv_atomic(path: &Path, header: &str, rows: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>) -> Result<(), OutputError> {
+    let tmp = path.with_extension("csv.tmp");
+    let mut w = BufWriter::new(File::create(&tmp).at(&tmp)?);
+    writeln!(w, "{header}").at(&tmp)?;
+    rows(&mut w).at(&tmp)?;
+    let f = w.into_inner().map_err(|e| e.into_error()).at(&tmp)?;
+    f.sync_all().at(&tmp)?;
+    std::fs::rename(&tmp, path).at(path)
+}
+
 /// [`write_state`] for particle columns; written to `NAME.tmp`, synced and renamed, so that
 /// a crash never leaves a state file that looks complete.
 pub fn write_particles(path: &Path, p: &granula_kernels::particles::Particles) -> Result<(), OutputError> {
     let mut order: Vec<usize> = (0..p.len()).collect();
     order.sort_unstable_by_key(|&k| p.id[k]);
-    let tmp = path.with_extension("csv.tmp");
-    let mut w = BufWriter::new(File::create(&tmp).at(&tmp)?);
-    writeln!(w, "id,x,y,z,vx,vy,vz,wx,wy,wz,radius").at(&tmp)?;
-    for k in order {
-        writeln!(
-            w,
-            "{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
-            p.id[k], p.x[k], p.y[k], p.z[k], p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k], p.radius[k]
-        )
-        .at(&tmp)?;
-    }
-    let f = w.into_inner().map_err(|e| e.into_error()).at(&tmp)?;
-    f.sync_all().at(&tmp)?;
-    std::fs::rename(&tmp, path).at(path)
+    write_csv_atomic(path, "id,x,y,z,vx,vy,vz,wx,wy,wz,radius", |w| {
+        for k in order {
+            writeln!(
+                w,
+                "{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+                p.id[k], p.x[k], p.y[k], p.z[k], p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k], p.radius[k]
+            )?;
+        }
+        Ok(())
+    })
+}
+
+/// A contact force `f` split along the unit normal `n`: `(F·n, |F − (F·n) n|)`.
+fn normal_and_tangential(f: Vec3, n: Vec3) -> (f64, f64) {
+    let normal = dot(f, n);
+    (normal, norm(sub(f, scale(n, normal))))
 }
 
 /// Header of the contact files (`output.contacts_every`).
@@ -224,7 +240,7 @@ pub const CONTACTS_HEADER: &str = "id_i,id_j,overlap_m,normal_force_N,tangential
 /// were computed at), the force `F` on `id_i` (on `id_j` it is `−F`), its normal part `F·n`
 /// (`n` from `id_j` to `id_i`; positive pushes the balls apart) and the length of its
 /// tangential part `|F − (F·n) n|`. Written to `NAME.tmp`, synced and renamed, like
-/// [`write_particles`]. Wall contacts are not listed: their forces are in `walls.csv`.
+/// [`write_particles`]; the wall contacts are [`write_wall_contacts`]'s.
 pub fn write_contacts(path: &Path, world: &World) -> Result<(), OutputError> {
     let p = &world.particles;
     let (first, second, forces) = world.pair_contacts();
@@ -238,24 +254,18 @@ pub fn write_contacts(path: &Path, world: &World) -> Result<(), OutputError> {
         let f = [forces.fx[k], forces.fy[k], forces.fz[k]];
         // The row's first particle is the one with the smaller id; the force is on it.
         let (i, j, f) = if p.id[a] < p.id[b] { (a, b, f) } else { (b, a, f.map(|c| -c)) };
-        let r = [p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]];
-        let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-        let n = r.map(|c| c / d);
-        let normal = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
-        let t = [f[0] - normal * n[0], f[1] - normal * n[1], f[2] - normal * n[2]];
-        let tangential = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+        let r = sub(p.position(i), p.position(j));
+        let d = norm(r);
+        let (normal, tangential) = normal_and_tangential(f, r.map(|c| c / d));
         rows.push((p.id[i], p.id[j], (p.radius[i] + p.radius[j]) - d, normal, tangential, f));
     }
     rows.sort_unstable_by_key(|&(i, j, ..)| (i, j));
-    let tmp = path.with_extension("csv.tmp");
-    let mut w = BufWriter::new(File::create(&tmp).at(&tmp)?);
-    writeln!(w, "{CONTACTS_HEADER}").at(&tmp)?;
-    for (i, j, overlap, normal, tangential, [fx, fy, fz]) in rows {
-        writeln!(w, "{i},{j},{overlap:?},{normal:?},{tangential:?},{fx:?},{fy:?},{fz:?}").at(&tmp)?;
-    }
-    let file = w.into_inner().map_err(|e| e.into_error()).at(&tmp)?;
-    file.sync_all().at(&tmp)?;
-    std::fs::rename(&tmp, path).at(path)
+    write_csv_atomic(path, CONTACTS_HEADER, |w| {
+        for (i, j, overlap, normal, tangential, [fx, fy, fz]) in rows {
+            writeln!(w, "{i},{j},{overlap:?},{normal:?},{tangential:?},{fx:?},{fy:?},{fz:?}")?;
+        }
+        Ok(())
+    })
 }
 
 /// Header of the wall contact files (`output.contacts_every` in a scene with walls).
@@ -266,29 +276,24 @@ pub const WALL_CONTACTS_HEADER: &str = "id,part,overlap_m,normal_force_N,tangent
 /// sorted by particle id and part: the particle's stable id, the wall part's name (`parts`,
 /// in the order of [`crate::walls::part_names`]), the overlap, the force `F` of the wall on
 /// the particle, its normal part `F·n` (`n` from the wall towards the particle; positive
-/// pushes it off) and the length of its tangential part. Atomic like [`write_particles`].
+/// pushes it off) and the length of its tangential part. Written like [`write_particles`].
 pub fn write_wall_contacts(path: &Path, world: &World, parts: &[String]) -> Result<(), OutputError> {
     let id = &world.particles.id;
     let mut rows: Vec<(u32, usize, f64, f64, f64, [f64; 3])> = world
         .wall_contacts()
         .map(|c| {
-            let (f, n) = (c.force, c.normal);
-            let normal = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
-            let t = [f[0] - normal * n[0], f[1] - normal * n[1], f[2] - normal * n[2]];
-            (id[c.slot], c.part, c.overlap, normal, (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt(), f)
+            let (normal, tangential) = normal_and_tangential(c.force, c.normal);
+            (id[c.slot], c.part, c.overlap, normal, tangential, c.force)
         })
         .collect();
     rows.sort_unstable_by_key(|&(i, part, ..)| (i, part));
-    let tmp = path.with_extension("csv.tmp");
-    let mut w = BufWriter::new(File::create(&tmp).at(&tmp)?);
-    writeln!(w, "{WALL_CONTACTS_HEADER}").at(&tmp)?;
-    for (i, part, overlap, normal, tangential, [fx, fy, fz]) in rows {
-        let name = &parts[part];
-        writeln!(w, "{i},{name},{overlap:?},{normal:?},{tangential:?},{fx:?},{fy:?},{fz:?}").at(&tmp)?;
-    }
-    let file = w.into_inner().map_err(|e| e.into_error()).at(&tmp)?;
-    file.sync_all().at(&tmp)?;
-    std::fs::rename(&tmp, path).at(path)
+    write_csv_atomic(path, WALL_CONTACTS_HEADER, |w| {
+        for (i, part, overlap, normal, tangential, [fx, fy, fz]) in rows {
+            let name = &parts[part];
+            writeln!(w, "{i},{name},{overlap:?},{normal:?},{tangential:?},{fx:?},{fy:?},{fz:?}")?;
+        }
+        Ok(())
+    })
 }
 
 /// Writes `value` as pretty JSON to `path` through a temporary file and a rename.
