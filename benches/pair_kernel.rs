@@ -45,7 +45,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use granula::kernels::particles::Particles;
 use granula::kernels::horizon;
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
-use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, Variant, Width};
+use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, Tally, Variant, Width};
 use granula::kernels::vec3::Vec3;
 use granula::packing::{fcc_block, rng, uniform};
 use granula::scene::Material;
@@ -156,15 +156,15 @@ impl Simd {
         out.resize(s.first.len());
         self.records.load(&s.particles);
         let out = PairForcesMut::new(out);
-        simd::pair_forces_variant(variant, width, Candidates::Listed, &self.records, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
+        simd::pair_forces_variant(variant, width, Candidates::Listed, Tally::Energies, &self.records, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
     }
 
     /// [`Self::run`] reading the particle columns (no records loaded), with the candidates
     /// scheduled as `candidates` says.
-    fn run_on_columns(&mut self, s: &mut Stage, variant: Variant, width: Width, candidates: Candidates, out: &mut PairForces) -> StageTally {
+    fn run_on_columns(&mut self, s: &mut Stage, variant: Variant, width: Width, candidates: Candidates, tally: Tally, out: &mut PairForces) -> StageTally {
         out.resize(s.first.len());
         let out = PairForcesMut::new(out);
-        simd::pair_forces_variant(variant, width, candidates, &s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
+        simd::pair_forces_variant(variant, width, candidates, tally, &s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
     }
 
     fn accumulate(&mut self, s: &mut Stage, out: &PairForces) {
@@ -201,21 +201,29 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
         for (kname, width) in widths {
             group.bench_function(format!("{kname}_columns"), |b| {
                 b.iter(|| {
-                    simd.run_on_columns(&mut s, narrowest, width, Candidates::Listed, &mut out);
+                    simd.run_on_columns(&mut s, narrowest, width, Candidates::Listed, Tally::Energies, &mut out);
                     simd.accumulate(&mut s, &out);
                 })
             });
             group.bench_function(format!("{kname}_touching"), |b| {
                 b.iter(|| {
-                    simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, &mut out);
+                    simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, Tally::Energies, &mut out);
+                    simd.accumulate(&mut s, &out);
+                })
+            });
+            // The `World`'s configuration without the ledger: contacts counted, energies not summed.
+            group.bench_function(format!("{kname}_touching_contacts"), |b| {
+                b.iter(|| {
+                    simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, Tally::Contacts, &mut out);
                     simd.accumulate(&mut s, &out);
                 })
             });
         }
         for (kname, width) in widths {
             group.bench_function(format!("{kname}_kernel"), |b| b.iter(|| simd.run(&mut s, narrowest, width, &mut out)));
-            group.bench_function(format!("{kname}_columns_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Listed, &mut out)));
-            group.bench_function(format!("{kname}_touching_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, &mut out)));
+            group.bench_function(format!("{kname}_columns_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Listed, Tally::Energies, &mut out)));
+            group.bench_function(format!("{kname}_touching_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, Tally::Energies, &mut out)));
+            group.bench_function(format!("{kname}_touching_contacts_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, Tally::Contacts, &mut out)));
         }
         // The forces the accumulation entries sum, whichever entries a filter let run before.
         reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out);
@@ -274,7 +282,7 @@ fn law_by_size(c: &mut Criterion<ThreadTime>) {
         let narrowest = Variant::for_laws(&s.laws);
         let mut out = PairForces::default();
         group.throughput(Throughput::Elements(s.first.len() as u64));
-        group.bench_function(format!("balls_{balls}"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, Width::X4, Candidates::Touching, &mut out)));
+        group.bench_function(format!("balls_{balls}"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, Width::X4, Candidates::Touching, Tally::Energies, &mut out)));
     }
     group.finish();
 }

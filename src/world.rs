@@ -512,7 +512,7 @@ impl World {
         // Initial forces without advancing the springs (as LAMMPS's setup with
         // shearupdate = 0): the first half kick needs F(0).
         world.compute_forces(0.0, &mut Instant::now());
-        world.ledger.initial_spring_energy = world.pair_tally.spring_energy + world.wall_tally.spring_energy;
+        world.ledger.initial_spring_energy = world.spring_energy();
         if options.energy_ledger {
             world.record_work();
         }
@@ -552,10 +552,31 @@ impl World {
         self.laws.laws.iter().map(|l| l.friction).fold(0.0, f64::max)
     }
 
-    /// Energy held by the tangential springs after the last force evaluation, `Σ ½ k_t |ξ|²`
-    /// over pair and wall contacts, J (part of [`Energy::elastic`]).
+    /// Energy held by the tangential springs, `Σ ½ k_t |ξ|²`, J (part of [`Energy::elastic`]):
+    /// over the pair contacts at the current positions with the springs the last force
+    /// evaluation left, and over its wall contacts.
     pub fn spring_energy(&self) -> f64 {
-        self.pair_tally.spring_energy + self.wall_tally.spring_energy
+        self.pair_elastic_energy().spring + self.wall_tally.spring_energy
+    }
+
+    /// The pair contacts' elastic energies at the current positions, from their springs in
+    /// the list ([`reference::pair_elastic_energy`], in list order), found when asked: the
+    /// contact stage does not sum them (`simd::Tally::Contacts`) unless the ledger books the
+    /// tangential dashpot's loss. Every contact is an awake candidate of the last force
+    /// evaluation (the others had not reached their horizon) and `in_contact` marks them, so
+    /// only those are visited. After a rebuild or a restored checkpoint, before the next
+    /// evaluation, no candidate is awake and every listed one is visited instead: that finds
+    /// the same contacts in the same order, so the same sums.
+    fn pair_elastic_energy(&self) -> reference::ElasticEnergy {
+        let (p, laws, springs) = (&self.particles, &self.laws, &self.pairs.springs);
+        let (first, second) = self.awake_slots();
+        if first.is_empty() {
+            let list = self.pairs.first.iter().zip(&self.pairs.second).zip(springs);
+            return reference::pair_elastic_energy(p, laws, list.map(|((&i, &j), &s)| (i, j, s)));
+        }
+        let awake = self.awake[..first.len()].iter().zip(first).zip(second).zip(&self.awake_forces.in_contact);
+        let contacts = awake.filter(|&(_, &touching)| touching).map(|(((&k, &i), &j), _)| (i, j, springs[k as usize]));
+        reference::pair_elastic_energy(p, laws, contacts)
     }
 
     /// Number of particle–particle and particle–wall contacts (overlap > 0) in the last
@@ -641,17 +662,19 @@ impl World {
             kt += 0.5 * p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
             kr += 0.5 / p.inv_inertia[k] * (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]);
         }
-        let t = self.pair_tally.plus(&self.wall_tally);
+        let (pairs, walls) = (self.pair_elastic_energy(), &self.wall_tally);
+        let spring_energy = pairs.spring + walls.spring_energy;
+        let elastic = (pairs.normal + walls.normal_energy) + spring_energy;
         let l = &self.ledger;
         // What the tangential forces took and the springs do not hold any more is lost:
         // slip, springs dropped when their contact ended, and the work-free change of k_t
         // with δ at fixed ξ (Mindlin's law with a varying normal load).
-        let tangential_loss = l.tangential.value() - (t.spring_energy - l.initial_spring_energy);
+        let tangential_loss = l.tangential.value() - (spring_energy - l.initial_spring_energy);
         if !self.options.energy_ledger {
             return Energy {
                 kinetic_translational: kt,
                 kinetic_rotational: kr,
-                elastic: t.normal_energy + t.spring_energy,
+                elastic,
                 gravity_work: self.gravity_work,
                 dissipated_damping: f64::NAN,
                 dissipated_friction: f64::NAN,
@@ -660,7 +683,7 @@ impl World {
         Energy {
             kinetic_translational: kt,
             kinetic_rotational: kr,
-            elastic: t.normal_energy + t.spring_energy,
+            elastic,
             gravity_work: self.gravity_work,
             dissipated_damping: l.normal_damping.value() + l.tangential_damping,
             dissipated_friction: tangential_loss - l.tangential_damping,
@@ -1063,6 +1086,9 @@ impl World {
             // out those apart): no rejection pass before the law. Without, about half of a
             // dense packing's listed candidates are apart.
             let candidates = if self.options.horizons { simd::Candidates::Touching } else { simd::Candidates::Listed };
+            // The energies are found when asked (`pair_elastic_energy`); only the ledger needs
+            // the tangential dashpot's loss of every evaluation.
+            let sums = if self.options.energy_ledger { simd::Tally::Energies } else { simd::Tally::Contacts };
             let (balance, seconds) = (&self.kernel_balance, Disjoint::new(&mut self.member_seconds[..]));
             let (horizons, p, travel) = (Disjoint::new(&mut self.horizons[..len]), &self.particles, &self.travel);
             let stage = |t: usize| {
@@ -1090,7 +1116,7 @@ impl World {
                         let (these, rest) = forces.split_at(block.len());
                         forces = rest;
                         let springs = simd::ListedSprings::new(springs_l, &awake[a.start + block.start..a.start + block.end], list.start);
-                        *tally = simd::pair_forces_variant(variant, width, candidates, p, &first[block.clone()], &second[block], laws, springs, spring_dt, scratch, these);
+                        *tally = simd::pair_forces_variant(variant, width, candidates, sums, p, &first[block.clone()], &second[block], laws, springs, spring_dt, scratch, these);
                     }
                     // Back into the list while this member's results are in cache.
                     let horizons_l = unsafe { horizons.range(list.clone()) };

@@ -173,3 +173,26 @@ fn wall_contacts_sum_to_the_wall_forces_and_empty_after_a_rebuild() {
     w.step();
     assert!(w.wall_contacts().count() > 0, "the next step lists them again");
 }
+
+/// `World::energy`'s elastic part is found when asked, from the awake contacts of the last
+/// evaluation, or from every listed candidate after `rebuild_contacts` (before the next
+/// step): the same contacts in the same order, so the same bits, while the list is the same.
+#[test]
+fn elastic_energy_is_the_same_from_the_awake_contacts_and_from_the_list() {
+    let mut w = World::new(&converging_column(0.3));
+    let mut loaded = 0;
+    for _ in 0..2000 {
+        w.step();
+        let (e, spring) = (w.energy(), w.spring_energy());
+        let mut rebuilt = w.clone();
+        rebuilt.rebuild_contacts();
+        assert!(rebuilt.pair_contacts().0.is_empty(), "no awake candidates until the next step");
+        if rebuilt.candidate_pairs() != w.candidate_pairs() {
+            continue;
+        }
+        let (e2, spring2) = (rebuilt.energy(), rebuilt.spring_energy());
+        assert_eq!((e.elastic.to_bits(), spring.to_bits()), (e2.elastic.to_bits(), spring2.to_bits()), "step {}: {e:?} against {e2:?}", w.steps());
+        loaded += usize::from(spring > 0.0 && e.elastic > spring);
+    }
+    assert!(loaded > 200, "contacts with loaded springs in {loaded} steps");
+}

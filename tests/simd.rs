@@ -59,7 +59,7 @@ use granula::kernels::integrate::{self, drift, kick, spin_kick};
 use granula::kernels::material::sphere_mass;
 use granula::kernels::particles::{ParticleInit, Particles};
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
-use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, SimdScratch, Variant, Width};
+use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, SimdScratch, Tally, Variant, Width};
 use granula::kernels::vec3::{add, dot, norm, scale, sub, Vec3};
 use granula::neighbour::Csr;
 use granula::packing::{fcc_block, rng, uniform, Rng};
@@ -79,8 +79,12 @@ enum Kernel {
     /// starts at list index 3 (`simd::ListedSprings`).
     Listed(Variant, Width),
     /// As `Listed`, without the rejection pass (`simd::Candidates::Touching`): the world's
-    /// kernel.
+    /// kernel with the energy ledger.
     Touching(Variant, Width),
+    /// With the contact count alone (`simd::Tally::Contacts`): as `Columns` for
+    /// `Candidates::Listed`, as `Touching` (the world's kernel without the ledger) for
+    /// `Candidates::Touching`. The energy sums must be 0, all else as with energies.
+    Contacts(Variant, Width, Candidates),
     /// `simd::pair_forces`, which loads its own records.
     Dispatch,
     /// `simd::pair_forces_with_records` on three uneven parts of the list, one thread each,
@@ -111,6 +115,9 @@ fn kernels_for(laws: &LawTable) -> Vec<Kernel> {
         k.push(Kernel::Columns(Variant::for_laws(laws), w));
         k.push(Kernel::Listed(Variant::for_laws(laws), w));
         k.push(Kernel::Touching(Variant::for_laws(laws), w));
+        for c in [Candidates::Listed, Candidates::Touching] {
+            k.push(Kernel::Contacts(Variant::for_laws(laws), w, c));
+        }
     }
     k.extend([Kernel::Dispatch, Kernel::Threads]);
     k
@@ -135,14 +142,16 @@ fn run(
         Kernel::Lanes(v, w) => {
             out.resize(len);
             s.records.load(p);
-            simd::pair_forces_variant(v, w, Candidates::Listed, &s.records, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
+            simd::pair_forces_variant(v, w, Candidates::Listed, Tally::Energies, &s.records, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
         }
-        Kernel::Columns(v, w) => {
+        Kernel::Columns(v, w) | Kernel::Contacts(v, w, Candidates::Listed) => {
             out.resize(len);
-            simd::pair_forces_variant(v, w, Candidates::Listed, p, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
+            let tally = if matches!(kernel, Kernel::Contacts(..)) { Tally::Contacts } else { Tally::Energies };
+            simd::pair_forces_variant(v, w, Candidates::Listed, tally, p, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
         }
-        Kernel::Listed(v, w) | Kernel::Touching(v, w) => {
-            let candidates = if matches!(kernel, Kernel::Touching(..)) { Candidates::Touching } else { Candidates::Listed };
+        Kernel::Listed(v, w) | Kernel::Touching(v, w) | Kernel::Contacts(v, w, Candidates::Touching) => {
+            let candidates = if matches!(kernel, Kernel::Listed(..)) { Candidates::Listed } else { Candidates::Touching };
+            let tally = if matches!(kernel, Kernel::Contacts(..)) { Tally::Contacts } else { Tally::Energies };
             out.resize(len);
             // Entries between the candidates' hold a value no candidate has.
             let untouched: Vec3 = [f64::NAN, -7.0, f64::INFINITY];
@@ -153,7 +162,7 @@ fn run(
             let offset = 3;
             let slots: Vec<u32> = (0..len).map(|k| (2 * k + 1 + offset) as u32).collect();
             let listed = simd::ListedSprings::new(&mut table, &slots, offset);
-            let tally = simd::pair_forces_variant(v, w, candidates, p, pair_i, pair_j, laws, listed, dt, &mut s.lanes[0], PairForcesMut::new(out));
+            let tally = simd::pair_forces_variant(v, w, candidates, tally, p, pair_i, pair_j, laws, listed, dt, &mut s.lanes[0], PairForcesMut::new(out));
             for (k, spring) in springs.iter_mut().enumerate() {
                 *spring = table[2 * k + 1];
             }
@@ -256,6 +265,13 @@ fn check(
         }
     }
     let (n, t) = (e.tally.contacts, &e.tally);
+    if let Kernel::Contacts(..) = kernel {
+        return if tally_bits(tally) == tally_bits(&StageTally { contacts: n, ..StageTally::default() }) {
+            Ok(())
+        } else {
+            Err(format!("{kernel:?}: tally {tally:?}, not the reference's {n} contacts with zero energy sums"))
+        };
+    }
     if tally.contacts != n
         || !sums_agree(tally.normal_energy, t.normal_energy, n)
         || !sums_agree(tally.spring_energy, t.spring_energy, n)
@@ -292,6 +308,12 @@ fn compare(
     scratch: &mut Scratch,
 ) -> Result<Expected, String> {
     let e = Expected::of(p, pair_i, pair_j, laws, springs, dt);
+    // The energies found when asked, from the springs the evaluation left, are the
+    // reference's sums: the same terms added in the same (list) order.
+    let asked = reference::pair_elastic_energy(p, laws, pair_i.iter().zip(pair_j).zip(&e.springs).map(|((&i, &j), &s)| (i, j, s)));
+    if [asked.normal, asked.spring].map(f64::to_bits) != [e.tally.normal_energy, e.tally.spring_energy].map(f64::to_bits) {
+        return Err(format!("energies found when asked {asked:?}, reference tally {:?}", e.tally));
+    }
     let mut general = Vec::new();
     for &kernel in kernels {
         let mut s = springs.to_vec();
@@ -747,7 +769,7 @@ fn frictionless_underflowing_tangential_force() {
         }
         let (pair_i, pair_j, springs) = (vec![0u32; 5], vec![1u32; 5], vec![[0.0; 3]; 5]);
         let kernels = kernels_for(&laws);
-        assert_eq!(kernels.len(), if e == 1.0 { 2 * 11 + 2 } else { 2 * 7 + 2 });
+        assert_eq!(kernels.len(), if e == 1.0 { 2 * 13 + 2 } else { 2 * 9 + 2 });
         let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels, &mut Scratch::default()).unwrap();
         assert_eq!(e.tally.contacts, 5);
         let (f, c, s) = (e.out.fy[0], e.out.cz[0], e.springs[0]);
@@ -793,7 +815,7 @@ fn inexact_variant_is_refused() {
     let frictionless = Variant { friction: false, ..Variant::GENERAL };
     let mut out = PairForces::default();
     let (records, mut lanes) = (Records::default(), LaneScratch::default());
-    simd::pair_forces_variant(frictionless, Width::X4, Candidates::Listed, &records, &[], &[], &laws, &mut [], 1e-8, &mut lanes, PairForcesMut::new(&mut out));
+    simd::pair_forces_variant(frictionless, Width::X4, Candidates::Listed, Tally::Energies, &records, &[], &[], &laws, &mut [], 1e-8, &mut lanes, PairForcesMut::new(&mut out));
 }
 
 /// A spring table is refused where two candidates would share a spring or one lies outside

@@ -61,6 +61,26 @@ pub struct ContactForce {
     pub sliding: bool,
 }
 
+/// The Hertz stiffnesses of a contact, `(k_n, k_t)` with `s = sqrt(R* δ)`: `k_n = 4/3 Y* s`,
+/// `k_t = 8 G* s` (MODEL.md, "Contact law"), in the operation order of [`hertz_mindlin`].
+#[inline]
+pub fn stiffness(law: &PairLaw, c: &ContactKinematics) -> (f64, f64) {
+    let s = (c.radius * c.overlap).sqrt();
+    (4.0 / 3.0 * law.youngs_modulus * s, 8.0 * law.shear_modulus * s)
+}
+
+/// The elastic energies `(2/5 k_n δ², ½ k_t |ξ|²)` of a contact whose tangential spring is
+/// `spring`: [`hertz_mindlin`]'s `normal_energy` and `spring_energy`, the same bits, when
+/// `spring` is the spring it left; both 0 where `k_t = 0` (`R* δ` underflowed), as there.
+#[inline]
+pub fn elastic_energy(law: &PairLaw, c: &ContactKinematics, spring: Vec3) -> (f64, f64) {
+    let (k_n, k_t) = stiffness(law, c);
+    if !(k_t > 0.0) {
+        return (0.0, 0.0);
+    }
+    (0.4 * k_n * c.overlap * c.overlap, 0.5 * k_t * norm2(spring))
+}
+
 /// Hertz–Mindlin force on `i` for one step of length `dt`; updates the tangential spring `ξ`.
 ///
 /// With `s = sqrt(R* δ)`: `k_n = 4/3 Y* s`, `k_t = 8 G* s`, `c_n = γ_n sqrt(k_n m*)`,
@@ -76,9 +96,7 @@ pub struct ContactForce {
 #[inline]
 pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce {
     let n = c.normal;
-    let s = (c.radius * c.overlap).sqrt();
-    let k_n = 4.0 / 3.0 * law.youngs_modulus * s;
-    let k_t = 8.0 * law.shear_modulus * s;
+    let (k_n, k_t) = stiffness(law, c);
     if !(k_t > 0.0) {
         *spring = [0.0; 3];
         return ContactForce {

@@ -7,7 +7,7 @@
 //! the contacts were evaluated: [`pair_forces`] writes one force per pair into pair-ordered
 //! buffers, then [`accumulate_pairs`] sums them per particle in an order fixed by an index.
 
-use crate::hertz_mindlin::{hertz_mindlin, ContactForce, ContactKinematics, PairLaw};
+use crate::hertz_mindlin::{elastic_energy, hertz_mindlin, stiffness, ContactForce, ContactKinematics, PairLaw};
 use crate::particles::Particles;
 use crate::vec3::{cross, neg, scale, sub, Vec3};
 use crate::walls::{Wall, WallShape};
@@ -422,12 +422,38 @@ impl ContactPower {
     }
 }
 
+/// Elastic energies held by contacts, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ElasticEnergy {
+    /// Hertz potential of the normal springs, `Σ 2/5 k_n δ²`.
+    pub normal: f64,
+    /// Energy of the tangential springs, `Σ ½ k_t |ξ|²`.
+    pub spring: f64,
+}
+
+/// The elastic energies of the `candidates` `(i, j, ξ)` (slots and tangential spring) that
+/// touch at the current positions, summed in the order given: after a force evaluation on
+/// these positions, with the springs it left, the sum of [`hertz_mindlin`]'s `normal_energy`
+/// and `spring_energy` over its contacts (the terms of the [`StageTally`] sums, added in
+/// this order instead). A candidate apart adds nothing.
+pub fn pair_elastic_energy(p: &Particles, laws: &LawTable, candidates: impl IntoIterator<Item = (u32, u32, Vec3)>) -> ElasticEnergy {
+    let mut total = ElasticEnergy::default();
+    for (i, j, spring) in candidates {
+        let (i, j) = (i as usize, j as usize);
+        if let Some(kin) = pair_kinematics(p, i, j) {
+            let (normal, spring) = elastic_energy(laws.get(p.material[i], p.material[j]), &kin, spring);
+            total = ElasticEnergy { normal: total.normal + normal, spring: total.spring + spring };
+        }
+    }
+    total
+}
+
 /// Splits a stored contact force into its dashpot and tangential powers at `kin`'s
 /// velocity: the normal force beyond the Hertz spring `k_n δ` is the dashpot's.
 #[inline]
 fn contact_power(law: &PairLaw, kin: &ContactKinematics, force: Vec3) -> ContactPower {
     let n = kin.normal;
-    let k_n = 4.0 / 3.0 * law.youngs_modulus * (kin.radius * kin.overlap).sqrt();
+    let (k_n, _) = stiffness(law, kin);
     let f_n = force[0] * n[0] + force[1] * n[1] + force[2] * n[2];
     let v_n = kin.relative_velocity[0] * n[0] + kin.relative_velocity[1] * n[1] + kin.relative_velocity[2] * n[2];
     let f_t = sub(force, scale(n, f_n));

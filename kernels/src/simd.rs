@@ -10,7 +10,8 @@
 //! spring bitwise equal to the reference's (up to the sign of zeros); for a non-contact a
 //! zero spring (its force columns are unspecified, written or not:
 //! [`crate::reference::accumulate_pairs`] skips them). The tally has the reference's contact count and its energy sums up to
-//! summation order (lane-wise partial sums). Every [`Variant`] gives the general kernel's
+//! summation order (lane-wise partial sums), or zero energy sums where the caller asked for
+//! the count alone ([`Tally::Contacts`]). Every [`Variant`] gives the general kernel's
 //! results of the same width, tally included bitwise (see "Variants").
 //!
 //! The sign of a zero is the one thing not reproduced, and nothing downstream can see it:
@@ -355,6 +356,22 @@ pub enum Candidates {
     Touching,
 }
 
+/// What a [`pair_forces_variant`] call sums in its [`StageTally`] besides the forces. The
+/// forces, levers, springs and `in_contact` are the same either way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Tally {
+    /// The contact count and the energy sums: normal `Σ 2/5 k_n δ²`, springs `Σ ½ k_t |ξ|²`
+    /// and the tangential dashpot's loss (the terms of
+    /// [`crate::hertz_mindlin::ContactForce`]).
+    Energies,
+    /// The contact count only; the energy sums are 0. The sums' products and selects are
+    /// about 8 % of the contact pass (`pair_kernel`'s `pair_stage_compressed`): a caller that
+    /// reads the energies seldom finds them when it needs them instead
+    /// ([`crate::reference::pair_elastic_energy`]). Faster for [`Spheres::Columns`] (the
+    /// `World`'s layout); [`Records`] compute the sums and drop them.
+    Contacts,
+}
+
 /// Whether the contact stage and the horizon test may run their AVX-512 copies (the default).
 static WIDE_REGISTERS_ALLOWED: AtomicBool = AtomicBool::new(true);
 
@@ -385,7 +402,7 @@ pub fn allow_wide_registers(allowed: bool) {
 }
 
 /// The contact stage of [`crate::reference::pair_forces`] for the candidates
-/// `(pair_i[k], pair_j[k])` (scheduled as `candidates` says) on `spheres` (loaded [`Records`] or the [`Particles`] themselves:
+/// `(pair_i[k], pair_j[k])` (scheduled as `candidates` says, summed as `tally` says) on `spheres` (loaded [`Records`] or the [`Particles`] themselves:
 /// the same results, see [`Spheres`] for which is faster when), with the terms of `variant`
 /// in lanes of `width`: updates candidate `k`'s spring (`springs[k]`, or where a
 /// [`ListedSprings`] keeps it: [`SpringsMut`], the same results) and writes candidate `k` to
@@ -397,6 +414,7 @@ pub fn pair_forces_variant<'a, 'b>(
     variant: Variant,
     width: Width,
     candidates: Candidates,
+    tally: Tally,
     spheres: impl Into<Spheres<'a>>,
     pair_i: &[u32],
     pair_j: &[u32],
@@ -409,13 +427,14 @@ pub fn pair_forces_variant<'a, 'b>(
     assert!(variant.is_exact_for(laws), "the {variant} kernel leaves out terms that these laws need");
     let (spheres, springs) = (spheres.into(), springs.into());
     match width {
-        Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
-        Width::X8 => kernel::pair_forces_variant::<8, f64x8>(variant, candidates, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
+        Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, candidates, tally, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
+        Width::X8 => kernel::pair_forces_variant::<8, f64x8>(variant, candidates, tally, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
     }
 }
 
 /// [`pair_forces_variant`] with the narrowest exact variant ([`Variant::for_laws`]) in
-/// lanes of 4, on a neighbour list's candidates ([`Candidates::Listed`]).
+/// lanes of 4, on a neighbour list's candidates ([`Candidates::Listed`]), with the energy
+/// sums ([`Tally::Energies`]).
 #[allow(clippy::too_many_arguments)]
 pub fn pair_forces_with_records(
     records: &Records,
@@ -427,7 +446,7 @@ pub fn pair_forces_with_records(
     scratch: &mut LaneScratch,
     out: PairForcesMut<'_>,
 ) -> StageTally {
-    pair_forces_variant(Variant::for_laws(laws), Width::X4, Candidates::Listed, records, pair_i, pair_j, laws, springs, dt, scratch, out)
+    pair_forces_variant(Variant::for_laws(laws), Width::X4, Candidates::Listed, Tally::Energies, records, pair_i, pair_j, laws, springs, dt, scratch, out)
 }
 
 /// The contact stage of [`crate::reference::pair_forces`] (same arguments plus reusable

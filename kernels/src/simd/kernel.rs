@@ -4,7 +4,7 @@
 use super::lanes::{per_lane, Lanes, Near};
 use super::spheres::{Quantity, Source};
 use super::springs::{SpringStore, SpringsMut};
-use super::{Candidates, LaneScratch, PairForcesMut, Spheres, Variant};
+use super::{Candidates, LaneScratch, PairForcesMut, Spheres, Tally, Variant};
 use crate::hertz_mindlin::PairLaw;
 use crate::reference::{LawTable, StageTally};
 use crate::vec3::Vec3;
@@ -21,15 +21,19 @@ pub(super) trait Switches {
     const DAMPING: bool;
     /// One law for every pair, hoisted out of the loop (every law of the table bitwise equal).
     const SINGLE_MATERIAL: bool;
+    /// The tally's energy sums ([`Tally::Energies`]); without them they stay 0 and only the
+    /// contacts are counted. The forces, levers and springs do not depend on it.
+    const ENERGIES: bool;
 }
 
-/// The [`Switches`] `FRICTION`, `DAMPING`, `SINGLE_MATERIAL`.
-pub(super) struct Switch<const FRICTION: bool, const DAMPING: bool, const SINGLE_MATERIAL: bool>;
+/// The [`Switches`] `FRICTION`, `DAMPING`, `SINGLE_MATERIAL`, `ENERGIES`.
+pub(super) struct Switch<const FRICTION: bool, const DAMPING: bool, const SINGLE_MATERIAL: bool, const ENERGIES: bool>;
 
-impl<const F: bool, const D: bool, const S: bool> Switches for Switch<F, D, S> {
+impl<const F: bool, const D: bool, const S: bool, const E: bool> Switches for Switch<F, D, S, E> {
     const FRICTION: bool = F;
     const DAMPING: bool = D;
     const SINGLE_MATERIAL: bool = S;
+    const ENERGIES: bool = E;
 }
 
 /// A pair list checked once, when it is built, to refer only to slots of its spheres, so
@@ -294,9 +298,9 @@ struct Shared<'a, V, S> {
 /// `n = r (1/d)`, `v_rel = (v_i − v_j) − (R_i ω_i + R_j ω_j) × n`, `R* = R_i R_j/(R_i + R_j)`,
 /// `m* = m_i m_j/(m_i + m_j)`; `s = √(R* δ)`, `k_n = (4/3 Y*) s`, `k_t = (8 G*) s`,
 /// `c_n = γ_n √(k_n m*)`, `c_t = γ_t √(k_t m*)`, `v_n = v_rel·n`,
-/// `F_n = max(k_n δ − c_n v_n, 0)`, `v_t = v_rel − n v_n`, `μ F_n`. Adds the contacts and the
-/// normal energy `((0.4 k_n) δ) δ` of the lanes in `lanes` to `tally`; returns the touching
-/// lanes as bits.
+/// `F_n = max(k_n δ − c_n v_n, 0)`, `v_t = v_rel − n v_n`, `μ F_n`. Adds the contacts and (with
+/// [`Switches::ENERGIES`]) the normal energy `((0.4 k_n) δ) δ` of the lanes in `lanes` to
+/// `tally`; returns the touching lanes as bits.
 ///
 /// Without damping `c_n = c_t = 0` are not computed: the general kernel's
 /// `c_n = (±0) √(k_n m*)` is `±0` (the root is finite), so `c_n v_n = ±0` and
@@ -358,7 +362,9 @@ fn normal_phase<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
     };
     let touching_bits = (touching & lanes).bitmask();
     tally.contacts += touching_bits.count_ones() as usize;
-    tally.normal_energy = tally.normal_energy + (live & lanes).select(V::splat(0.4) * k_n * overlap * overlap, zero);
+    if K::ENERGIES {
+        tally.normal_energy = tally.normal_energy + (live & lanes).select(V::splat(0.4) * k_n * overlap * overlap, zero);
+    }
     let normal = Normal {
         n: [nx, ny, nz],
         v_t: [vrx - nx * v_n, vry - ny * v_n, vrz - nz * v_n],
@@ -420,8 +426,9 @@ struct ChunkOut<V> {
 /// Phase 3 of [`contacts`]: the Coulomb cap where sliding, `F_t ← F_t (μ F_n/√|F_t|²)`,
 /// `ξ ← (F_t + v_t c_t)(−1/k_t)` (skipped when no lane slides); force `n F_n + F_t`, lever
 /// `c = −(n × F_t)`, computed as `n × F_t` with each difference reversed (`b − a = −(a − b)`
-/// exactly, up to the sign of zero); adds the spring energy `(0.5 k_t) |ξ|²` and, where sticking, the dashpot
-/// loss `(c_t |v_t|²) Δt` of the lanes in `lanes` to `tally`. Where `k_t ≤ 0` (`R* δ`
+/// exactly, up to the sign of zero); with [`Switches::ENERGIES`] adds the spring energy
+/// `(0.5 k_t) |ξ|²` and, where sticking, the dashpot loss `(c_t |v_t|²) Δt` of the lanes in
+/// `lanes` to `tally`. Where `k_t ≤ 0` (`R* δ`
 /// underflowed) force, lever and spring are zero, as in the reference.
 ///
 /// Without friction a sliding lane has `F_t = 0` and `ξ = (v_t c_t)(−1/k_t)` (without
@@ -460,11 +467,13 @@ fn cap_phase<const N: usize, V: Lanes<N>, K: Switches>(a: &Normal<V>, t: &Trial<
         (ftx, fty, ftz) = (sliding.select(gx, ftx), sliding.select(gy, fty), sliding.select(gz, ftz));
     }
     let live = a.live;
-    let counted = live & lanes;
-    tally.spring_energy = tally.spring_energy + counted.select(V::splat(0.5) * a.k_t * (xx * xx + xy * xy + xz * xz), zero);
-    if K::DAMPING {
-        let loss = a.c_t * (vtx * vtx + vty * vty + vtz * vtz) * dt;
-        tally.tangential_damping_loss = tally.tangential_damping_loss + (counted & !sliding).select(loss, zero);
+    if K::ENERGIES {
+        let counted = live & lanes;
+        tally.spring_energy = tally.spring_energy + counted.select(V::splat(0.5) * a.k_t * (xx * xx + xy * xy + xz * xz), zero);
+        if K::DAMPING {
+            let loss = a.c_t * (vtx * vtx + vty * vty + vtz * vtz) * dt;
+            tally.tangential_damping_loss = tally.tangential_damping_loss + (counted & !sliding).select(loss, zero);
+        }
     }
     let live_or_zero = |v: V| live.select(v, zero);
     ChunkOut {
@@ -661,12 +670,14 @@ fn dispatch<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
     pair_forces::<N, V, K, S, T>(spheres, springs, stage)
 }
 
-/// [`pair_forces`] with the switches of `variant` on `spheres` with `springs` (monomorphised
-/// for each of the eight variants, both sphere layouts and both spring layouts).
+/// [`pair_forces`] with the switches of `variant` and `tally` on `spheres` with `springs`
+/// (monomorphised for each of the eight variants, both sphere layouts and both spring
+/// layouts, with energies; and without, for the particle columns).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     variant: Variant,
     candidates: Candidates,
+    tally: Tally,
     spheres: Spheres<'_>,
     pair_i: &[u32],
     pair_j: &[u32],
@@ -677,17 +688,24 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     out: PairForcesMut,
 ) -> StageTally {
     let stage = Stage { candidates, pair_i, pair_j, laws, dt, scratch, out };
+    // Without energies only the particle columns (the `World`'s layout) have their own
+    // copies; records run with energies and drop them, which gives the same results (the
+    // switch changes no force, lever or spring) and spares 32 more copies of the pass per
+    // lane width (8 variants, 2 spring layouts, 2 register sets).
+    let energies = tally == Tally::Energies;
     macro_rules! with {
         ($f:literal, $d:literal, $s:literal) => {
             match (spheres, springs) {
-                (Spheres::Records(r), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(r, sp, stage),
-                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(r, &mut sp, stage),
-                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(p, sp, stage),
-                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s>, _, _>(p, &mut sp, stage),
+                (Spheres::Records(r), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(r, sp, stage),
+                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(r, &mut sp, stage),
+                (Spheres::Columns(p), SpringsMut::InOrder(sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(p, sp, stage),
+                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(p, sp, stage),
+                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(p, &mut sp, stage),
+                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(p, &mut sp, stage),
             }
         };
     }
-    match (variant.friction, variant.damping, variant.single_material) {
+    let sums = match (variant.friction, variant.damping, variant.single_material) {
         (true, true, true) => with!(true, true, true),
         (true, true, false) => with!(true, true, false),
         (true, false, true) => with!(true, false, true),
@@ -696,6 +714,10 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
         (false, true, false) => with!(false, true, false),
         (false, false, true) => with!(false, false, true),
         (false, false, false) => with!(false, false, false),
+    };
+    match tally {
+        Tally::Energies => sums,
+        Tally::Contacts => StageTally { contacts: sums.contacts, ..StageTally::default() },
     }
 }
 
