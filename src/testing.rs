@@ -304,7 +304,7 @@ pub fn check_energy(scenes: &impl Strategy<Value = crate::Scene>, cases: u32, bo
     check_scenes(scenes, cases, |initial, w| {
         let e0 = {
             let e = initial.energy();
-            e.kinetic_translational + e.kinetic_rotational + (e.elastic - initial.spring_energy())
+            e.kinetic_translational + e.kinetic_rotational + (e.elastic - e.spring)
         };
         let (pairs, walls) = w.contacts();
         if pairs + walls > 0 {

@@ -156,7 +156,7 @@ pub struct Watch {
 /// `E_kin + E_normal − W_gravity`, J (see the module documentation).
 fn mechanical_energy(world: &World) -> f64 {
     let e = world.energy();
-    e.kinetic_translational + e.kinetic_rotational + (e.elastic - world.spring_energy()) - e.gravity_work
+    e.kinetic_translational + e.kinetic_rotational + (e.elastic - e.spring) - e.gravity_work
 }
 
 impl Watch {

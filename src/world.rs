@@ -31,6 +31,9 @@ pub struct Energy {
     pub kinetic_rotational: f64,
     /// Elastic energy stored in the contacts now.
     pub elastic: f64,
+    /// Of `elastic`, the part the tangential springs hold, `Σ ½ k_t |ξ|²`
+    /// ([`World::spring_energy`]); the rest is the Hertz potential `Σ 2/5 k_n δ²`.
+    pub spring: f64,
     /// Work done on the particles by gravity since the start, `Σ m g·(x − x₀)`.
     pub gravity_work: f64,
     /// Energy dissipated by the dashpots since the start.
@@ -675,6 +678,7 @@ impl World {
                 kinetic_translational: kt,
                 kinetic_rotational: kr,
                 elastic,
+                spring: spring_energy,
                 gravity_work: self.gravity_work,
                 dissipated_damping: f64::NAN,
                 dissipated_friction: f64::NAN,
@@ -684,6 +688,7 @@ impl World {
             kinetic_translational: kt,
             kinetic_rotational: kr,
             elastic,
+            spring: spring_energy,
             gravity_work: self.gravity_work,
             dissipated_damping: l.normal_damping.value() + l.tangential_damping,
             dissipated_friction: tangential_loss - l.tangential_damping,

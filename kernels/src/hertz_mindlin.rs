@@ -61,24 +61,26 @@ pub struct ContactForce {
     pub sliding: bool,
 }
 
-/// The Hertz stiffnesses of a contact, `(k_n, k_t)` with `s = sqrt(R* δ)`: `k_n = 4/3 Y* s`,
-/// `k_t = 8 G* s` (MODEL.md, "Contact law"), in the operation order of [`hertz_mindlin`].
+/// The Hertz stiffnesses `(k_n, k_t)` of a contact of effective radius `R*` (`radius`) and
+/// overlap `δ`, with `s = sqrt(R* δ)`: `k_n = 4/3 Y* s`, `k_t = 8 G* s` (MODEL.md, "Contact
+/// law"), in the operation order of [`hertz_mindlin`].
 #[inline]
-pub fn stiffness(law: &PairLaw, c: &ContactKinematics) -> (f64, f64) {
-    let s = (c.radius * c.overlap).sqrt();
+pub fn stiffness(law: &PairLaw, radius: f64, overlap: f64) -> (f64, f64) {
+    let s = (radius * overlap).sqrt();
     (4.0 / 3.0 * law.youngs_modulus * s, 8.0 * law.shear_modulus * s)
 }
 
-/// The elastic energies `(2/5 k_n δ², ½ k_t |ξ|²)` of a contact whose tangential spring is
-/// `spring`: [`hertz_mindlin`]'s `normal_energy` and `spring_energy`, the same bits, when
-/// `spring` is the spring it left; both 0 where `k_t = 0` (`R* δ` underflowed), as there.
+/// The elastic energies `(2/5 k_n δ², ½ k_t |ξ|²)` of a contact of effective radius `R*`
+/// (`radius`) and overlap `δ` whose tangential spring is `spring`: [`hertz_mindlin`]'s
+/// `normal_energy` and `spring_energy`, the same bits, when `spring` is the spring it left;
+/// both 0 where `k_t = 0` (`R* δ` underflowed), as there.
 #[inline]
-pub fn elastic_energy(law: &PairLaw, c: &ContactKinematics, spring: Vec3) -> (f64, f64) {
-    let (k_n, k_t) = stiffness(law, c);
+pub fn elastic_energy(law: &PairLaw, radius: f64, overlap: f64, spring: Vec3) -> (f64, f64) {
+    let (k_n, k_t) = stiffness(law, radius, overlap);
     if !(k_t > 0.0) {
         return (0.0, 0.0);
     }
-    (0.4 * k_n * c.overlap * c.overlap, 0.5 * k_t * norm2(spring))
+    (0.4 * k_n * overlap * overlap, 0.5 * k_t * norm2(spring))
 }
 
 /// Hertz–Mindlin force on `i` for one step of length `dt`; updates the tangential spring `ξ`.
@@ -96,7 +98,7 @@ pub fn elastic_energy(law: &PairLaw, c: &ContactKinematics, spring: Vec3) -> (f6
 #[inline]
 pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce {
     let n = c.normal;
-    let (k_n, k_t) = stiffness(law, c);
+    let (k_n, k_t) = stiffness(law, c.radius, c.overlap);
     if !(k_t > 0.0) {
         *spring = [0.0; 3];
         return ContactForce {

@@ -115,13 +115,8 @@ impl PairForces {
 /// exactly.
 #[inline]
 pub fn pair_kinematics(p: &Particles, i: usize, j: usize) -> Option<ContactKinematics> {
-    let r = sub(p.position(i), p.position(j));
-    let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+    let (r, d, overlap) = pair_overlap(p, i, j)?;
     let (ri, rj) = (p.radius[i], p.radius[j]);
-    let overlap = ri + rj - d;
-    if !(overlap > 0.0 && d > 0.0) {
-        return None;
-    }
     let n = scale(r, 1.0 / d);
     let (mi, mj) = (p.mass[i], p.mass[j]);
     let spin = [
@@ -133,10 +128,27 @@ pub fn pair_kinematics(p: &Particles, i: usize, j: usize) -> Option<ContactKinem
     Some(ContactKinematics {
         normal: n,
         overlap,
-        radius: ri * rj / (ri + rj),
-        mass: mi * mj / (mi + mj),
+        radius: effective(ri, rj),
+        mass: effective(mi, mj),
         relative_velocity,
     })
+}
+
+/// The centre offset `r = x_i − x_j`, distance `d = √(r·r)` and overlap `δ = R_i + R_j − d`
+/// of particles `i` and `j` if they touch (`δ > 0 ∧ d > 0`): the geometry of
+/// [`pair_kinematics`].
+#[inline]
+fn pair_overlap(p: &Particles, i: usize, j: usize) -> Option<(Vec3, f64, f64)> {
+    let r = sub(p.position(i), p.position(j));
+    let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+    let overlap = p.radius[i] + p.radius[j] - d;
+    (overlap > 0.0 && d > 0.0).then_some((r, d, overlap))
+}
+
+/// The effective value `a b/(a + b)` of two radii (`R*`) or masses (`m*`).
+#[inline]
+fn effective(a: f64, b: f64) -> f64 {
+    a * b / (a + b)
 }
 
 /// Contact forces of every candidate pair `(pair_i[k], pair_j[k])` into `out` (resized to
@@ -440,8 +452,9 @@ pub fn pair_elastic_energy(p: &Particles, laws: &LawTable, candidates: impl Into
     let mut total = ElasticEnergy::default();
     for (i, j, spring) in candidates {
         let (i, j) = (i as usize, j as usize);
-        if let Some(kin) = pair_kinematics(p, i, j) {
-            let (normal, spring) = elastic_energy(laws.get(p.material[i], p.material[j]), &kin, spring);
+        // The geometry of `pair_kinematics` without its normal and velocities.
+        if let Some((_, _, overlap)) = pair_overlap(p, i, j) {
+            let (normal, spring) = elastic_energy(laws.get(p.material[i], p.material[j]), effective(p.radius[i], p.radius[j]), overlap, spring);
             total = ElasticEnergy { normal: total.normal + normal, spring: total.spring + spring };
         }
     }
@@ -453,7 +466,7 @@ pub fn pair_elastic_energy(p: &Particles, laws: &LawTable, candidates: impl Into
 #[inline]
 fn contact_power(law: &PairLaw, kin: &ContactKinematics, force: Vec3) -> ContactPower {
     let n = kin.normal;
-    let (k_n, _) = stiffness(law, kin);
+    let (k_n, _) = stiffness(law, kin.radius, kin.overlap);
     let f_n = force[0] * n[0] + force[1] * n[1] + force[2] * n[2];
     let v_n = kin.relative_velocity[0] * n[0] + kin.relative_velocity[1] * n[1] + kin.relative_velocity[2] * n[2];
     let f_t = sub(force, scale(n, f_n));
