@@ -656,7 +656,9 @@ impl World {
         (&self.pairs.first, &self.pairs.second)
     }
 
-    /// Current energies.
+    /// Current energies. The kinetic energies take a pass over the particles and the elastic
+    /// energy one over the awake contacts of the last evaluation (over the whole list right
+    /// after a rebuild or a restored checkpoint): the contact stage does not sum it.
     pub fn energy(&self) -> Energy {
         let p = &self.particles;
         let mut kt = 0.0;
