@@ -75,8 +75,9 @@
 //!    where its lanes would be discarded (no spring to rotate, no lane sliding).
 //!
 //! # Variants
-//! The kernel is generic over three compile-time switches (`Switches`), eight monomorphised
-//! versions. [`Variant::for_laws`] picks the narrowest that is exact for a law table;
+//! The kernel is generic over three compile-time switches of the law (`Switches`), eight
+//! monomorphised versions (each also without the tally's energy sums where [`Tally`] says so:
+//! a fourth switch that changes no force). [`Variant::for_laws`] picks the narrowest that is exact for a law table;
 //! [`pair_forces_variant`] runs any variant that is exact for it ([`Variant::is_exact_for`])
 //! and panics otherwise. A variant leaves out a term only where the general kernel's value of
 //! it is `±0` for every pair, so its results differ from the general kernel's by zero signs
@@ -365,7 +366,7 @@ pub enum Tally {
     /// [`crate::hertz_mindlin::ContactForce`]).
     Energies,
     /// The contact count only; the energy sums are 0. The sums' products and selects are
-    /// about 8 % of the contact pass (`pair_kernel`'s `pair_stage_compressed`): a caller that
+    /// 5–8 % of the contact pass (`pair_kernel`'s `pair_stage_compressed`): a caller that
     /// reads the energies seldom finds them when it needs them instead
     /// ([`crate::reference::pair_elastic_energy`]). Faster for [`Spheres::Columns`] (the
     /// `World`'s layout); [`Records`] compute the sums and drop them.
