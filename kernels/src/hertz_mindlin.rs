@@ -80,6 +80,13 @@ pub fn elastic_energy(law: &PairLaw, radius: f64, overlap: f64, spring: Vec3) ->
     if !(k_t > 0.0) {
         return (0.0, 0.0);
     }
+    spring_energies(k_n, k_t, overlap, spring)
+}
+
+/// `(2/5 k_n δ², ½ k_t |ξ|²)`, the energies of the normal and the tangential spring: the one
+/// definition that [`hertz_mindlin`] and [`elastic_energy`] both use.
+#[inline]
+fn spring_energies(k_n: f64, k_t: f64, overlap: f64, spring: Vec3) -> (f64, f64) {
     (0.4 * k_n * overlap * overlap, 0.5 * k_t * norm2(spring))
 }
 
@@ -142,12 +149,13 @@ pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt
     }
     *spring = xi;
 
+    let (normal_energy, spring_energy) = spring_energies(k_n, k_t, c.overlap, xi);
     ContactForce {
         force: add(scale(n, f_n), f_t),
         tangential: f_t,
         normal: f_n,
-        normal_energy: 0.4 * k_n * c.overlap * c.overlap,
-        spring_energy: 0.5 * k_t * norm2(xi),
+        normal_energy,
+        spring_energy,
         tangential_damping_loss: if sliding { 0.0 } else { c_t * norm2(v_t) * dt },
         sliding,
     }
