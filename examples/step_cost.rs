@@ -1,7 +1,9 @@
 //! Cost of a step of the impact benchmark at one moment of the run, robust to a shared
 //! machine's noise: the benchmark scene (`granula impact`'s, Δt = 1e-8 s unless given) is
 //! stepped `warm` steps, then ten windows of `steps` steps are timed back to back; the best
-//! and the mean window are printed per step, with the candidates evaluated and the contacts.
+//! and the mean window are printed per step, with the candidates evaluated and the contacts
+//! (sampled every 100 steps). The steps are taken as `granula impact` takes them: in a row
+//! (`World::steps_while`) between the stability watch's steps.
 //! Compare two builds by running them alternately and comparing the best windows.
 //!
 //! `cargo run --release --example step_cost -- [threads] [steps per window] [warm steps] [dt] [lanes] [registers]`
@@ -14,7 +16,9 @@
 //! part.
 
 use granula::impact::{scene, ImpactOptions};
+use granula::watch::WATCH_EVERY;
 use granula::world::{World, WorldOptions};
+use std::ops::ControlFlow;
 use granula_kernels::simd::Width;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -42,11 +46,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("window from step | µs/step | evaluated/step | contacts/step | µs/step in pair forces, accumulation, integration, list");
     for _ in 0..10 {
         let (start, evaluated, phases) = (world.steps(), world.list_stats().evaluated, world.phase_seconds());
-        let mut contacts = 0;
+        let (mut contacts, mut samples) = (0, 0);
         let clock = std::time::Instant::now();
-        for _ in 0..steps {
-            world.step();
-            contacts += world.contacts().0;
+        // As `granula impact` steps: in a row between the watch's steps (every 100).
+        let end = start + steps;
+        while world.steps() < end {
+            world.steps_while(end - world.steps(), |s| if s.step.is_multiple_of(WATCH_EVERY) { ControlFlow::Break(()) } else { ControlFlow::Continue(()) });
+            (contacts, samples) = (contacts + world.contacts().0, samples + 1);
         }
         let per_step = clock.elapsed().as_secs_f64() / steps as f64;
         (best, total) = (best.min(per_step), total + per_step);
@@ -56,7 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!(
             "{start:>16} | {:>7.1} | {evaluated:>14.0} | {:>13.0} | {:.1}, {:.1}, {:.1}, {:.1}",
             per_step * 1e6,
-            contacts as f64 / steps as f64,
+            contacts as f64 / samples as f64,
             phase(|p| p.pair_forces),
             phase(|p| p.accumulate),
             phase(|p| p.integrate),

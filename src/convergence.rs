@@ -216,7 +216,7 @@ pub fn impact_sweep(options: &ConvergenceOptions, progress: &mut dyn FnMut(&str)
         let (scene, rod) = crate::impact::scene(&ImpactOptions { dt: Some(dt), skin: Some(skin), ..base.clone() })?;
         progress(&format!("run {}/{}: dt {dt:.4e} s ({} steps), skin {skin:.3e} m", n + 1, cases.len(), scene.steps()));
         let world_options = WorldOptions { threads: options.threads, energy_ledger: false, ..WorldOptions::default() };
-        let summary = crate::impact::run(&scene, &rod, world_options, &mut |_, _| {}, &mut |_| {}).map_err(|s| ImpactError::Stopped(Box::new(s.instability)))?;
+        let summary = crate::impact::run(&scene, &rod, world_options, &mut |_, _| {}, &mut crate::impact::Unobserved).map_err(|s| ImpactError::Stopped(Box::new(s.instability)))?;
         let curve = head_curve(&summary);
         let means = window_means(&curve, window, t_end_us);
         let (peak_k, peak) = means.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |a, (k, m)| if m > a.1 { (k, m) } else { a });

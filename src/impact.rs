@@ -7,6 +7,7 @@
 //! axis, toward the rod. Gravity is left out (MODEL.md: negligible over 200 µs; the packing
 //! was formed under gravity).
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
@@ -214,9 +215,32 @@ pub struct ImpactSummary {
     pub shaft_force: Vec<f64>,
 }
 
+/// What looks at the world during an impact run: at the steps it says are due, it gets the
+/// whole world (read-only). Between those steps the run takes its steps in a row
+/// ([`crate::world::World::steps_while`]), where the world is not whole.
+pub trait Observer {
+    /// Whether it wants the world after the step that ended at `time` (s), the time step
+    /// being `dt` (s).
+    fn due(&self, time: f64, dt: f64) -> bool;
+    /// Looks at the world after a step it said was due.
+    fn observe(&mut self, world: &crate::world::World);
+}
+
+/// An observer that never looks (a run that only needs its summary).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Unobserved;
+
+impl Observer for Unobserved {
+    fn due(&self, _time: f64, _dt: f64) -> bool {
+        false
+    }
+
+    fn observe(&mut self, _world: &crate::world::World) {}
+}
+
 /// Runs the impact scene to its end with `options`, calling `progress(step, steps)` after
-/// every step and `observe(&world)` after every step (read-only). The axial force on a
-/// part is the force the balls exert on it projected on the rod axis. The stability watch
+/// every step and `observe` after every step it says is due. The axial force on a part is
+/// the force the balls exert on it projected on the rod axis. The stability watch
 /// ([`crate::watch::Guardian`]) checks the world every [`crate::watch::WATCH_EVERY`] steps and
 /// at the end (its time is part of `wall_seconds`; the observers' is not).
 pub fn run(
@@ -224,7 +248,7 @@ pub fn run(
     rod: &Rod,
     options: crate::world::WorldOptions,
     progress: &mut dyn FnMut(u64, u64),
-    observe: &mut dyn FnMut(&crate::world::World),
+    observe: &mut dyn Observer,
 ) -> Result<ImpactSummary, Box<crate::watch::Stopped>> {
     let mut run = ImpactRun::new(scene, *rod, options);
     while run.advance(&Control::default(), progress, observe)? != Event::Finished {}
@@ -273,49 +297,56 @@ impl<'a> ImpactRun<'a> {
     }
 
     /// Steps until the end or until `control` asks for a checkpoint or a stop, calling
-    /// `progress(step, steps)` and `observe(&world)` after every step.
-    pub fn advance(
-        &mut self,
-        control: &Control<'_>,
-        progress: &mut dyn FnMut(u64, u64),
-        observe: &mut dyn FnMut(&crate::world::World),
-    ) -> Result<Event, Box<crate::watch::Stopped>> {
+    /// `progress(step, steps)` after every step and `observe.observe(&world)` after every step
+    /// it says is due. The steps between the ones where the world must be whole (the watch's,
+    /// the observer's, the control's and the last) are taken in a row by
+    /// [`crate::world::World::steps_while`], which records the head and shaft forces of each.
+    pub fn advance(&mut self, control: &Control<'_>, progress: &mut dyn FnMut(u64, u64), observe: &mut dyn Observer) -> Result<Event, Box<crate::watch::Stopped>> {
         let steps = self.scene.steps();
         let axis = self.rod.axis;
         let axial = |f: &[f64; 3]| f[0] * axis[0] + f[1] * axis[1] + f[2] * axis[2];
         let mut observer_seconds = 0.0;
         let start = std::time::Instant::now();
-        let mut event = Event::Finished;
+        let dt = self.world.dt();
         while self.world.steps() < steps {
-            let world = &mut self.world;
-            world.step();
-            let f = world.wall_forces();
-            let (head, shaft) = (axial(&f[granula_kernels::walls::ROD_HEAD as usize]), axial(&f[granula_kernels::walls::ROD_SHAFT as usize]));
-            if self.first_contact_time.is_none() && head != 0.0 {
-                self.first_contact_time = Some(world.time());
-            }
-            self.head_force.push((world.time(), head));
-            self.shaft_force.push(shaft);
-            let s = world.steps();
-            if s == steps { self.guardian.finish(world) } else { self.guardian.after_step(world) }?;
+            let (head_force, shaft_force, first_contact) = (&mut self.head_force, &mut self.shaft_force, &mut self.first_contact_time);
+            let mut after = After::Continue;
+            let observer = &*observe;
+            self.world.steps_while(steps - self.world.steps(), |s| {
+                let (head, shaft) = (axial(&s.wall_forces[granula_kernels::walls::ROD_HEAD as usize]), axial(&s.wall_forces[granula_kernels::walls::ROD_SHAFT as usize]));
+                if first_contact.is_none() && head != 0.0 {
+                    *first_contact = Some(s.time);
+                }
+                head_force.push((s.time, head));
+                shaft_force.push(shaft);
+                let watch = std::time::Instant::now();
+                progress(s.step, steps);
+                observer_seconds += watch.elapsed().as_secs_f64();
+                after = control.after(s.step, steps);
+                let whole = s.step.is_multiple_of(crate::watch::WATCH_EVERY) || observer.due(s.time, dt) || !matches!(after, After::Continue);
+                if whole { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+            });
+            let world = &self.world;
+            if world.steps() == steps { self.guardian.finish(world) } else { self.guardian.after_step(world) }?;
             let watch = std::time::Instant::now();
-            observe(world);
-            progress(s, steps);
+            if observe.due(world.time(), dt) {
+                observe.observe(world);
+            }
             observer_seconds += watch.elapsed().as_secs_f64();
-            match control.after(s, steps) {
+            match after {
                 After::Continue => {}
                 After::Checkpoint => {
-                    event = Event::Checkpoint;
-                    break;
+                    self.wall_seconds += start.elapsed().as_secs_f64() - observer_seconds;
+                    return Ok(Event::Checkpoint);
                 }
                 After::Halt(reason) => {
-                    event = Event::Halt(reason);
-                    break;
+                    self.wall_seconds += start.elapsed().as_secs_f64() - observer_seconds;
+                    return Ok(Event::Halt(reason));
                 }
             }
         }
         self.wall_seconds += start.elapsed().as_secs_f64() - observer_seconds;
-        Ok(event)
+        Ok(Event::Finished)
     }
 
     /// What the run measured so far.
@@ -413,6 +444,23 @@ pub struct Snapshots<'a> {
     error: Option<ImpactError>,
 }
 
+impl Observer for Snapshots<'_> {
+    /// A snapshot is due at the first step at or after each of its times, within half a step.
+    fn due(&self, time: f64, dt: f64) -> bool {
+        self.error.is_none() && self.next < self.times.len() && time >= self.times[self.next] - 0.5 * dt
+    }
+
+    /// Writes the snapshots that are due at the world's time.
+    fn observe(&mut self, world: &crate::world::World) {
+        while self.due(world.time(), world.dt()) {
+            if let Err(e) = self.write(world) {
+                self.error = Some(e);
+            }
+            self.next += 1;
+        }
+    }
+}
+
 impl<'a> Snapshots<'a> {
     /// Snapshots at `times` (sorted, s) of an impact at `speed` m/s on `rod`.
     pub fn new(out: &'a Path, rod: Rod, speed: f64, mut times: Vec<f64>) -> Self {
@@ -443,17 +491,6 @@ impl<'a> Snapshots<'a> {
             return Err(format!("{next} snapshots due of {} times, {} written", times.len(), written.len()));
         }
         Ok(Snapshots { out, rod, speed_max: 1.25 * speed, times, next, written, records, error: None })
-    }
-
-    /// Writes the snapshots that are due at the world's time (the first step at or after
-    /// each time, within half a step).
-    pub fn observe(&mut self, world: &crate::world::World) {
-        while self.error.is_none() && self.next < self.times.len() && world.time() >= self.times[self.next] - 0.5 * world.dt() {
-            if let Err(e) = self.write(world) {
-                self.error = Some(e);
-            }
-            self.next += 1;
-        }
     }
 
     fn write(&mut self, world: &crate::world::World) -> Result<(), ImpactError> {
@@ -611,7 +648,7 @@ impl BenchmarkJob<'_> {
     fn advance(mut self, out: &Path, control: &Control<'_>, progress: &mut dyn FnMut(u64, u64)) -> Result<serde_json::Value, ImpactError> {
         loop {
             let snapshots = &mut self.snapshots;
-            let event = match self.run.advance(control, progress, &mut |w| snapshots.observe(w)) {
+            let event = match self.run.advance(control, progress, snapshots) {
                 Ok(event) => event,
                 Err(stopped) => {
                     let last_good = out.join("state_last_good.csv");

@@ -3,7 +3,7 @@
 
 use granula_kernels::damping::damping_coefficients;
 use granula_kernels::hertz_mindlin::PairLaw;
-use granula_kernels::integrate::{kick_drift_travel, kicks};
+use granula_kernels::integrate::{kick_drift_travel, kick_kick_drift_travel, kicks};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
 use granula_kernels::reference::{self, ForceSums, LawTable, PairForces, StageTally, WallBody};
@@ -15,12 +15,26 @@ use granula_kernels::horizon;
 use granula_kernels::morton;
 use granula_kernels::particles::PermuteScratch;
 
+use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::time::Instant;
 
 use crate::neighbour::{contact_key, CellSearch, ContactList, Spheres};
 use crate::scene::Scene;
 use crate::team::{share, Balance, Disjoint, Team};
+
+/// What [`World::steps_while`] hands its callback after each step: the step's number and
+/// time and the force on every wall part ([`World::wall_forces`]), read while the step's
+/// second half kick is still pending.
+#[derive(Clone, Copy, Debug)]
+pub struct StepForces<'a> {
+    /// Steps taken since the start, this one included ([`World::steps`]).
+    pub step: u64,
+    /// Time at the end of this step, s ([`World::time`]).
+    pub time: f64,
+    /// Force on each wall part, N, indexed as [`World::wall_forces`].
+    pub wall_forces: &'a [Vec3],
+}
 
 /// Cumulative energy bookkeeping, J (MODEL.md conventions; `energy.csv` columns).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -782,7 +796,69 @@ impl World {
     /// count.
     pub fn step(&mut self) {
         let mut clock = Instant::now();
-        let (h, g, dt) = (0.5 * self.dt, self.gravity, self.dt);
+        self.first_half(false, &mut clock);
+        self.update_contacts(false);
+        self.seconds.neighbour += lap(&mut clock);
+        self.compute_forces(self.dt, &mut clock);
+        self.second_half_kick();
+        self.seconds.integrate += lap(&mut clock);
+        if self.options.energy_ledger {
+            self.record_work();
+        }
+        self.seconds.energy += lap(&mut clock);
+        self.step += 1;
+        self.time = self.step as f64 * self.dt;
+    }
+
+    /// Takes up to `n` steps, each the trajectory of [`World::step`] to the bit, calling
+    /// `each` after every step's forces with the step's number, time and wall forces; stops
+    /// early after a step where `each` returns [`ControlFlow::Break`]. Returns the steps
+    /// taken. The world is a state of [`World::step`]'s when this returns, but not while
+    /// `each` runs (hence it gets the forces, not the world): the second half kick of each
+    /// step but the last is done in the pass of the next step's first half kick
+    /// ([`granula_kernels::integrate::kick_kick_drift_travel`]), which spares a pass over
+    /// the particles' velocities, forces and masses per step (about 6 % of the impact
+    /// benchmark's run, README "Steps in a row"). With the energy ledger on
+    /// ([`WorldOptions::energy_ledger`]), which books each complete step's work, the steps
+    /// are [`World::step`]'s one by one.
+    pub fn steps_while(&mut self, n: u64, mut each: impl FnMut(StepForces<'_>) -> ControlFlow<()>) -> u64 {
+        let mut taken = 0;
+        if self.options.energy_ledger {
+            while taken < n {
+                self.step();
+                taken += 1;
+                if each(StepForces { step: self.step, time: self.time, wall_forces: &self.wall_force }).is_break() {
+                    break;
+                }
+            }
+            return taken;
+        }
+        while taken < n {
+            let mut clock = Instant::now();
+            self.first_half(taken > 0, &mut clock);
+            self.update_contacts(false);
+            self.seconds.neighbour += lap(&mut clock);
+            self.compute_forces(self.dt, &mut clock);
+            self.step += 1;
+            self.time = self.step as f64 * self.dt;
+            taken += 1;
+            if each(StepForces { step: self.step, time: self.time, wall_forces: &self.wall_force }).is_break() {
+                break;
+            }
+        }
+        if taken > 0 {
+            let clock = Instant::now();
+            self.second_half_kick();
+            self.seconds.integrate += clock.elapsed().as_secs_f64();
+        }
+        taken
+    }
+
+    /// The first half of a step: the half kick with the last forces (after the step
+    /// before's second one, in the same pass, when `pending_kick`), the drift, the travels,
+    /// gravity's work and the list's displacement bookkeeping.
+    fn first_half(&mut self, pending_kick: bool, clock: &mut Instant) {
+        let (g, dt) = (self.gravity, self.dt);
         let team = self.team.clone();
         let team = team.as_deref();
         let members = team.map_or(1, Team::threads);
@@ -809,7 +885,11 @@ impl World {
                 let travel = unsafe { travel.range(r.clone()) };
                 let (inv_mass, inv_inertia) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
                 let frame = frames.map(|c| &c[r.clone()]);
-                kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
+                if pending_kick {
+                    kick_kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
+                } else {
+                    kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
+                }
                 if g != [0.0; 3] {
                     // Σ m g·Δx with Δx = v Δt, the drift above, per chunk.
                     let sums = unsafe { gravity_work.range(r.start / CHUNK..r.end.div_ceil(CHUNK)) };
@@ -837,10 +917,16 @@ impl World {
         self.stats.frame_displacement += u2.sqrt() * self.dt;
         self.stats.displacement_since_sort += moved;
         self.steps_since_build += 1;
-        self.seconds.integrate += lap(&mut clock);
-        self.update_contacts(false);
-        self.seconds.neighbour += lap(&mut clock);
-        self.compute_forces(self.dt, &mut clock);
+        self.seconds.integrate += lap(clock);
+    }
+
+    /// The second half kick of a step, with the forces just computed.
+    fn second_half_kick(&mut self) {
+        let (h, g) = (0.5 * self.dt, self.gravity);
+        let team = self.team.clone();
+        let team = team.as_deref();
+        let members = team.map_or(1, Team::threads);
+        let n = self.particles.len();
         {
             let Particles { vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, inv_mass, inv_inertia, .. } = &mut self.particles;
             let columns = [vx, vy, vz, wx, wy, wz].map(|c| Disjoint::new(&mut c[..n]));
@@ -853,13 +939,6 @@ impl World {
                 kicks([vx, vy, vz], [wx, wy, wz], force, torque, &inv_mass[r.clone()], &inv_inertia[r.clone()], g, h);
             });
         }
-        self.seconds.integrate += lap(&mut clock);
-        if self.options.energy_ledger {
-            self.record_work();
-        }
-        self.seconds.energy += lap(&mut clock);
-        self.step += 1;
-        self.time = self.step as f64 * self.dt;
     }
 
     /// Rebuilds the contact candidates where needed: every step in reference mode; in

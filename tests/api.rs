@@ -1,10 +1,11 @@
-//! The embedding API beyond stepping (issue 8): `World::run_for` with an observer, and user
-//! body forces (`World::set_body_force`).
+//! The embedding API beyond stepping (issue 8): `World::run_for` with an observer, user
+//! body forces (`World::set_body_force`), and steps in a row (`World::steps_while`).
 
+use std::ops::ControlFlow;
 use std::sync::Arc;
 
-use granula::scene::Material;
-use granula::world::{BodyForce, BodyState};
+use granula::scene::{Material, WallKind};
+use granula::world::{BodyForce, BodyState, WorldOptions};
 use granula::{Scene, World};
 
 fn one_ball() -> Scene {
@@ -195,4 +196,55 @@ fn elastic_energy_is_the_same_from_the_awake_contacts_and_from_the_list() {
         loaded += usize::from(spring > 0.0 && e.elastic > spring);
     }
     assert!(loaded > 200, "contacts with loaded springs in {loaded} steps");
+}
+
+/// The bits of what a step leaves in the particles: positions, velocities, spins, forces and
+/// torques, slot by slot.
+fn state_bits(w: &World) -> Vec<u64> {
+    let p = &w.particles;
+    [&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz].iter().flat_map(|c| c.iter().map(|v| v.to_bits())).collect()
+}
+
+/// `World::steps_while` takes the steps of `World::step` to the bit, though it does each
+/// step's second half kick in the next step's first pass: a frictional column under strong
+/// gravity falling onto a floor, on one and two threads, with and without the energy ledger,
+/// in runs of uneven lengths. Each step's number, time and wall forces handed to the callback
+/// are `step`'s, the state after each run is `step`'s, and a `Break` stops after its step.
+/// A copy whose pending kick is dropped at the end of a run, or done twice, fails it.
+#[test]
+fn steps_in_a_row_are_the_steps_of_step() {
+    let mut scene = converging_column(0.3);
+    scene.gravity = [0.0, 0.0, -9.81e3];
+    scene.add_wall("floor", WallKind::Plane { point: [0.0, 0.0, -1.0005e-3], normal: [0.0, 0.0, 1.0] }, 0);
+    scene.validate().expect("valid");
+    for (threads, energy_ledger) in [(1, false), (2, false), (1, true)] {
+        let options = WorldOptions { threads, energy_ledger, ..WorldOptions::default() };
+        let (mut one, mut row) = (World::with_options(&scene, options), World::with_options(&scene, options));
+        let (mut floor_loaded, mut pairs_loaded) = (0, 0);
+        for n in [1, 2, 7, 1, 33, 100, 250, 606, 1000] {
+            let mut seen = Vec::new();
+            let taken = row.steps_while(n, |s| {
+                seen.push((s.step, s.time.to_bits(), s.wall_forces.iter().flatten().map(|f| f.to_bits()).collect::<Vec<_>>()));
+                ControlFlow::Continue(())
+            });
+            assert_eq!(taken, n);
+            for (step, time, forces) in seen {
+                one.step();
+                assert_eq!((step, time), (one.steps(), one.time().to_bits()));
+                assert_eq!(forces, one.wall_forces().iter().flatten().map(|f| f.to_bits()).collect::<Vec<_>>(), "wall forces, step {step}, {threads} threads");
+                floor_loaded += usize::from(one.wall_forces()[0] != [0.0; 3]);
+                pairs_loaded += usize::from(one.contacts().0 > 0);
+            }
+            assert!(state_bits(&row) == state_bits(&one), "state after {} steps in a row, {threads} threads", row.steps());
+            // Compared as printed (the shortest round-trip form, exact): the dissipations are
+            // NaN without the ledger.
+            assert_eq!(format!("{:?}", row.energy()), format!("{:?}", one.energy()), "energy after {} steps", row.steps());
+        }
+        assert!(floor_loaded > 100 && pairs_loaded > 500, "floor loaded in {floor_loaded} steps, pair contacts in {pairs_loaded}");
+        let start = row.steps();
+        let taken = row.steps_while(50, |s| if s.step == start + 3 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) });
+        (0..3).for_each(|_| one.step());
+        assert_eq!((taken, row.steps()), (3, one.steps()));
+        assert!(state_bits(&row) == state_bits(&one), "state after a break");
+    }
 }

@@ -94,6 +94,50 @@ pub fn kick_drift_travel(
     frame: [&[f64]; 3],
     dt: f64,
 ) {
+    kicks_drift_travel::<1>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
+}
+
+/// [`kick_drift_travel`] after the second half kick of the step before, in the same pass:
+/// per particle the half kicks with the step's forces twice (the one that ends the last
+/// step, then the one that starts this one: the same `F` and `T`, as in velocity Verlet),
+/// then the drift and the travel. The operations of [`kicks`] followed by
+/// [`kick_drift_travel`], so the bits are theirs; the velocities, forces and inverse masses
+/// are read once for both kicks instead of once per pass.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn kick_kick_drift_travel(
+    position: [&mut [f64]; 3],
+    velocity: [&mut [f64]; 3],
+    spin: [&mut [f64]; 3],
+    force: [&[f64]; 3],
+    torque: [&[f64]; 3],
+    inv_mass: &[f64],
+    inv_inertia: &[f64],
+    travel: &mut [f64],
+    g: [f64; 3],
+    frame: [&[f64]; 3],
+    dt: f64,
+) {
+    kicks_drift_travel::<2>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
+}
+
+/// `KICKS` half kicks (1 or 2, each `v ← v + (F/m + g) h`, `ω ← ω + (T/I) h` with the same
+/// forces), the drift and the travel, particle by particle.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn kicks_drift_travel<const KICKS: usize>(
+    position: [&mut [f64]; 3],
+    velocity: [&mut [f64]; 3],
+    spin: [&mut [f64]; 3],
+    force: [&[f64]; 3],
+    torque: [&[f64]; 3],
+    inv_mass: &[f64],
+    inv_inertia: &[f64],
+    travel: &mut [f64],
+    g: [f64; 3],
+    frame: [&[f64]; 3],
+    dt: f64,
+) {
     let n = travel.len();
     let h = 0.5 * dt;
     let [x, y, z] = position.map(|c| &mut c[..n]);
@@ -106,9 +150,13 @@ pub fn kick_drift_travel(
     let step = crate::horizon::travel_step(dt);
     for k in 0..n {
         let (im, ii) = (inv_mass[k], inv_inertia[k]);
-        let v = [kicked(vx[k], fx[k], im, g[0], h), kicked(vy[k], fy[k], im, g[1], h), kicked(vz[k], fz[k], im, g[2], h)];
+        let (mut v, mut w) = ([vx[k], vy[k], vz[k]], [wx[k], wy[k], wz[k]]);
+        for _ in 0..KICKS {
+            v = [kicked(v[0], fx[k], im, g[0], h), kicked(v[1], fy[k], im, g[1], h), kicked(v[2], fz[k], im, g[2], h)];
+            w = [spun(w[0], tx[k], ii, h), spun(w[1], ty[k], ii, h), spun(w[2], tz[k], ii, h)];
+        }
         (vx[k], vy[k], vz[k]) = (v[0], v[1], v[2]);
-        (wx[k], wy[k], wz[k]) = (spun(wx[k], tx[k], ii, h), spun(wy[k], ty[k], ii, h), spun(wz[k], tz[k], ii, h));
+        (wx[k], wy[k], wz[k]) = (w[0], w[1], w[2]);
         let p = [drifted(x[k], v[0], dt), drifted(y[k], v[1], dt), drifted(z[k], v[2], dt)];
         (x[k], y[k], z[k]) = (p[0], p[1], p[2]);
         travel[k] = crate::horizon::advanced_travel(travel[k], p, v, [frame_x[k], frame_y[k], frame_z[k]], step);
