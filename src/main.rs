@@ -7,6 +7,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 
 use granula::scales::Scales;
+use granula::kernels::simd::Width;
 use granula::world::{NeighbourMode, WorldOptions};
 use granula::Scene;
 
@@ -138,6 +139,11 @@ enum Command {
         /// Worker threads (default: all available cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Lanes of the SIMD contact kernel, 4 or 8 (the same results). 8 are AVX-512 vectors
+        /// in an x86-64-v4 build: faster on a CPU with full-width AVX-512 units (AMD Zen 5),
+        /// slower on others measured (README, "Instruction set").
+        #[arg(long, default_value_t = 4, value_parser = clap::builder::TypedValueParser::map(clap::builder::PossibleValuesParser::new(["4", "8"]), |s: String| if s == "8" { 8u8 } else { 4 }))]
+        lanes: u8,
         /// Run even if the time step is above the safe limit (4× the recommended step).
         #[arg(long)]
         force_dt: bool,
@@ -339,7 +345,7 @@ fn run() -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Impact { packing, dt, t_end, velocity, restitution, friction, skin, out, threads, force_dt, checkpointing } => {
+        Command::Impact { packing, dt, t_end, velocity, restitution, friction, skin, out, threads, lanes, force_dt, checkpointing } => {
             let options = granula::impact::ImpactOptions {
                 packing: packing.unwrap_or_else(|| granula::impact::default_packing().to_path_buf()),
                 dt,
@@ -354,7 +360,8 @@ fn run() -> anyhow::Result<ExitCode> {
             granula::watch::guard_time_step(&scene, force_dt).context("impact")?;
             let control = checkpointing.control(scene.dt)?;
             install_interrupt_handler()?;
-            impact(&out, threads, |world, progress| granula::impact::benchmark_with(&options, &out, world, &granula::impact::SNAPSHOT_TIMES, &control, progress))
+            let lanes = if lanes == 8 { Width::X8 } else { Width::X4 };
+            impact(&out, threads, lanes, |world, progress| granula::impact::benchmark_with(&options, &out, world, &granula::impact::SNAPSHOT_TIMES, &control, progress))
         }
         Command::Resume { checkpoint, out, threads, checkpointing } => resume(&checkpoint, out.as_deref(), threads, checkpointing),
         Command::Convergence { scene: Some(scene), dt_factors, out, .. } => {
@@ -459,7 +466,8 @@ fn resume(checkpoint: &std::path::Path, out: Option<&std::path::Path>, threads: 
         }
         (JobKind::Impact, Some(scene)) => {
             let control = checkpointing.control(scene.dt)?;
-            impact(&dir(), threads, |world, progress| granula::impact::resume(checkpoint, out, world.threads, &control, progress))
+            // The checkpoint holds the lane width of the stopped run.
+            impact(&dir(), threads, Width::X4, |world, progress| granula::impact::resume(checkpoint, out, world.threads, &control, progress))
         }
         (kind, None) => anyhow::bail!("{}: a {kind:?} checkpoint without its scene", checkpoint.display()),
     }
@@ -470,10 +478,11 @@ fn resume(checkpoint: &std::path::Path, out: Option<&std::path::Path>, threads: 
 fn impact(
     out: &std::path::Path,
     threads: Option<usize>,
+    lanes: Width,
     job: impl FnOnce(WorldOptions, &mut dyn FnMut(u64, u64)) -> Result<serde_json::Value, granula::impact::ImpactError>,
 ) -> anyhow::Result<ExitCode> {
     // The impact writes no energy columns: the ledger's pass would be work the outputs never read.
-    let world_options = WorldOptions { energy_ledger: false, threads: threads.unwrap_or(0), ..WorldOptions::default() };
+    let world_options = WorldOptions { energy_ledger: false, threads: threads.unwrap_or(0), lanes, ..WorldOptions::default() };
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  ETA {eta}")
