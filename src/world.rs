@@ -885,11 +885,12 @@ impl World {
                 let travel = unsafe { travel.range(r.clone()) };
                 let (inv_mass, inv_inertia) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
                 let frame = frames.map(|c| &c[r.clone()]);
-                if pending_kick {
-                    kick_kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
+                // With the largest |v|² and |v − V|² (V the list's frame) of the drift.
+                let v2 = if pending_kick {
+                    kick_kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, frame_v, dt)
                 } else {
-                    kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
-                }
+                    kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, frame_v, dt)
+                };
                 if g != [0.0; 3] {
                     // Σ m g·Δx with Δx = v Δt, the drift above, per chunk.
                     let sums = unsafe { gravity_work.range(r.start / CHUNK..r.end.div_ceil(CHUNK)) };
@@ -899,11 +900,6 @@ impl World {
                         *sum = (lo..hi).map(|k| mass[r.start + k] * (g[0] * vx[k] + g[1] * vy[k] + g[2] * vz[k])).fold(0.0, |a, b| a + b);
                     }
                 }
-                // The largest |v|² and |v − V|² (V the list's frame) of the drift above.
-                let v2 = (0..r.len()).fold([0.0f64; 2], |[a, b], k| {
-                    let (ux, uy, uz) = (vx[k] - frame_v[0], vy[k] - frame_v[1], vz[k] - frame_v[2]);
-                    [a.max(vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k]), b.max(ux * ux + uy * uy + uz * uz)]
-                });
                 let slot = unsafe { max_v2.range(t..t + 1) };
                 slot[0] = v2;
             });

@@ -619,13 +619,19 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 500, ..ProptestConfig::default() })]
 
     /// The one-pass half-steps of the world (`integrate::kick_drift_travel`,
-    /// `integrate::kicks`) give the bits of the column passes they replace (`kick`,
-    /// `spin_kick`, `drift`, `horizon::advance_travel`), with and without gravity.
+    /// `integrate::kick_kick_drift_travel`, `integrate::kicks`) give the bits of the column
+    /// passes they replace (`kick`, `spin_kick`, `drift`, `horizon::advance_travel`), with and
+    /// without gravity, and the largest `|v|²` and `|v − V|²` they return are those of folds
+    /// with `f64::max` over the new velocities, a NaN velocity (one case in four) passed over.
     #[test]
-    fn one_pass_half_steps_are_the_column_passes(n in 0usize..40, seed in any::<u64>(), gravity in any::<bool>()) {
+    fn one_pass_half_steps_are_the_column_passes(n in 0usize..40, seed in any::<u64>(), gravity in any::<bool>(), nan in 0u8..4) {
         let mut g = rng(seed);
         let mut column = |scale: f64| -> Vec<f64> { (0..n).map(|_| scale * (2.0 * uniform(&mut g) - 1.0)).collect() };
-        let (x, v, w, f, t) = ([0; 3].map(|_| column(0.05)), [0; 3].map(|_| column(200.0)), [0; 3].map(|_| column(1e4)), [0; 3].map(|_| column(1e3)), [0; 3].map(|_| column(1e-2)));
+        let (x, mut v, w, f, t) = ([0; 3].map(|_| column(0.05)), [0; 3].map(|_| column(200.0)), [0; 3].map(|_| column(1e4)), [0; 3].map(|_| column(1e3)), [0; 3].map(|_| column(1e-2)));
+        if nan == 0 && n > 0 {
+            v[1][n / 2] = f64::NAN;
+        }
+        let list_frame = [12.5, -3.0, 160.0];
         let (inv_mass, inv_inertia, travel) = (column(3e4).iter().map(|m| m.abs()).collect::<Vec<_>>(), column(1e10).iter().map(|i| i.abs()).collect::<Vec<_>>(), column(1e-4).iter().map(|u| u.abs()).collect::<Vec<_>>());
         let grav = if gravity { [0.3, -9.81, 1.5] } else { [0.0; 3] };
         let frames = [0; 3].map(|_| column(200.0));
@@ -651,7 +657,8 @@ proptest! {
             let [bvx, bvy, bvz] = &mut vb;
             let [bwx, bwy, bwz] = &mut wb;
             let (fc, tc) = ([&f[0][..], &f[1], &f[2]], [&t[0][..], &t[1], &t[2]]);
-            integrate::kick_drift_travel([bx, by, bz], [bvx, bvy, bvz], [bwx, bwy, bwz], fc, tc, &inv_mass, &inv_inertia, &mut ub, grav, frame, dt);
+            let maxima = integrate::kick_drift_travel([bx, by, bz], [bvx, bvy, bvz], [bwx, bwy, bwz], fc, tc, &inv_mass, &inv_inertia, &mut ub, grav, frame, list_frame, dt);
+            prop_assert_eq!(maxima.map(f64::to_bits), speed_maxima(&va, list_frame).map(f64::to_bits));
         }
         let bits = |c: &[f64]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         for d in 0..3 {
@@ -660,6 +667,29 @@ proptest! {
             prop_assert_eq!(bits(&wa[d]), bits(&wb[d]));
         }
         prop_assert_eq!(bits(&ua), bits(&ub));
+
+        // The pending kick of the step before in the same pass: `kicks`, then the pass above.
+        let (mut xe, mut ve, mut we, mut ue) = (x.clone(), v.clone(), w.clone(), travel.clone());
+        let (fc, tc) = ([&f[0][..], &f[1], &f[2]], [&t[0][..], &t[1], &t[2]]);
+        {
+            let [evx, evy, evz] = &mut ve;
+            let [ewx, ewy, ewz] = &mut we;
+            integrate::kicks([evx, evy, evz], [ewx, ewy, ewz], fc, tc, &inv_mass, &inv_inertia, grav, h);
+            let [ex, ey, ez] = &mut xe;
+            integrate::kick_drift_travel([ex, ey, ez], [evx, evy, evz], [ewx, ewy, ewz], fc, tc, &inv_mass, &inv_inertia, &mut ue, grav, frame, list_frame, dt);
+        }
+        let (mut xf, mut vf, mut wf, mut uf) = (x.clone(), v.clone(), w.clone(), travel.clone());
+        {
+            let ([fx_, fy_, fz_], [fvx, fvy, fvz], [fwx, fwy, fwz]) = (&mut xf, &mut vf, &mut wf);
+            let maxima = integrate::kick_kick_drift_travel([fx_, fy_, fz_], [fvx, fvy, fvz], [fwx, fwy, fwz], fc, tc, &inv_mass, &inv_inertia, &mut uf, grav, frame, list_frame, dt);
+            prop_assert_eq!(maxima.map(f64::to_bits), speed_maxima(&ve, list_frame).map(f64::to_bits));
+        }
+        for d in 0..3 {
+            prop_assert_eq!(bits(&xe[d]), bits(&xf[d]));
+            prop_assert_eq!(bits(&ve[d]), bits(&vf[d]));
+            prop_assert_eq!(bits(&we[d]), bits(&wf[d]));
+        }
+        prop_assert_eq!(bits(&ue), bits(&uf));
 
         let (mut vc, mut wc) = (v.clone(), w.clone());
         for d in 0..3 {
@@ -677,6 +707,14 @@ proptest! {
             prop_assert_eq!(bits(&wc[d]), bits(&wd[d]));
         }
     }
+}
+
+/// The largest `|v|²` and `|v − V|²` over velocity columns `v`, folds with `f64::max` from 0.
+fn speed_maxima(v: &[Vec<f64>; 3], frame: [f64; 3]) -> [f64; 2] {
+    (0..v[0].len()).fold([0.0f64; 2], |[a, b], k| {
+        let (dx, dy, dz) = (v[0][k] - frame[0], v[1][k] - frame[1], v[2][k] - frame[2]);
+        [a.max(v[0][k] * v[0][k] + v[1][k] * v[1][k] + v[2][k] * v[2][k]), b.max(dx * dx + dy * dy + dz * dz)]
+    })
 }
 
 /// A list that refers to a slot without a travel is refused (as the scalar form's indexing

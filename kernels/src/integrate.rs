@@ -79,6 +79,9 @@ pub fn kicks(velocity: [&mut [f64]; 3], spin: [&mut [f64]; 3], force: [&[f64]; 3
 /// [`crate::horizon::advance_travel`] run one after the other, so the bits are theirs; each
 /// particle's columns are read and written once instead of once per pass. `frame` holds the
 /// particles' frame velocities (three columns). All slices have the length of `travel`.
+/// Returns the largest `|v|²` and `|v − V|²` of the new velocities, `V` being `list_frame`
+/// (0 without particles; NaN ones passed over, as a fold with `f64::max` from 0 does): what
+/// the skin criterion needs, found in the same pass.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn kick_drift_travel(
@@ -92,9 +95,10 @@ pub fn kick_drift_travel(
     travel: &mut [f64],
     g: [f64; 3],
     frame: [&[f64]; 3],
+    list_frame: [f64; 3],
     dt: f64,
-) {
-    kicks_drift_travel::<1>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
+) -> [f64; 2] {
+    kicks_drift_travel::<1>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, list_frame, dt)
 }
 
 /// [`kick_drift_travel`] after the second half kick of the step before, in the same pass:
@@ -102,7 +106,8 @@ pub fn kick_drift_travel(
 /// step, then the one that starts this one: the same `F` and `T`, as in velocity Verlet),
 /// then the drift and the travel. The operations of [`kicks`] followed by
 /// [`kick_drift_travel`], so the bits are theirs; the velocities, forces and inverse masses
-/// are read once for both kicks instead of once per pass.
+/// are read once for both kicks instead of once per pass. Returns the maxima of
+/// [`kick_drift_travel`].
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn kick_kick_drift_travel(
@@ -116,9 +121,10 @@ pub fn kick_kick_drift_travel(
     travel: &mut [f64],
     g: [f64; 3],
     frame: [&[f64]; 3],
+    list_frame: [f64; 3],
     dt: f64,
-) {
-    kicks_drift_travel::<2>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, dt);
+) -> [f64; 2] {
+    kicks_drift_travel::<2>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, list_frame, dt)
 }
 
 /// `KICKS` half kicks (1 or 2, each `v ← v + (F/m + g) h`, `ω ← ω + (T/I) h` with the same
@@ -136,8 +142,9 @@ fn kicks_drift_travel<const KICKS: usize>(
     travel: &mut [f64],
     g: [f64; 3],
     frame: [&[f64]; 3],
+    list_frame: [f64; 3],
     dt: f64,
-) {
+) -> [f64; 2] {
     let n = travel.len();
     let h = 0.5 * dt;
     let [x, y, z] = position.map(|c| &mut c[..n]);
@@ -148,6 +155,8 @@ fn kicks_drift_travel<const KICKS: usize>(
     let (inv_mass, inv_inertia) = (&inv_mass[..n], &inv_inertia[..n]);
     let [frame_x, frame_y, frame_z] = frame.map(|c| &c[..n]);
     let step = crate::horizon::travel_step(dt);
+    let [ux, uy, uz] = list_frame;
+    let (mut speed2, mut frame_speed2) = (0i64, 0i64);
     for k in 0..n {
         let (im, ii) = (inv_mass[k], inv_inertia[k]);
         let (mut v, mut w) = ([vx[k], vy[k], vz[k]], [wx[k], wy[k], wz[k]]);
@@ -160,5 +169,18 @@ fn kicks_drift_travel<const KICKS: usize>(
         let p = [drifted(x[k], v[0], dt), drifted(y[k], v[1], dt), drifted(z[k], v[2], dt)];
         (x[k], y[k], z[k]) = (p[0], p[1], p[2]);
         travel[k] = crate::horizon::advanced_travel(travel[k], p, v, [frame_x[k], frame_y[k], frame_z[k]], step);
+        let (dx, dy, dz) = (v[0] - ux, v[1] - uy, v[2] - uz);
+        speed2 = speed2.max(square_bits(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+        frame_speed2 = frame_speed2.max(square_bits(dx * dx + dy * dy + dz * dz));
     }
+    [f64::from_bits(speed2 as u64), f64::from_bits(frame_speed2 as u64)]
+}
+
+/// A sum of squares (`≥ +0` or NaN) as an integer that orders as the values do: its bits,
+/// and 0 (the bits of `+0`) for NaN, which the maxima pass over as `f64::max` does. The
+/// largest of these integers is the bits of the largest value, and an integer maximum over a
+/// loop vectorises where `f64::max` does not.
+#[inline(always)]
+fn square_bits(sum: f64) -> i64 {
+    if sum >= 0.0 { sum.to_bits() as i64 } else { 0 }
 }
