@@ -139,11 +139,12 @@ enum Command {
         /// Worker threads (default: all available cores).
         #[arg(long)]
         threads: Option<usize>,
-        /// Lanes of the SIMD contact kernel, 4 or 8 (the same results). 8 are AVX-512 vectors
-        /// in an x86-64-v4 build: faster on a CPU with full-width AVX-512 units (AMD Zen 5),
-        /// slower on others measured (README, "Instruction set").
-        #[arg(long, default_value_t = 4, value_parser = clap::builder::TypedValueParser::map(clap::builder::PossibleValuesParser::new(["4", "8"]), |s: String| if s == "8" { 8u8 } else { 4 }))]
-        lanes: u8,
+        /// Lanes of the SIMD contact kernel: 4, 8, or auto, the faster of the two on this
+        /// machine, timed on the scene's first steps (`world::fastest_lanes`). The same
+        /// results; 8 are one AVX-512 register where the CPU has AVX-512 (README, "Instruction
+        /// set").
+        #[arg(long, default_value = "auto", value_parser = ["auto", "4", "8"])]
+        lanes: String,
         /// Run even if the time step is above the safe limit (4× the recommended step).
         #[arg(long)]
         force_dt: bool,
@@ -360,7 +361,16 @@ fn run() -> anyhow::Result<ExitCode> {
             granula::watch::guard_time_step(&scene, force_dt).context("impact")?;
             let control = checkpointing.control(scene.dt)?;
             install_interrupt_handler()?;
-            let lanes = if lanes == 8 { Width::X8 } else { Width::X4 };
+            let lanes = match lanes.as_str() {
+                "4" => Width::X4,
+                "8" => Width::X8,
+                _ => {
+                    let choice = granula::world::fastest_lanes(&scene, WorldOptions { energy_ledger: false, threads: threads.unwrap_or(0), ..WorldOptions::default() });
+                    let [x4, x8] = choice.seconds_per_step.map(|s| s * 1e6);
+                    println!("lanes: {:?} (auto: contact stage {x4:.0} µs per step with 4 lanes, {x8:.0} µs with 8)", choice.lanes);
+                    choice.lanes
+                }
+            };
             impact(&out, threads, lanes, |world, progress| granula::impact::benchmark_with(&options, &out, world, &granula::impact::SNAPSHOT_TIMES, &control, progress))
         }
         Command::Resume { checkpoint, out, threads, checkpointing } => resume(&checkpoint, out.as_deref(), threads, checkpointing),

@@ -5,7 +5,7 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use granula::scene::{Material, WallKind};
-use granula::world::{BodyForce, BodyState, WorldOptions};
+use granula::world::{fastest_lanes, BodyForce, BodyState, WorldOptions};
 use granula::{Scene, World};
 
 fn one_ball() -> Scene {
@@ -247,4 +247,15 @@ fn steps_in_a_row_are_the_steps_of_step() {
         assert_eq!((taken, row.steps()), (3, one.steps()));
         assert!(state_bits(&row) == state_bits(&one), "state after a break");
     }
+}
+
+/// `fastest_lanes` times both widths on the scene and picks the one with the lower time (which
+/// one is the machine's business; both give the same bits: `tests/threads.rs`).
+#[test]
+fn fastest_lanes_times_both_widths_and_picks_the_lower() {
+    let choice = fastest_lanes(&converging_column(0.3), WorldOptions { energy_ledger: false, ..WorldOptions::default() });
+    let [x4, x8] = choice.seconds_per_step;
+    assert!(x4.is_finite() && x8.is_finite() && x4 > 0.0 && x8 > 0.0, "{choice:?}");
+    let faster = if x8 < x4 { granula::kernels::simd::Width::X8 } else { granula::kernels::simd::Width::X4 };
+    assert_eq!(choice.lanes, faster);
 }

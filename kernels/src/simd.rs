@@ -119,16 +119,22 @@
 //! # Lane width
 //! [`pair_forces`] and [`pair_forces_with_records`] use 4 lanes ([`Width::X4`]). On the
 //! x86-64-v3 build (AVX2) an `f64x8` is two registers: more spills (≈ 215 instead of ≈ 183
-//! instructions per contact) and 5–15 % slower. On an
-//! x86-64-v4 build (AVX-512, one register) 8 lanes measured no faster than 4 either: the
-//! divider, not the instruction count, bounds the contact pass. Both widths are tested
-//! against the reference at every tail length.
+//! instructions per contact) and 5–15 % slower; where the CPU has AVX-512F and VL
+//! ([`wide_registers`]), [`Width::X8`] instead runs on one AVX-512 register per value
+//! (`zmm::Zmm`, the same IEEE operations per lane as `wide`'s, so the same bits) in the
+//! contact stage's AVX-512 copy. On the first hosts (an x86-64-v4 build, `wide`'s `f64x8` in
+//! one register) 8 lanes measured no faster than 4; on an AMD Zen 5 (full-width AVX-512
+//! units) the impact runs 5–9 % faster with 8 (README, "Instruction set"), which is why
+//! `granula impact` times both on its first steps (`granula::world::fastest_lanes`). Both
+//! widths are tested against the reference at every tail length.
 
 mod accumulate;
 mod kernel;
 mod lanes;
 mod spheres;
 mod springs;
+#[cfg(all(target_arch = "x86_64", not(target_feature = "avx512f")))]
+mod zmm;
 
 use core::fmt;
 use core::sync::atomic::{AtomicBool, Ordering};
@@ -429,7 +435,15 @@ pub fn pair_forces_variant<'a, 'b>(
     let (spheres, springs) = (spheres.into(), springs.into());
     match width {
         Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, candidates, tally, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
-        Width::X8 => kernel::pair_forces_variant::<8, f64x8>(variant, candidates, tally, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
+        Width::X8 => {
+            // Where `f64x8` is two AVX2 registers (this build) but the CPU has AVX-512, the
+            // eight lanes are one AVX-512 register: the same operations (`simd::zmm`).
+            #[cfg(all(target_arch = "x86_64", not(target_feature = "avx512f")))]
+            if wide_registers() {
+                return kernel::pair_forces_variant::<8, zmm::Zmm>(variant, candidates, tally, spheres, pair_i, pair_j, laws, springs, dt, scratch, out);
+            }
+            kernel::pair_forces_variant::<8, f64x8>(variant, candidates, tally, spheres, pair_i, pair_j, laws, springs, dt, scratch, out)
+        }
     }
 }
 

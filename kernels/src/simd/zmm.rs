@@ -1,0 +1,151 @@
+//! Eight `f64` lanes in one AVX-512 register for the default x86-64-v3 build, where `wide`'s
+//! `f64x8` is two AVX2 registers (`wide` fixes its instruction set when it is compiled). The
+//! contact stage runs on it only through its copy compiled with AVX-512 enabled
+//! (`kernel::dispatch`, on a CPU where [`super::wide_registers`] found AVX-512F and VL), so
+//! every operation below is inlined into code that may use it. Each is the IEEE operation
+//! `wide` performs per lane (the same rounding, the same NaN and sign rules: negation flips
+//! the sign bit, `max` is `vmaxpd`, `select` takes each mask lane's sign bit, comparisons are
+//! ordered), so the results are `f64x4`'s and `f64x8`'s bit for bit.
+
+use core::arch::x86_64::*;
+use core::ops::{Add, BitAnd, Div, Mul, Neg, Not, Sub};
+
+use super::lanes::{Lanes, Near, Quad};
+use wide::f64x4;
+
+/// Eight `f64` lanes in a `zmm` register. Only the AVX-512 copy of the contact stage makes
+/// or uses one (module documentation).
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(super) struct Zmm(__m512d);
+
+/// Runs `f`, an AVX-512F operation.
+///
+/// Every `Zmm` operation is reached only from the contact stage's AVX-512 copy, which runs
+/// only where the CPU has AVX-512F and VL ([`super::wide_registers`]).
+macro_rules! avx512 {
+    ($e:expr) => {
+        // SAFETY: see the macro's documentation: AVX-512F is available wherever a `Zmm`
+        // operation runs.
+        unsafe { $e }
+    };
+}
+
+/// A mask lane (all ones or all zeros) from a `k` mask, as `wide`'s comparisons give.
+#[inline(always)]
+fn from_mask(k: __mmask8) -> Zmm {
+    Zmm(avx512!(_mm512_castsi512_pd(_mm512_maskz_set1_epi64(k, -1))))
+}
+
+/// The sign bits of the lanes as a `k` mask (what `blendvpd` and `movmskpd` read).
+#[inline(always)]
+fn signs(x: Zmm) -> __mmask8 {
+    avx512!(_mm512_cmplt_epi64_mask(_mm512_castpd_si512(x.0), _mm512_setzero_si512()))
+}
+
+macro_rules! binary {
+    ($trait:ident, $method:ident, $intrinsic:ident) => {
+        impl $trait for Zmm {
+            type Output = Zmm;
+            #[inline(always)]
+            fn $method(self, rhs: Zmm) -> Zmm {
+                Zmm(avx512!($intrinsic(self.0, rhs.0)))
+            }
+        }
+    };
+}
+
+binary!(Add, add, _mm512_add_pd);
+binary!(Sub, sub, _mm512_sub_pd);
+binary!(Mul, mul, _mm512_mul_pd);
+binary!(Div, div, _mm512_div_pd);
+
+impl BitAnd for Zmm {
+    type Output = Zmm;
+    /// Through the integer form: `_mm512_and_pd` is AVX-512DQ, which the copy does not enable.
+    #[inline(always)]
+    fn bitand(self, rhs: Zmm) -> Zmm {
+        Zmm(avx512!(_mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(self.0), _mm512_castpd_si512(rhs.0)))))
+    }
+}
+
+impl Neg for Zmm {
+    type Output = Zmm;
+    #[inline(always)]
+    fn neg(self) -> Zmm {
+        Zmm(avx512!(_mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(self.0), _mm512_set1_epi64(i64::MIN)))))
+    }
+}
+
+impl Not for Zmm {
+    type Output = Zmm;
+    #[inline(always)]
+    fn not(self) -> Zmm {
+        Zmm(avx512!(_mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(self.0), _mm512_set1_epi64(-1)))))
+    }
+}
+
+impl Lanes<8> for Zmm {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Zmm(avx512!(_mm512_set1_pd(x)))
+    }
+    #[inline(always)]
+    fn from_array(a: [f64; 8]) -> Self {
+        Zmm(avx512!(_mm512_loadu_pd(a.as_ptr())))
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 8] {
+        let mut a = [0.0; 8];
+        avx512!(_mm512_storeu_pd(a.as_mut_ptr(), self.0));
+        a
+    }
+    #[inline(always)]
+    unsafe fn columns(records: &[Quad], idx: &[u32; 8]) -> [Self; 4] {
+        // SAFETY: the caller guarantees `idx[l] < records.len()`.
+        let load = |l: usize| f64x4::from(unsafe { records.get_unchecked(idx[l] as usize) }.0);
+        let lo = f64x4::transpose([load(0), load(1), load(2), load(3)]);
+        let hi = f64x4::transpose([load(4), load(5), load(6), load(7)]);
+        let join = |c: usize| {
+            let (a, b) = (lo[c].to_array(), hi[c].to_array());
+            Zmm::from_array([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
+        };
+        [join(0), join(1), join(2), join(3)]
+    }
+    #[inline(always)]
+    fn near(_: &[u32; 8], _: usize) -> Option<Near> {
+        None
+    }
+    #[inline(always)]
+    unsafe fn near_column(_: &[f64], _: Near) -> Self {
+        unreachable!("Zmm has no near runs")
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Zmm(avx512!(_mm512_sqrt_pd(self.0)))
+    }
+    #[inline(always)]
+    fn max(self, rhs: Self) -> Self {
+        Zmm(avx512!(_mm512_max_pd(self.0, rhs.0)))
+    }
+    #[inline(always)]
+    fn eq(self, rhs: Self) -> Self {
+        from_mask(avx512!(_mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, rhs.0)))
+    }
+    #[inline(always)]
+    fn gt(self, rhs: Self) -> Self {
+        from_mask(avx512!(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, rhs.0)))
+    }
+    #[inline(always)]
+    fn le(self, rhs: Self) -> Self {
+        from_mask(avx512!(_mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, rhs.0)))
+    }
+    #[inline(always)]
+    fn select(self, t: Self, f: Self) -> Self {
+        Zmm(avx512!(_mm512_mask_blend_pd(signs(self), f.0, t.0)))
+    }
+    #[inline(always)]
+    fn bitmask(self) -> u32 {
+        u32::from(signs(self))
+    }
+}
