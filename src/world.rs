@@ -3,7 +3,7 @@
 
 use granula_kernels::damping::damping_coefficients;
 use granula_kernels::hertz_mindlin::PairLaw;
-use granula_kernels::integrate::{kick_drift_travel, kick_kick_drift_travel, kicks};
+use granula_kernels::integrate::{kick_drift_travel, kicks};
 use granula_kernels::material::{effective_shear_modulus, effective_youngs_modulus, sphere_mass};
 use granula_kernels::particles::{ParticleInit, Particles};
 use granula_kernels::reference::{self, ForceSums, LawTable, PairForces, StageTally, WallBody};
@@ -816,7 +816,7 @@ impl World {
     /// taken. The world is a state of [`World::step`]'s when this returns, but not while
     /// `each` runs (hence it gets the forces, not the world): the second half kick of each
     /// step but the last is done in the pass of the next step's first half kick
-    /// ([`granula_kernels::integrate::kick_kick_drift_travel`]), which spares a pass over
+    /// ([`granula_kernels::integrate::kick_drift_travel`] with its pending kick), which spares a pass over
     /// the particles' velocities, forces and masses per step (about 6 % of the impact
     /// benchmark's run, README "Steps in a row"). With the energy ledger on
     /// ([`WorldOptions::energy_ledger`]), which books each complete step's work, the steps
@@ -886,11 +886,7 @@ impl World {
                 let (inv_mass, inv_inertia) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
                 let frame = frames.map(|c| &c[r.clone()]);
                 // With the largest |v|² and |v − V|² (V the list's frame) of the drift.
-                let v2 = if pending_kick {
-                    kick_kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, frame_v, dt)
-                } else {
-                    kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, frame_v, dt)
-                };
+                let v2 = kick_drift_travel([x, y, z], [&mut *vx, &mut *vy, &mut *vz], [wx, wy, wz], force, torque, inv_mass, inv_inertia, travel, g, frame, frame_v, dt, pending_kick);
                 if g != [0.0; 3] {
                     // Σ m g·Δx with Δx = v Δt, the drift above, per chunk.
                     let sums = unsafe { gravity_work.range(r.start / CHUNK..r.end.div_ceil(CHUNK)) };

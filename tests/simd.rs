@@ -619,7 +619,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 500, ..ProptestConfig::default() })]
 
     /// The one-pass half-steps of the world (`integrate::kick_drift_travel`,
-    /// `integrate::kick_kick_drift_travel`, `integrate::kicks`) give the bits of the column
+    /// with and without its pending kick, `integrate::kicks`) give the bits of the column
     /// passes they replace (`kick`, `spin_kick`, `drift`, `horizon::advance_travel`), with and
     /// without gravity, and the largest `|v|²` and `|v − V|²` they return are those of folds
     /// with `f64::max` over the new velocities, a NaN velocity (one case in four) passed over.
@@ -657,7 +657,7 @@ proptest! {
             let [bvx, bvy, bvz] = &mut vb;
             let [bwx, bwy, bwz] = &mut wb;
             let (fc, tc) = ([&f[0][..], &f[1], &f[2]], [&t[0][..], &t[1], &t[2]]);
-            let maxima = integrate::kick_drift_travel([bx, by, bz], [bvx, bvy, bvz], [bwx, bwy, bwz], fc, tc, &inv_mass, &inv_inertia, &mut ub, grav, frame, list_frame, dt);
+            let maxima = integrate::kick_drift_travel([bx, by, bz], [bvx, bvy, bvz], [bwx, bwy, bwz], fc, tc, &inv_mass, &inv_inertia, &mut ub, grav, frame, list_frame, dt, false);
             prop_assert_eq!(maxima.map(f64::to_bits), speed_maxima(&va, list_frame).map(f64::to_bits));
         }
         let bits = |c: &[f64]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -676,12 +676,12 @@ proptest! {
             let [ewx, ewy, ewz] = &mut we;
             integrate::kicks([evx, evy, evz], [ewx, ewy, ewz], fc, tc, &inv_mass, &inv_inertia, grav, h);
             let [ex, ey, ez] = &mut xe;
-            integrate::kick_drift_travel([ex, ey, ez], [evx, evy, evz], [ewx, ewy, ewz], fc, tc, &inv_mass, &inv_inertia, &mut ue, grav, frame, list_frame, dt);
+            integrate::kick_drift_travel([ex, ey, ez], [evx, evy, evz], [ewx, ewy, ewz], fc, tc, &inv_mass, &inv_inertia, &mut ue, grav, frame, list_frame, dt, false);
         }
         let (mut xf, mut vf, mut wf, mut uf) = (x.clone(), v.clone(), w.clone(), travel.clone());
         {
             let ([fx_, fy_, fz_], [fvx, fvy, fvz], [fwx, fwy, fwz]) = (&mut xf, &mut vf, &mut wf);
-            let maxima = integrate::kick_kick_drift_travel([fx_, fy_, fz_], [fvx, fvy, fvz], [fwx, fwy, fwz], fc, tc, &inv_mass, &inv_inertia, &mut uf, grav, frame, list_frame, dt);
+            let maxima = integrate::kick_drift_travel([fx_, fy_, fz_], [fvx, fvy, fvz], [fwx, fwy, fwz], fc, tc, &inv_mass, &inv_inertia, &mut uf, grav, frame, list_frame, dt, true);
             prop_assert_eq!(maxima.map(f64::to_bits), speed_maxima(&ve, list_frame).map(f64::to_bits));
         }
         for d in 0..3 {

@@ -82,6 +82,13 @@ pub fn kicks(velocity: [&mut [f64]; 3], spin: [&mut [f64]; 3], force: [&[f64]; 3
 /// Returns the largest `|v|²` and `|v − V|²` of the new velocities, `V` being `list_frame`
 /// (0 without particles; NaN ones passed over, as a fold with `f64::max` from 0 does): what
 /// the skin criterion needs, found in the same pass.
+///
+/// With `pending_kick` the second half kick of the step before comes first, in the same
+/// pass: per particle the half kick with the step's forces twice (the one that ends the last
+/// step, then the one that starts this one: the same `F` and `T`, as in velocity Verlet),
+/// then the drift and the travel. These are the operations of [`kicks`] followed by this
+/// function without it, so the bits are theirs; the velocities, forces and inverse masses are
+/// read once for both kicks instead of once per pass.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn kick_drift_travel(
@@ -97,34 +104,13 @@ pub fn kick_drift_travel(
     frame: [&[f64]; 3],
     list_frame: [f64; 3],
     dt: f64,
+    pending_kick: bool,
 ) -> [f64; 2] {
-    kicks_drift_travel::<1>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, list_frame, dt)
-}
-
-/// [`kick_drift_travel`] after the second half kick of the step before, in the same pass:
-/// per particle the half kicks with the step's forces twice (the one that ends the last
-/// step, then the one that starts this one: the same `F` and `T`, as in velocity Verlet),
-/// then the drift and the travel. The operations of [`kicks`] followed by
-/// [`kick_drift_travel`], so the bits are theirs; the velocities, forces and inverse masses
-/// are read once for both kicks instead of once per pass. Returns the maxima of
-/// [`kick_drift_travel`].
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub fn kick_kick_drift_travel(
-    position: [&mut [f64]; 3],
-    velocity: [&mut [f64]; 3],
-    spin: [&mut [f64]; 3],
-    force: [&[f64]; 3],
-    torque: [&[f64]; 3],
-    inv_mass: &[f64],
-    inv_inertia: &[f64],
-    travel: &mut [f64],
-    g: [f64; 3],
-    frame: [&[f64]; 3],
-    list_frame: [f64; 3],
-    dt: f64,
-) -> [f64; 2] {
-    kicks_drift_travel::<2>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, list_frame, dt)
+    if pending_kick {
+        kicks_drift_travel::<2>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, list_frame, dt)
+    } else {
+        kicks_drift_travel::<1>(position, velocity, spin, force, torque, inv_mass, inv_inertia, travel, g, frame, list_frame, dt)
+    }
 }
 
 /// `KICKS` half kicks (1 or 2, each `v ← v + (F/m + g) h`, `ω ← ω + (T/I) h` with the same

@@ -171,16 +171,28 @@ impl Lanes<8> for f64x8 {
     }
     #[inline(always)]
     unsafe fn columns(records: &[Quad], idx: &[u32; 8]) -> [Self; 4] {
-        // SAFETY: the caller guarantees `idx[l] < records.len()`.
-        let load = |l: usize| f64x4::from(unsafe { records.get_unchecked(idx[l] as usize) }.0);
-        let lo = f64x4::transpose([load(0), load(1), load(2), load(3)]);
-        let hi = f64x4::transpose([load(4), load(5), load(6), load(7)]);
-        let join = |c: usize| {
-            let (a, b) = (lo[c].to_array(), hi[c].to_array());
-            f64x8::from([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
-        };
-        [join(0), join(1), join(2), join(3)]
+        // SAFETY: the caller's guarantee.
+        let [a, b, c, d] = unsafe { eight_columns(records, idx) };
+        [f64x8::from(a), f64x8::from(b), f64x8::from(c), f64x8::from(d)]
     }
+}
+
+/// The four columns of the records `records[idx[l]]` for eight lanes, as arrays: two
+/// four-lane transposes joined (the `columns` of both eight-lane types).
+///
+/// # Safety
+/// Every `idx[l] < records.len()`.
+#[inline(always)]
+pub(super) unsafe fn eight_columns(records: &[Quad], idx: &[u32; 8]) -> [[f64; 8]; 4] {
+    // SAFETY: the caller guarantees `idx[l] < records.len()`.
+    let load = |l: usize| f64x4::from(unsafe { records.get_unchecked(idx[l] as usize) }.0);
+    let lo = f64x4::transpose([load(0), load(1), load(2), load(3)]);
+    let hi = f64x4::transpose([load(4), load(5), load(6), load(7)]);
+    let join = |c: usize| {
+        let (a, b) = (lo[c].to_array(), hi[c].to_array());
+        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+    };
+    [join(0), join(1), join(2), join(3)]
 }
 
 /// `[f(0), f(1), …, f(N − 1)]`, as a loop that always inlines (`core::array::from_fn` and

@@ -10,8 +10,7 @@
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, Div, Mul, Neg, Not, Sub};
 
-use super::lanes::{Lanes, Near, Quad};
-use wide::f64x4;
+use super::lanes::{eight_columns, Lanes, Near, Quad};
 
 /// Eight `f64` lanes in a `zmm` register. Only the AVX-512 copy of the contact stage makes
 /// or uses one (module documentation).
@@ -102,15 +101,9 @@ impl Lanes<8> for Zmm {
     }
     #[inline(always)]
     unsafe fn columns(records: &[Quad], idx: &[u32; 8]) -> [Self; 4] {
-        // SAFETY: the caller guarantees `idx[l] < records.len()`.
-        let load = |l: usize| f64x4::from(unsafe { records.get_unchecked(idx[l] as usize) }.0);
-        let lo = f64x4::transpose([load(0), load(1), load(2), load(3)]);
-        let hi = f64x4::transpose([load(4), load(5), load(6), load(7)]);
-        let join = |c: usize| {
-            let (a, b) = (lo[c].to_array(), hi[c].to_array());
-            Zmm::from_array([a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]])
-        };
-        [join(0), join(1), join(2), join(3)]
+        // SAFETY: the caller's guarantee.
+        let [a, b, c, d] = unsafe { eight_columns(records, idx) };
+        [Zmm::from_array(a), Zmm::from_array(b), Zmm::from_array(c), Zmm::from_array(d)]
     }
     #[inline(always)]
     fn near(_: &[u32; 8], _: usize) -> Option<Near> {
