@@ -53,8 +53,11 @@ fn scene(dir: &Path, t_end: &str, state_every: u64) -> PathBuf {
     path
 }
 
-/// Keys of `summary.json` that are wall-clock measurements or the thread count.
-const TIMINGS: [&str; 6] = ["wall_seconds", "particle_steps_per_second", "setup_seconds", "output_seconds", "phase_seconds", "threads"];
+/// Keys of `summary.json` that are wall-clock measurements, or choices that change no result:
+/// the thread count and the lane width (`--lanes auto`, the default, times both widths when a
+/// run starts, so a straight run and a stopped one may pick different widths; their outputs
+/// are still compared bit for bit).
+const TIMINGS: [&str; 7] = ["wall_seconds", "particle_steps_per_second", "setup_seconds", "output_seconds", "phase_seconds", "threads", "lanes"];
 
 fn summary(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value = serde_json::from_str(&fs::read_to_string(dir.join("summary.json")).expect("summary.json")).expect("JSON");
