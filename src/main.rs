@@ -361,17 +361,18 @@ fn run() -> anyhow::Result<ExitCode> {
             granula::watch::guard_time_step(&scene, force_dt).context("impact")?;
             let control = checkpointing.control(scene.dt)?;
             install_interrupt_handler()?;
+            let world = impact_world_options(threads);
             let lanes = match lanes.as_str() {
                 "4" => Width::X4,
                 "8" => Width::X8,
                 _ => {
-                    let choice = granula::world::fastest_lanes(&scene, WorldOptions { energy_ledger: false, threads: threads.unwrap_or(0), ..WorldOptions::default() });
+                    let choice = granula::world::fastest_lanes(&scene, world);
                     let [x4, x8] = choice.seconds_per_step.map(|s| s * 1e6);
                     println!("lanes: {:?} (auto: contact stage {x4:.0} µs per step with 4 lanes, {x8:.0} µs with 8)", choice.lanes);
                     choice.lanes
                 }
             };
-            impact(&out, threads, lanes, |world, progress| granula::impact::benchmark_with(&options, &out, world, &granula::impact::SNAPSHOT_TIMES, &control, progress))
+            impact(&out, WorldOptions { lanes, ..world }, |world, progress| granula::impact::benchmark_with(&options, &out, world, &granula::impact::SNAPSHOT_TIMES, &control, progress))
         }
         Command::Resume { checkpoint, out, threads, checkpointing } => resume(&checkpoint, out.as_deref(), threads, checkpointing),
         Command::Convergence { scene: Some(scene), dt_factors, out, .. } => {
@@ -476,23 +477,26 @@ fn resume(checkpoint: &std::path::Path, out: Option<&std::path::Path>, threads: 
         }
         (JobKind::Impact, Some(scene)) => {
             let control = checkpointing.control(scene.dt)?;
-            // The checkpoint holds the lane width of the stopped run.
-            impact(&dir(), threads, Width::X4, |world, progress| granula::impact::resume(checkpoint, out, world.threads, &control, progress))
+            // The checkpoint holds the other options of the stopped run, its lane width among them.
+            impact(&dir(), impact_world_options(threads), |world, progress| granula::impact::resume(checkpoint, out, world.threads, &control, progress))
         }
         (kind, None) => anyhow::bail!("{}: a {kind:?} checkpoint without its scene", checkpoint.display()),
     }
 }
 
-/// The `impact` command (and the resumption of one): runs `job` with the world options and
-/// a progress bar and prints its figures.
+/// The world options of an impact with `threads` worker threads (default: one per core).
+fn impact_world_options(threads: Option<usize>) -> WorldOptions {
+    // The impact writes no energy columns: the ledger's pass would be work the outputs never read.
+    WorldOptions { energy_ledger: false, threads: threads.unwrap_or(0), ..WorldOptions::default() }
+}
+
+/// The `impact` command (and the resumption of one): runs `job` with `world_options` and a
+/// progress bar and prints its figures.
 fn impact(
     out: &std::path::Path,
-    threads: Option<usize>,
-    lanes: Width,
+    world_options: WorldOptions,
     job: impl FnOnce(WorldOptions, &mut dyn FnMut(u64, u64)) -> Result<serde_json::Value, granula::impact::ImpactError>,
 ) -> anyhow::Result<ExitCode> {
-    // The impact writes no energy columns: the ledger's pass would be work the outputs never read.
-    let world_options = WorldOptions { energy_ledger: false, threads: threads.unwrap_or(0), lanes, ..WorldOptions::default() };
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  ETA {eta}")

@@ -796,18 +796,14 @@ impl World {
     /// count.
     pub fn step(&mut self) {
         let mut clock = Instant::now();
-        self.first_half(false, &mut clock);
-        self.update_contacts(false);
-        self.seconds.neighbour += lap(&mut clock);
-        self.compute_forces(self.dt, &mut clock);
+        self.advance_to_forces(false, &mut clock);
         self.second_half_kick();
         self.seconds.integrate += lap(&mut clock);
         if self.options.energy_ledger {
             self.record_work();
         }
         self.seconds.energy += lap(&mut clock);
-        self.step += 1;
-        self.time = self.step as f64 * self.dt;
+        self.count_step();
     }
 
     /// Takes up to `n` steps, each the trajectory of [`World::step`] to the bit, calling
@@ -834,24 +830,34 @@ impl World {
             return taken;
         }
         while taken < n {
-            let mut clock = Instant::now();
-            self.first_half(taken > 0, &mut clock);
-            self.update_contacts(false);
-            self.seconds.neighbour += lap(&mut clock);
-            self.compute_forces(self.dt, &mut clock);
-            self.step += 1;
-            self.time = self.step as f64 * self.dt;
+            self.advance_to_forces(taken > 0, &mut Instant::now());
+            self.count_step();
             taken += 1;
             if each(StepForces { step: self.step, time: self.time, wall_forces: &self.wall_force }).is_break() {
                 break;
             }
         }
         if taken > 0 {
-            let clock = Instant::now();
+            let mut clock = Instant::now();
             self.second_half_kick();
-            self.seconds.integrate += clock.elapsed().as_secs_f64();
+            self.seconds.integrate += lap(&mut clock);
         }
         taken
+    }
+
+    /// A step up to its new forces: [`World::first_half`], the list's update and the force
+    /// evaluation, each phase timed on `clock`.
+    fn advance_to_forces(&mut self, pending_kick: bool, clock: &mut Instant) {
+        self.first_half(pending_kick, clock);
+        self.update_contacts(false);
+        self.seconds.neighbour += lap(clock);
+        self.compute_forces(self.dt, clock);
+    }
+
+    /// Counts a step taken: the step number and the time after it.
+    fn count_step(&mut self) {
+        self.step += 1;
+        self.time = self.step as f64 * self.dt;
     }
 
     /// The first half of a step: the half kick with the last forces (after the step
@@ -1610,8 +1616,8 @@ pub fn fastest_lanes(scene: &Scene, options: WorldOptions) -> LaneChoice {
     for _ in 0..3 {
         for (world, best) in worlds.iter_mut().zip(&mut best) {
             let before = world.phase_seconds().pair_forces;
-            let taken = world.steps_while(LANE_TRIAL_STEPS, |_| ControlFlow::Continue(()));
-            *best = best.min((world.phase_seconds().pair_forces - before) / taken.max(1) as f64);
+            world.steps_while(LANE_TRIAL_STEPS, |_| ControlFlow::Continue(()));
+            *best = best.min((world.phase_seconds().pair_forces - before) / LANE_TRIAL_STEPS as f64);
         }
     }
     LaneChoice { lanes: if best[1] < best[0] { Width::X8 } else { Width::X4 }, seconds_per_step: best }

@@ -18,10 +18,9 @@ use super::lanes::{eight_columns, Lanes, Near, Quad};
 #[repr(transparent)]
 pub(super) struct Zmm(__m512d);
 
-/// Runs `f`, an AVX-512F operation.
-///
-/// Every `Zmm` operation is reached only from the contact stage's AVX-512 copy, which runs
-/// only where the CPU has AVX-512F and VL ([`super::wide_registers`]).
+/// Evaluates an expression of AVX-512F intrinsics. Every `Zmm` operation is reached only
+/// from the contact stage's AVX-512 copy, which runs only where the CPU has AVX-512F and VL
+/// ([`super::wide_registers`]).
 macro_rules! avx512 {
     ($e:expr) => {
         // SAFETY: see the macro's documentation: AVX-512F is available wherever a `Zmm`
