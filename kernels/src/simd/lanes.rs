@@ -97,15 +97,16 @@ macro_rules! lanes_common {
     };
 }
 
-/// A run of four slots that a chunk's slots lie in: its first slot, and each lane's slot as
-/// the pair of 32-bit halves `2 d, 2 d + 1` of its offset `d < 4` in the run (the index
-/// vector of a 32-bit lane permutation of the run's four `f64`).
+/// A run of `N` slots that a chunk's slots lie in: its first slot, and the index vector of
+/// a lane permutation of the run's `N` `f64`: for four lanes each lane's offset `d < 4` in
+/// the run as the pair of 32-bit halves `2 d, 2 d + 1` (a 32-bit permutation), for eight
+/// lanes (`Zmm`) each lane's offset `d < 8` as one 32-bit index.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Near {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    start: usize,
+    pub(super) start: usize,
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    halves: core::arch::x86_64::__m256i,
+    pub(super) permutation: core::arch::x86_64::__m256i,
 }
 
 impl Lanes<4> for f64x4 {
@@ -124,7 +125,7 @@ impl Lanes<4> for f64x4 {
             let h = |l: usize| (2 * d[l]) as i32;
             // SAFETY: AVX2 is enabled at compile time.
             let halves = unsafe { _mm256_setr_epi32(h(0), h(0) + 1, h(1), h(1) + 1, h(2), h(2) + 1, h(3), h(3) + 1) };
-            Some(Near { start: start as usize, halves })
+            Some(Near { start: start as usize, permutation: halves })
         }
         #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
         {
@@ -141,7 +142,7 @@ impl Lanes<4> for f64x4 {
             // guarantees); AVX2 is enabled at compile time.
             unsafe {
                 let run = _mm256_castpd_ps(_mm256_loadu_pd(column.as_ptr().add(near.start)));
-                f64x4::from(_mm256_castps_pd(_mm256_permutevar8x32_ps(run, near.halves)))
+                f64x4::from(_mm256_castps_pd(_mm256_permutevar8x32_ps(run, near.permutation)))
             }
         }
         #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]

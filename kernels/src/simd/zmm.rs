@@ -104,13 +104,44 @@ impl Lanes<8> for Zmm {
         let [a, b, c, d] = unsafe { eight_columns(records, idx) };
         [Zmm::from_array(a), Zmm::from_array(b), Zmm::from_array(c), Zmm::from_array(d)]
     }
+    /// Eight slots from `idx[0]`: one 512-bit load of the run and `vpermpd` by each lane's
+    /// offset (the offsets kept as 32-bit indices, widened to 64 at the permutation).
     #[inline(always)]
-    fn near(_: &[u32; 8], _: usize) -> Option<Near> {
-        None
+    fn near(idx: &[u32; 8], slots: usize) -> Option<Near> {
+        #[cfg(target_feature = "avx2")]
+        {
+            let start = idx[0];
+            let d = idx.map(|s| s.wrapping_sub(start));
+            // Unsigned: a slot below `start` wraps to a large offset.
+            if d.iter().fold(0, |a, &x| a | x) > 7 || start as usize + 8 > slots {
+                return None;
+            }
+            let offsets = avx512!(_mm256_loadu_si256(d.as_ptr().cast()));
+            Some(Near { start: start as usize, permutation: offsets })
+        }
+        #[cfg(not(target_feature = "avx2"))]
+        {
+            let _ = (idx, slots);
+            None
+        }
     }
     #[inline(always)]
-    unsafe fn near_column(_: &[f64], _: Near) -> Self {
-        unreachable!("Zmm has no near runs")
+    unsafe fn near_column(column: &[f64], near: Near) -> Self {
+        #[cfg(target_feature = "avx2")]
+        {
+            // SAFETY: `near.start + 8 <= slots <= column.len()` (`near`'s and the caller's
+            // guarantees); AVX-512F is available wherever a `Zmm` operation runs.
+            unsafe {
+                let run = _mm512_loadu_pd(column.as_ptr().add(near.start));
+                Zmm(_mm512_permutexvar_pd(_mm512_cvtepu32_epi64(near.permutation), run))
+            }
+        }
+        #[cfg(not(target_feature = "avx2"))]
+        {
+            // `near` never returns a run without AVX2.
+            let _ = (column, near);
+            unreachable!()
+        }
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -139,5 +170,47 @@ impl Lanes<8> for Zmm {
     #[inline(always)]
     fn bitmask(self) -> u32 {
         u32::from(signs(self))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// As the four-lane test in `lanes`: chunks of eight slots from one below to eight above
+    /// their first (a fixed pseudo-random sample for every first slot): a run is found
+    /// exactly when all lie in the eight slots from the first and those eight exist (with
+    /// AVX2; never without), and its lanes are the slots' values bit for bit. Skipped on a
+    /// CPU without AVX-512F and VL, where no `Zmm` is made.
+    #[test]
+    fn near_runs_of_eight_are_found_exactly_and_read_each_lanes_slot() {
+        if !super::super::wide_registers() {
+            return;
+        }
+        let column: Vec<f64> = (0..21).map(|k| (k as f64 + 0.5).sqrt()).collect();
+        let slots = column.len();
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut offset = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) as i64 % 10 - 1
+        };
+        for start in 0..slots as i64 {
+            for _ in 0..4000 {
+                let idx: [i64; 8] = core::array::from_fn(|l| if l == 0 { start } else { start + offset() });
+                if idx.iter().any(|&s| s < 0 || s >= slots as i64) {
+                    continue;
+                }
+                let idx = idx.map(|s| s as u32);
+                let expected = cfg!(target_feature = "avx2") && idx.iter().all(|&s| (0..8).contains(&(s as i64 - start))) && start as usize + 8 <= slots;
+                let near = <Zmm as Lanes<8>>::near(&idx, slots);
+                assert_eq!(near.is_some(), expected, "slots {idx:?} of {slots}");
+                if let Some(near) = near {
+                    // SAFETY: `near` is from `Lanes::near` for `slots == column.len()`.
+                    let lanes = unsafe { <Zmm as Lanes<8>>::near_column(&column, near) }.to_array();
+                    let gathered = idx.map(|s| column[s as usize]);
+                    assert_eq!(lanes.map(f64::to_bits), gathered.map(f64::to_bits), "slots {idx:?}");
+                }
+            }
+        }
     }
 }
