@@ -542,8 +542,8 @@ proptest! {
     /// loaded lane by lane, a lane mask and a packing table; with AVX-512 registers where the
     /// CPU has them, eight lanes packed by `vpcompressd`) against its scalar form: the same
     /// woken candidates in the same order with the same slots beside them (the list's), for
-    /// lists of every tail length, slots repeated, sums equal to horizons, NaN and infinite
-    /// travels and horizons.
+    /// lists of every tail length, sorted by first slot or not, slots repeated, sums equal to
+    /// horizons, NaN and infinite travels and horizons.
     #[test]
     fn horizon_wake_is_the_reference(len in 0usize..70, slots in 1usize..20, seed in any::<u64>()) {
         let mut g = rng(seed);
@@ -552,7 +552,12 @@ proptest! {
         let unit = (1.0 + (uniform(&mut g) * 8.0).floor() / 8.0) * 2f64.powi(-20);
         let travel: Vec<f64> = (0..slots).map(|_| wake_value(&mut g, unit)).collect();
         let slot = |g: &mut Rng| ((uniform(g) * slots as f64) as u32).min(slots as u32 - 1);
-        let pair_i: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
+        let mut pair_i: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
+        // Half the lists sorted by first slot, as the world's: their chunks' first slots
+        // mostly lie in runs, which the AVX-512 form reads by one load and a permutation.
+        if seed % 2 == 0 {
+            pair_i.sort_unstable();
+        }
         let pair_j: Vec<u32> = (0..len).map(|_| slot(&mut g)).collect();
         let horizons: Vec<f32> = (0..len).map(|_| wake_value(&mut g, 2.0 * unit) as f32).collect();
         // Frame speeds and a time whose drifts `W t` are of the order of the unit too.

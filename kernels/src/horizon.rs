@@ -373,7 +373,9 @@ unsafe fn wake_avx2<const GATHER: bool>(travel: &[f64], pair_i: &[u32], pair_j: 
 
 /// [`wake_avx2`] eight candidates at a time with AVX-512: the same sums and comparison per
 /// lane, so the same woken candidates; the mask comes out of the comparison as bits and
-/// the woken indices and slots are packed by `vpcompressd` instead of a table. Taken where
+/// the woken indices and slots are packed by `vpcompressd` instead of a table; without
+/// gathers, eight first slots within eight slots of the first read their travels as one
+/// load and a permutation (the same values). Taken where
 /// [`crate::simd::wide_registers`] finds AVX-512F and AVX-512VL at run time (the default
 /// x86-64-v3 build included).
 ///
@@ -414,7 +416,18 @@ unsafe fn wake_avx512<const GATHER: bool>(travel: &[f64], pair_i: &[u32], pair_j
                         *base.add(s[7] as usize),
                     )
                 };
-                _mm512_add_pd(load(ci), load(cj))
+                // The first slots of a sorted list's eight candidates usually lie within the
+                // eight travels from the first one's: then one load of those and a lane
+                // permutation by each lane's offset (unsigned: a slot below the first wraps
+                // to a large offset) instead of eight loads.
+                let start = _mm256_extract_epi32::<0>(ci) as u32 as usize;
+                let offsets = _mm256_sub_epi32(ci, _mm256_set1_epi32(start as i32));
+                let first = if _mm256_cmpgt_epu32_mask(offsets, _mm256_set1_epi32(7)) == 0 && start + 8 <= travel.len() {
+                    _mm512_permutexvar_pd(_mm512_cvtepu32_epi64(offsets), _mm512_loadu_pd(base.add(start)))
+                } else {
+                    load(ci)
+                };
+                _mm512_add_pd(first, load(cj))
             };
             let speed = _mm512_cvtps_pd(_mm256_loadu_ps(speeds.as_ptr().add(k)));
             let sum = _mm512_add_pd(travels, _mm512_mul_pd(speed, time));
