@@ -109,6 +109,20 @@ pub(super) struct Near {
     pub(super) permutation: core::arch::x86_64::__m256i,
 }
 
+/// Where the slots `idx` lie within the `N` slots from `idx[0]` and those end below `slots`:
+/// that first slot and each lane's offset `d < N` from it (what [`Lanes::near`] builds its
+/// permutation from); `None` otherwise.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+pub(super) fn run_offsets<const N: usize>(idx: &[u32; N], slots: usize) -> Option<(usize, [u32; N])> {
+    // The OR of the offsets is below `N` exactly when each is, for a power of two.
+    const { assert!(N.is_power_of_two(), "runs are of a power of two slots") };
+    let start = idx[0];
+    // Unsigned: a slot below `start` wraps to a large offset.
+    let d = idx.map(|s| s.wrapping_sub(start));
+    (d.iter().fold(0, |a, &x| a | x) < N as u32 && start as usize + N <= slots).then_some((start as usize, d))
+}
+
 impl Lanes<4> for f64x4 {
     lanes_common!(f64x4, 4);
     #[inline(always)]
@@ -116,16 +130,11 @@ impl Lanes<4> for f64x4 {
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
         {
             use core::arch::x86_64::*;
-            let start = idx[0];
-            let d = idx.map(|s| s.wrapping_sub(start));
-            // Unsigned: a slot below `start` wraps to a large offset.
-            if (d[0] | d[1] | d[2] | d[3]) > 3 || start as usize + 4 > slots {
-                return None;
-            }
+            let (start, d) = run_offsets(idx, slots)?;
             let h = |l: usize| (2 * d[l]) as i32;
             // SAFETY: AVX2 is enabled at compile time.
             let halves = unsafe { _mm256_setr_epi32(h(0), h(0) + 1, h(1), h(1) + 1, h(2), h(2) + 1, h(3), h(3) + 1) };
-            Some(Near { start: start as usize, permutation: halves })
+            Some(Near { start, permutation: halves })
         }
         #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
         {
@@ -207,6 +216,21 @@ pub(super) fn per_lane<const N: usize, T: Copy + Default>(mut f: impl FnMut(usiz
     a
 }
 
+/// Asserts that [`Lanes::near`] finds a run for the slots `idx` of `column` exactly when
+/// `expected`, and that the run's lanes are the slots' values bit for bit (the check of
+/// both lane widths' tests).
+#[cfg(test)]
+pub(super) fn assert_near_reads<const N: usize, V: Lanes<N>>(column: &[f64], idx: &[u32; N], expected: bool) {
+    let near = V::near(idx, column.len());
+    assert_eq!(near.is_some(), expected, "slots {idx:?} of {}", column.len());
+    if let Some(near) = near {
+        // SAFETY: `near` is from `Lanes::near` for `slots == column.len()`.
+        let lanes = unsafe { V::near_column(column, near) }.to_array();
+        let gathered = idx.map(|s| column[s as usize]);
+        assert_eq!(lanes.map(f64::to_bits), gathered.map(f64::to_bits), "slots {idx:?}");
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -231,14 +255,7 @@ mod tests {
                         let expected = cfg!(all(target_arch = "x86_64", target_feature = "avx2"))
                             && [a, b, c].iter().all(|d| (0..=3).contains(d))
                             && start as usize + 4 <= slots;
-                        let near = <f64x4 as Lanes<4>>::near(&idx, slots);
-                        assert_eq!(near.is_some(), expected, "slots {idx:?} of {slots}");
-                        if let Some(near) = near {
-                            // SAFETY: `near` is from `Lanes::near` for `slots == column.len()`.
-                            let lanes = unsafe { <f64x4 as Lanes<4>>::near_column(&column, near) }.to_array();
-                            let gathered = idx.map(|s| column[s as usize]);
-                            assert_eq!(lanes.map(f64::to_bits), gathered.map(f64::to_bits), "slots {idx:?}");
-                        }
+                        assert_near_reads::<4, f64x4>(&column, &idx, expected);
                     }
                 }
             }

@@ -110,14 +110,9 @@ impl Lanes<8> for Zmm {
     fn near(idx: &[u32; 8], slots: usize) -> Option<Near> {
         #[cfg(target_feature = "avx2")]
         {
-            let start = idx[0];
-            let d = idx.map(|s| s.wrapping_sub(start));
-            // Unsigned: a slot below `start` wraps to a large offset.
-            if d.iter().fold(0, |a, &x| a | x) > 7 || start as usize + 8 > slots {
-                return None;
-            }
+            let (start, d) = super::lanes::run_offsets(idx, slots)?;
             let offsets = avx512!(_mm256_loadu_si256(d.as_ptr().cast()));
-            Some(Near { start: start as usize, permutation: offsets })
+            Some(Near { start, permutation: offsets })
         }
         #[cfg(not(target_feature = "avx2"))]
         {
@@ -175,6 +170,7 @@ impl Lanes<8> for Zmm {
 
 #[cfg(test)]
 mod tests {
+    use super::super::lanes::assert_near_reads;
     use super::*;
 
     /// As the four-lane test in `lanes`: chunks of eight slots from one below to eight above
@@ -202,14 +198,7 @@ mod tests {
                 }
                 let idx = idx.map(|s| s as u32);
                 let expected = cfg!(target_feature = "avx2") && idx.iter().all(|&s| (0..8).contains(&(s as i64 - start))) && start as usize + 8 <= slots;
-                let near = <Zmm as Lanes<8>>::near(&idx, slots);
-                assert_eq!(near.is_some(), expected, "slots {idx:?} of {slots}");
-                if let Some(near) = near {
-                    // SAFETY: `near` is from `Lanes::near` for `slots == column.len()`.
-                    let lanes = unsafe { <Zmm as Lanes<8>>::near_column(&column, near) }.to_array();
-                    let gathered = idx.map(|s| column[s as usize]);
-                    assert_eq!(lanes.map(f64::to_bits), gathered.map(f64::to_bits), "slots {idx:?}");
-                }
+                assert_near_reads::<8, Zmm>(&column, &idx, expected);
             }
         }
     }
