@@ -274,6 +274,26 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
     }
 }
 
+/// The accumulation of every `m`-th candidate of the compressed packing's list (all in
+/// contact) over its 12 250 slots, from 5.6 candidates per slot (`m = 1`) to 0.09
+/// (`m = 64`): where `simd::scatter_pairs_range` changes from its frontier to its touched
+/// bits (`simd::FRONTIER_SLOTS`), and what the late, scattered part of an impact costs.
+fn accumulate_by_density(c: &mut Criterion<ThreadTime>) {
+    let mut sums = simd::SumScratch::default();
+    let mut s = stage(12_250, -1e-4, 1e-5, Material::steel());
+    let mut group = c.benchmark_group("accumulate_by_density");
+    for m in [1, 4, 16, 24, 32, 64] {
+        let first: Vec<u32> = s.first.iter().step_by(m).copied().collect();
+        let second: Vec<u32> = s.second.iter().step_by(m).copied().collect();
+        let mut springs = vec![[0.0; 3]; first.len()];
+        let mut out = PairForces::default();
+        reference::pair_forces(&s.particles, &first, &second, &s.laws, &mut springs, s.dt, &mut out);
+        group.throughput(Throughput::Elements(first.len() as u64));
+        group.bench_function(format!("every_{m}"), |b| b.iter(|| simd::scatter_pairs(&mut s.particles, &first, &second, &out, &mut sums)));
+    }
+    group.finish();
+}
+
 fn law_by_size(c: &mut Criterion<ThreadTime>) {
     let mut simd = Simd { records: Records::default(), lanes: LaneScratch::default(), sums: simd::SumScratch::default() };
     let mut group = c.benchmark_group("law_by_size");
@@ -320,6 +340,6 @@ criterion_group! {
     name = benches;
     // No plots: criterion's plotting backend needs a system font, which a fresh machine may lack.
     config = Criterion::default().with_measurement(ThreadTime(WallTime)).without_plots();
-    targets = pair_stage, law_by_size, variants
+    targets = pair_stage, accumulate_by_density, law_by_size, variants
 }
 criterion_main!(benches);

@@ -4,10 +4,12 @@
 //! and scale, zeros of both signs) split into one to four slot ranges at random points, every
 //! force and torque component must be bitwise equal, and the scratch (lines and touched bits)
 //! must be clear again after each call. Both add the same terms in the same order, so nothing
-//! looser is right. Up to 200 slots and 120 candidates: ranges span several 64-slot words of
-//! the touched bits, some with no contact at all (the path that does not read the lines), and
-//! dense lists (a chain in contact through every slot) fill whole words (the path that writes
-//! each entry once).
+//! looser is right. Up to 200 slots and 120 candidates: ranges with fewer than one candidate
+//! per `simd::FRONTIER_SLOTS` slots take the touched bits' form, over several 64-slot words,
+//! some with no contact at all (the path that does not read the lines); denser ones, and the
+//! dense lists (a chain in contact through every slot), take the frontier's. The kernels'
+//! unit test `frontier_and_marked_lines_give_the_references_bits` runs each form on every
+//! list.
 
 use granula::kernels::reference::{self, ForceSums, PairForces};
 use granula::kernels::simd::{self, SumScratch};
@@ -143,8 +145,8 @@ proptest! {
         ranges_are_the_reference(&radius, &pairs, &f, &cuts)?;
     }
 
-    /// Lists where every slot touches (a chain `(k, k + 1)` in contact, with more pairs), so
-    /// that whole 64-slot words of touched bits are full: the path that writes each entry once.
+    /// Lists where every slot touches (a chain `(k, k + 1)` in contact, with more pairs): the
+    /// frontier passes every slot.
     #[test]
     fn packed_accumulation_of_dense_lists_is_the_reference_bit_for_bit((radius, pairs, f, cuts) in dense_case()) {
         ranges_are_the_reference(&radius, &pairs, &f, &cuts)?;

@@ -145,7 +145,7 @@ use crate::hertz_mindlin::PairLaw;
 use crate::particles::Particles;
 use crate::reference::{LawTable, PairForces, StageTally};
 use crate::vec3::Vec3;
-pub use accumulate::{scatter_pairs, scatter_pairs_range, SumScratch};
+pub use accumulate::{scatter_pairs, scatter_pairs_range, SumScratch, FRONTIER_SLOTS};
 pub use lanes::Quad;
 pub use spheres::Spheres;
 pub use springs::{ListedSprings, SpringsMut};

@@ -18,10 +18,8 @@ struct SumLine {
 }
 
 /// Working memory of [`scatter_pairs_range`] for one slot range (one per thread): a 64-byte
-/// line of force and lever sums per slot, and a bit per slot that is set when a contact adds
-/// to it. A line holds its slot's sums only while its bit is set; a clear bit means zero sums
-/// whatever the line holds, so the lines are never cleared and a slot's first contact writes
-/// its line without reading it. Between calls every bit is clear; nothing is allocated once
+/// line of force and lever sums per slot, and a bit per slot for the form sparse ranges take. The lines are never cleared in bulk; each form knows which lines hold sums
+/// and treats the others as zero. Between calls every bit is clear; nothing is allocated once
 /// it has grown to the longest range seen.
 #[derive(Clone, Debug, Default)]
 pub struct SumScratch {
@@ -36,26 +34,120 @@ impl SumScratch {
     }
 }
 
-/// The sums of slot `s`: its line if its bit is set, else zero (the line is then stale). The
-/// line's address is selected, not branched on, and the zero line is in L1, so an untouched
-/// slot costs no read of its line: the first contact of a slot in a step is a store, not a
-/// load that misses (the lines of a step's earlier slots are evicted by the pair forces
-/// streaming through the cache).
-#[inline(always)]
-fn sums_of(lines: &[SumLine], touched: &[u64], s: usize, zero: &SumLine) -> SumLine {
-    let line: *const SumLine = &lines[s];
-    let source = if touched[s >> 6] >> (s & 63) & 1 != 0 { line } else { zero };
-    // SAFETY: `source` is one of two valid references just taken.
-    unsafe { *source }
+/// How [`scatter_pairs_range`] knows which lines hold their slot's sums: a slot's sums before
+/// an addition are [`SumLines::take`]n (zero where nothing was added yet), and at the end
+/// [`SumLines::write_out`] turns the lines into the force and torque columns.
+trait SumLines {
+    /// The sums of slot `s` so far (zero if none), after which its line counts as holding
+    /// its sums: the caller stores them back.
+    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine;
+
+    /// Every slot's force and torque (`R` times the lever) into the columns: its line's sums
+    /// where it holds them, else `+0` and `0 R` (the reference's for a slot no contact added to).
+    fn write_out(self, lines: &[SumLine], sums: ForceSums<'_>, radius: &[f64]);
 }
 
-/// Subtracts `force` from and adds `lever` to the sums of slot `s` (a pair's second sphere),
-/// and marks the slot touched.
+/// A bit per slot, set when a contact adds to it. A clear bit means zero sums whatever the
+/// line holds. The line's address is selected by the bit, not branched on, and the zero line
+/// is in L1, so the first contact of a slot is a store without a read of its line. The
+/// columns of the 64 slots of a word are written first and the touched ones of those 64 over
+/// them (not at all where all 64 are touched), so a range where few particles touch (a
+/// packing that has broken up) costs little more than writing its columns; but every
+/// addition reads and writes the bit's word, which the next contact's slot shares: a chain
+/// through memory from one contact to the next.
+struct Marked<'a> {
+    touched: &'a mut [u64],
+}
+
+impl SumLines for Marked<'_> {
+    #[inline(always)]
+    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
+        let zero = SumLine::default();
+        let word = &mut self.touched[s >> 6];
+        let line: *const SumLine = &lines[s];
+        let source = if *word >> (s & 63) & 1 != 0 { line } else { &zero };
+        *word |= 1u64 << (s & 63);
+        // SAFETY: `source` is one of two valid references just taken.
+        unsafe { *source }
+    }
+
+    fn write_out(self, lines: &[SumLine], sums: ForceSums<'_>, radius: &[f64]) {
+        let len = radius.len();
+        let ForceSums { fx, fy, fz, tx, ty, tz } = sums;
+        for (w, bits) in self.touched.iter_mut().enumerate() {
+            let r = w * 64..(w * 64 + 64).min(len);
+            // A word with every slot touched writes each entry once.
+            if *bits != u64::MAX {
+                write_zeros(&mut ForceSums { fx: &mut fx[r.clone()], fy: &mut fy[r.clone()], fz: &mut fz[r.clone()], tx: &mut tx[r.clone()], ty: &mut ty[r.clone()], tz: &mut tz[r.clone()] }, &radius[r.clone()]);
+            }
+            // Then the touched slots, lowest first.
+            while *bits != 0 {
+                let k = r.start + bits.trailing_zeros() as usize;
+                *bits &= *bits - 1;
+                write_line(&lines[k], k, fx, fy, fz, tx, ty, tz, radius[k]);
+            }
+        }
+    }
+}
+
+/// A frontier: every slot below `ready` holds its sums in its line, zero if nothing was added
+/// to it, and none above does. A slot at or above the frontier moves it past itself, zeroing
+/// the lines it passes. An addition then reads its line unconditionally, with no chain from
+/// one contact to the next but through a line two contacts share. In a dense range the
+/// frontier passes each line once, just before a contact adds to it (the list is sorted and
+/// a slot's partners lie near it), so it costs a store per slot; in a sparse one it zeroes
+/// lines no contact reads, which [`Marked`] would not write.
+struct Frontier {
+    ready: usize,
+}
+
+impl SumLines for Frontier {
+    #[inline(always)]
+    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
+        while self.ready <= s {
+            lines[self.ready] = SumLine::default();
+            self.ready += 1;
+        }
+        lines[s]
+    }
+
+    fn write_out(self, lines: &[SumLine], sums: ForceSums<'_>, radius: &[f64]) {
+        let ready = self.ready;
+        let ForceSums { fx, fy, fz, tx, ty, tz } = sums;
+        for (k, line) in lines[..ready].iter().enumerate() {
+            write_line(line, k, fx, fy, fz, tx, ty, tz, radius[k]);
+        }
+        write_zeros(&mut ForceSums { fx: &mut fx[ready..], fy: &mut fy[ready..], fz: &mut fz[ready..], tx: &mut tx[ready..], ty: &mut ty[ready..], tz: &mut tz[ready..] }, &radius[ready..]);
+    }
+}
+
+/// Slot `k`'s force and torque `T = R c` from its line.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn add_to_second(lines: &mut [SumLine], touched: &mut [u64], s: usize, force: f64x4, lever: f64x4, zero: &SumLine) {
-    let line = sums_of(lines, touched, s, zero);
+fn write_line(line: &SumLine, k: usize, fx: &mut [f64], fy: &mut [f64], fz: &mut [f64], tx: &mut [f64], ty: &mut [f64], tz: &mut [f64], radius: f64) {
+    let ([f0, f1, f2, _], [c0, c1, c2, _]) = (line.force.to_array(), line.lever.to_array());
+    (fx[k], fy[k], fz[k]) = (f0, f1, f2);
+    (tx[k], ty[k], tz[k]) = (c0 * radius, c1 * radius, c2 * radius);
+}
+
+/// The sums of slots no contact added to: force `+0`, torque `0 R` (`+0` for any positive
+/// radius), as the reference leaves them.
+fn write_zeros(sums: &mut ForceSums<'_>, radius: &[f64]) {
+    for c in [&mut *sums.fx, &mut *sums.fy, &mut *sums.fz] {
+        c.fill(0.0);
+    }
+    for c in [&mut *sums.tx, &mut *sums.ty, &mut *sums.tz] {
+        for (t, &radius) in c.iter_mut().zip(radius) {
+            *t = 0.0 * radius;
+        }
+    }
+}
+
+/// Subtracts `force` from and adds `lever` to the sums of slot `s` (a pair's second sphere).
+#[inline(always)]
+fn add_to_second(lines: &mut [SumLine], known: &mut impl SumLines, s: usize, force: f64x4, lever: f64x4) {
+    let line = known.take(lines, s);
     lines[s] = SumLine { force: line.force - force, lever: line.lever + lever };
-    touched[s >> 6] |= 1u64 << (s & 63);
 }
 
 /// [`crate::reference::scatter_pairs`] with the sums kept in `scratch`:
@@ -69,15 +161,12 @@ pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &Pair
 /// slot of the range) and copied into `sums` at the end, torques multiplied by `radius`
 /// there. Every component receives the same additions in the same order as in the reference
 /// (a lane-wise vector addition is the scalar one per lane), so the bits are the
-/// reference's. A slot that no contact added to gets the reference's value without its line
-/// being read: force `+0` and torque `0 R` (which is `+0` for any positive radius), written
-/// 64 slots at a time before the touched ones of those 64 are read by their bits (not at all
-/// where all 64 are touched), so a range where few particles touch (a packing that has broken
-/// up) costs little more than writing its columns.
+/// reference's. A range with at least one candidate of its own per [`FRONTIER_SLOTS`] slots
+/// knows which lines hold sums by a frontier below which all do, a sparser one by a bit per
+/// slot; both give the same bits, the choice is one of speed.
 #[allow(clippy::too_many_arguments)]
 pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pair_j: &[u32], f: &PairForces, own: usize, scratch: &mut SumScratch) {
     let len = sums.fx.len();
-    let hi = lo + len;
     if scratch.lines.len() < len {
         scratch.lines.resize(len, SumLine::default());
     }
@@ -85,20 +174,42 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
     if scratch.touched.len() < words {
         scratch.touched.resize(words, 0);
     }
-    let (lines, touched) = (&mut scratch.lines[..len], &mut scratch.touched[..words]);
-    let zero = SumLine::default();
+    let lines = &mut scratch.lines[..len];
+    let own = own.min(pair_i.len());
+    let own_candidates = pair_i[own..].partition_point(|&i| (i as usize) < lo + len);
+    if own_candidates * FRONTIER_SLOTS >= len {
+        sum_lines(lo, sums, radius, pair_i, pair_j, f, own, lines, Frontier { ready: 0 });
+    } else {
+        sum_lines(lo, sums, radius, pair_i, pair_j, f, own, lines, Marked { touched: &mut scratch.touched[..words] });
+    }
+}
+
+/// A range has [`scatter_pairs_range`] use a frontier where it has a candidate of its own per
+/// this many slots or more. Measured with every `m`-th candidate of a compressed packing
+/// (`cargo bench --bench pair_kernel -- accumulate_by_density`, builds with this constant at 0
+/// and at 10⁶, Zen 5): the frontier is faster down to 0.35 candidates per slot (`every_16`:
+/// 55 / 40 against 76 / 56 µs), as fast near 0.23 (`every_24`: 46 / 35 against 40 / 35 µs)
+/// and slower at 0.09 (`every_64`: 27 / 28 against 20 / 18 µs).
+pub const FRONTIER_SLOTS: usize = 4;
+
+/// [`scatter_pairs_range`] with the lines known by `known`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pair_j: &[u32], f: &PairForces, own: usize, lines: &mut [SumLine], mut known: impl SumLines) {
+    let len = lines.len();
+    let hi = lo + len;
     let n = pair_i.len();
     let (pair_j, in_contact) = (&pair_j[..n], &f.in_contact[..n]);
     let (fx, fy, fz, cx, cy, cz) = (&f.fx[..n], &f.fy[..n], &f.fz[..n], &f.cx[..n], &f.cy[..n], &f.cz[..n]);
     let force = |k: usize| f64x4::from([fx[k], fy[k], fz[k], 0.0]);
     let lever = |k: usize| f64x4::from([cx[k], cy[k], cz[k], 0.0]);
     // Pairs whose first slot lies below the range: only their second sphere can be ours.
-    for k in 0..own.min(n) {
+    for k in 0..own {
         let j = pair_j[k] as usize;
         if j < lo || j >= hi || !in_contact[k] {
             continue;
         }
-        add_to_second(lines, touched, j - lo, force(k), lever(k), &zero);
+        add_to_second(lines, &mut known, j - lo, force(k), lever(k));
     }
     // The sums of the first slot of the latest contact are held in registers while the
     // contacts of that slot follow one another (a sorted list gives each first slot one
@@ -121,9 +232,8 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
                 lines[held] = SumLine { force: held_force, lever: held_lever };
             }
             held = i - lo;
-            let line = sums_of(lines, touched, held, &zero);
+            let line = known.take(lines, held);
             (held_force, held_lever) = (line.force, line.lever);
-            touched[held >> 6] |= 1u64 << (held & 63);
         }
         let (fk, ck) = (force(k), lever(k));
         held_force += fk;
@@ -136,37 +246,129 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
                 held_force -= fk;
                 held_lever += ck;
             } else {
-                add_to_second(lines, touched, j - lo, fk, ck, &zero);
+                add_to_second(lines, &mut known, j - lo, fk, ck);
             }
         }
     }
     if held != NONE {
         lines[held] = SumLine { force: held_force, lever: held_lever };
     }
-    let ForceSums { fx, fy, fz, tx, ty, tz } = sums;
-    let radius = &radius[..len];
-    let (fx, fy, fz, tx, ty, tz) = (&mut fx[..len], &mut fy[..len], &mut fz[..len], &mut tx[..len], &mut ty[..len], &mut tz[..len]);
-    for (w, bits) in touched.iter_mut().enumerate() {
-        let r = w * 64..(w * 64 + 64).min(len);
-        // A word with every slot touched writes each entry once.
-        if *bits != u64::MAX {
-            for c in [&mut *fx, &mut *fy, &mut *fz] {
-                c[r.clone()].fill(0.0);
-            }
-            for c in [&mut *tx, &mut *ty, &mut *tz] {
-                for (t, &radius) in c[r.clone()].iter_mut().zip(&radius[r.clone()]) {
-                    *t = 0.0 * radius;
+    known.write_out(lines, sums, &radius[..len]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference;
+
+    /// A xorshift generator: the cases differ from one another, and every run sees the same.
+    struct Cases(u64);
+
+    impl Cases {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n as u64) as usize
+        }
+
+        /// Zero of either sign, or ±1e-12 to ±1e6.
+        fn component(&mut self) -> f64 {
+            match self.below(10) {
+                0 => 0.0,
+                1 => -0.0,
+                _ => {
+                    let magnitude = 10f64.powf(-12.0 + 18.0 * self.below(1 << 20) as f64 / (1 << 20) as f64);
+                    if self.below(2) == 0 { magnitude } else { -magnitude }
                 }
             }
         }
-        // Then the touched slots, lowest first.
-        while *bits != 0 {
-            let k = r.start + bits.trailing_zeros() as usize;
-            *bits &= *bits - 1;
-            let line = &lines[k];
-            let ([f0, f1, f2, _], [c0, c1, c2, _]) = (line.force.to_array(), line.lever.to_array());
-            (fx[k], fy[k], fz[k]) = (f0, f1, f2);
-            (tx[k], ty[k], tz[k]) = (c0 * radius[k], c1 * radius[k], c2 * radius[k]);
+    }
+
+    /// Both forms of the accumulation, each over the slot ranges between `cuts`, against the
+    /// reference's ranges, bit for bit; the scratch (used before, so its lines hold stale
+    /// sums) must be left clear.
+    fn both_forms_are_the_reference(radius: &[f64], first: &[u32], second: &[u32], f: &PairForces, cuts: &[usize], scratch: &mut SumScratch) {
+        let n = radius.len();
+        let sum = |form: usize, scratch: &mut SumScratch| {
+            let mut cols = [(); 6].map(|_| vec![f64::NAN; n]);
+            let [fx, fy, fz, tx, ty, tz] = &mut cols;
+            let mut rest = ForceSums { fx, fy, fz, tx, ty, tz };
+            for w in cuts.windows(2) {
+                let (lo, len) = (w[0], w[1] - w[0]);
+                let (sums, tail) = rest.split_at(len);
+                rest = tail;
+                let own = first.partition_point(|&i| (i as usize) < lo);
+                let radius = &radius[lo..lo + len];
+                scratch.lines.resize(scratch.lines.len().max(len), SumLine::default());
+                scratch.touched.resize(scratch.touched.len().max(len.div_ceil(64)), 0);
+                let lines = &mut scratch.lines[..len];
+                match form {
+                    0 => reference::scatter_pairs_range(lo, sums, radius, first, second, f, own),
+                    1 => sum_lines(lo, sums, radius, first, second, f, own, lines, Frontier { ready: 0 }),
+                    _ => sum_lines(lo, sums, radius, first, second, f, own, lines, Marked { touched: &mut scratch.touched[..len.div_ceil(64)] }),
+                }
+                assert!(scratch.is_clear(), "form {form} left bits set");
+            }
+            cols
+        };
+        let expected = sum(0, scratch);
+        for form in [1, 2] {
+            let got = sum(form, scratch);
+            for (c, (e, g)) in expected.iter().zip(&got).enumerate() {
+                for k in 0..n {
+                    assert_eq!(e[k].to_bits(), g[k].to_bits(), "form {form}, column {c} of slot {k}: {} against {}", e[k], g[k]);
+                }
+            }
+        }
+    }
+
+    /// Random lists sorted by `(first, second)` with `first < second` split into up to four
+    /// ranges, from sparse (a pair per ten slots) to dense (five per slot, most in contact),
+    /// and unsorted lists with repeated runs and pairs of a slot with itself over one range.
+    #[test]
+    fn frontier_and_marked_lines_give_the_references_bits() {
+        let mut cases = Cases(0x9e37_79b9_7f4a_7c15);
+        let mut scratch = SumScratch::default();
+        for case in 0..3000 {
+            let slots = 1 + cases.below(150);
+            let sorted = case % 4 != 0;
+            let pairs = cases.below(slots * 5 + 1);
+            let mut list: Vec<(u32, u32)> = (0..pairs)
+                .filter_map(|_| {
+                    let (a, b) = (cases.below(slots) as u32, cases.below(slots) as u32);
+                    match sorted {
+                        true if a == b => None,
+                        true => Some((a.min(b), a.max(b))),
+                        false => Some((a, b)),
+                    }
+                })
+                .collect();
+            if sorted {
+                list.sort_unstable();
+                list.dedup();
+            }
+            let mut f = PairForces::default();
+            f.resize(list.len());
+            let touching = 1 + cases.below(4);
+            for k in 0..list.len() {
+                f.in_contact[k] = cases.below(4) < touching;
+                (f.fx[k], f.fy[k], f.fz[k]) = (cases.component(), cases.component(), cases.component());
+                (f.cx[k], f.cy[k], f.cz[k]) = (cases.component(), cases.component(), cases.component());
+            }
+            let radius: Vec<f64> = (0..slots).map(|_| 1e-4 + 1e-2 * cases.below(1000) as f64 / 1000.0).collect();
+            let mut cuts = vec![0, slots];
+            if sorted {
+                cuts.extend((0..cases.below(4)).map(|_| cases.below(slots)));
+            }
+            cuts.sort_unstable();
+            cuts.dedup();
+            let (first, second): (Vec<u32>, Vec<u32>) = list.into_iter().unzip();
+            both_forms_are_the_reference(&radius, &first, &second, &f, &cuts, &mut scratch);
         }
     }
 }
