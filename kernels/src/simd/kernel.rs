@@ -129,7 +129,7 @@ pub(super) fn all_zero(x: &[f64]) -> bool {
 /// if one is not zero already, which spares the memory traffic of rewriting the zero
 /// springs of a sparse packing), and the indices of the others appended to `maybe` in list
 /// order (`maybe` needs room for `pairs.len() + N` entries); returns their number.
-#[inline]
+#[inline(always)]
 fn reject<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(
     pairs: &Pairs<S>,
     springs: &mut T,
@@ -724,6 +724,33 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
 #[cfg(test)]
 mod tests {
     use super::flag_bytes;
+
+    /// Every function over lanes (`V: Lanes<N>`) that the contact pass calls is
+    /// `#[inline(always)]`, so that it is compiled into [`super::pair_forces_wide_registers`]
+    /// with AVX-512 enabled. One that is only `#[inline]` may be compiled on its own, without
+    /// the feature, and every AVX-512 intrinsic in it becomes a call: the rejection pass once
+    /// ran 3-10 times slower with eight lanes that way. The entry point
+    /// `pair_forces_variant`, which selects the copy, is the exception.
+    #[test]
+    fn functions_over_lanes_are_inlined_into_the_wide_registers_copy() {
+        let sources = [("kernel.rs", include_str!("kernel.rs")), ("spheres.rs", include_str!("spheres.rs")), ("springs.rs", include_str!("springs.rs"))];
+        let mut checked = 0;
+        for (file, source) in sources {
+            let lines: Vec<&str> = source.lines().map(str::trim).collect();
+            for (n, line) in lines.iter().enumerate() {
+                let Some(at) = line.find("fn ") else { continue };
+                let generics = line[at..].split('(').next().unwrap_or("");
+                if !generics.contains("Lanes<N>") || line.ends_with(';') || generics.contains("pair_forces_variant") {
+                    continue;
+                }
+                let attributes: Vec<&str> = lines[..n].iter().rev().take_while(|l| l.starts_with("#[") || l.starts_with("///")).copied().collect();
+                let inlined = attributes.iter().any(|a| *a == "#[inline(always)]" || a.starts_with("#[target_feature"));
+                assert!(inlined, "{file}:{}: `{line}` is over lanes but not #[inline(always)]", n + 1);
+                checked += 1;
+            }
+        }
+        assert!(checked >= 10, "found only {checked} functions over lanes: has the signature style changed?");
+    }
 
     #[test]
     fn flag_bytes_spread_each_lane_bit_to_its_byte() {

@@ -93,6 +93,7 @@ impl Source for Records {
     /// Four records are four aligned loads already.
     const NEAR_RUNS: bool = false;
 
+    #[inline(always)]
     unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, _: Quantity, _: Near) -> [V; 4] {
         unreachable!("records are not read by runs")
     }
