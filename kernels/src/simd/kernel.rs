@@ -597,7 +597,7 @@ struct Stage<'a> {
 /// spring for a candidate apart as [`reject`] does), with the tally's lanes holding other
 /// candidates.
 #[inline(always)]
-fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
+fn pair_forces<const WIDE: bool, const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
     let Stage { candidates, pair_i, pair_j, laws, dt, scratch, mut out } = stage;
     let pairs = Pairs::new(pair_i, pair_j, spheres);
     let len = pair_i.len();
@@ -609,7 +609,7 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringSto
         maybe.resize(len + N, 0);
     }
     let count = match candidates {
-        Candidates::Listed => reject::<N, V, S, T>(&pairs, springs, out.in_contact, maybe),
+        Candidates::Listed => reject_out_of_line::<WIDE, N, V, S, T>(&pairs, springs, out.in_contact, maybe),
         Candidates::Touching => {
             for (m, k) in maybe[..len].iter_mut().zip(0u32..) {
                 *m = k;
@@ -650,12 +650,52 @@ fn pair_forces<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringSto
 /// 256-bit instructions in their EVEX encoding) instead of 16, which spares stack traffic;
 /// the arithmetic is the same IEEE operations, so the results are the same bits.
 ///
+/// [`reject`] out of line, in the copy of the contact pass it is called from (`WIDE`: in
+/// [`pair_forces_wide_registers`], with AVX-512 enabled). Inlined into the pass, it changes
+/// how the compiler allocates the law's registers, and the eight-lane law ran 5-15 % slower
+/// (`pair_stage_compressed/simd_x8_touching_contacts_kernel` 550 / 507 against 470 / 486 µs),
+/// though it does not run there; compiled out of line without AVX-512, each of its eight-lane
+/// intrinsics is a call (the pass ran 3-10 times slower with eight lanes).
+#[inline(always)]
+fn reject_out_of_line<const WIDE: bool, const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(
+    pairs: &Pairs<S>,
+    springs: &mut T,
+    in_contact: &mut [bool],
+    maybe: &mut [u32],
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        // SAFETY: `WIDE` is set only in `pair_forces_wide_registers`, which runs only on a CPU
+        // with AVX-512F and AVX-512VL.
+        return unsafe { reject_wide_registers::<N, V, S, T>(pairs, springs, in_contact, maybe) };
+    }
+    reject_narrow_registers::<N, V, S, T>(pairs, springs, in_contact, maybe)
+}
+
+/// [`reject`] compiled on its own for the copy of the contact pass without AVX-512 enabled
+/// (never called from [`pair_forces_wide_registers`]).
+#[inline(never)]
+fn reject_narrow_registers<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(pairs: &Pairs<S>, springs: &mut T, in_contact: &mut [bool], maybe: &mut [u32]) -> usize {
+    reject::<N, V, S, T>(pairs, springs, in_contact, maybe)
+}
+
+/// [`reject`] compiled on its own with AVX-512F and AVX-512VL enabled.
+///
+/// # Safety
+/// The CPU must have AVX-512F and AVX-512VL (and the OS keep their state).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl")]
+#[inline(never)]
+unsafe fn reject_wide_registers<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(pairs: &Pairs<S>, springs: &mut T, in_contact: &mut [bool], maybe: &mut [u32]) -> usize {
+    reject::<N, V, S, T>(pairs, springs, in_contact, maybe)
+}
+
 /// # Safety
 /// The CPU must have AVX-512F and AVX-512VL (and the OS keep their state).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl")]
 unsafe fn pair_forces_wide_registers<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
-    pair_forces::<N, V, K, S, T>(spheres, springs, stage)
+    pair_forces::<true, N, V, K, S, T>(spheres, springs, stage)
 }
 
 /// [`pair_forces_wide_registers`] where [`super::wide_registers`] says so, else
@@ -667,7 +707,7 @@ fn dispatch<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
         // SAFETY: `wide_registers` is true only on a CPU with AVX-512F and AVX-512VL.
         return unsafe { pair_forces_wide_registers::<N, V, K, S, T>(spheres, springs, stage) };
     }
-    pair_forces::<N, V, K, S, T>(spheres, springs, stage)
+    pair_forces::<false, N, V, K, S, T>(spheres, springs, stage)
 }
 
 /// [`pair_forces`] with the switches of `variant` and `tally` on `spheres` with `springs`
@@ -729,8 +769,9 @@ mod tests {
     /// `#[inline(always)]`, so that it is compiled into [`super::pair_forces_wide_registers`]
     /// with AVX-512 enabled. One that is only `#[inline]` may be compiled on its own, without
     /// the feature, and every AVX-512 intrinsic in it becomes a call: the rejection pass once
-    /// ran 3-10 times slower with eight lanes that way. The entry point
-    /// `pair_forces_variant`, which selects the copy, is the exception.
+    /// ran 3-10 times slower with eight lanes that way. The exceptions: the entry point
+    /// `pair_forces_variant`, which selects the copy, and the narrow copy's out-of-line parts
+    /// (`…_narrow_registers`, `#[inline(never)]`).
     #[test]
     fn functions_over_lanes_are_inlined_into_the_wide_registers_copy() {
         let sources = [("kernel.rs", include_str!("kernel.rs")), ("spheres.rs", include_str!("spheres.rs")), ("springs.rs", include_str!("springs.rs"))];
@@ -744,7 +785,9 @@ mod tests {
                     continue;
                 }
                 let attributes: Vec<&str> = lines[..n].iter().rev().take_while(|l| l.starts_with("#[") || l.starts_with("///")).copied().collect();
-                let inlined = attributes.iter().any(|a| *a == "#[inline(always)]" || a.starts_with("#[target_feature"));
+                // The narrow copy's out-of-line parts are never called from the wide copy.
+                let narrow = generics.contains("_narrow_registers<") && attributes.contains(&"#[inline(never)]");
+                let inlined = narrow || attributes.iter().any(|a| *a == "#[inline(always)]" || a.starts_with("#[target_feature"));
                 assert!(inlined, "{file}:{}: `{line}` is over lanes but not #[inline(always)]", n + 1);
                 checked += 1;
             }
