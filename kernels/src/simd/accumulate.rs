@@ -18,9 +18,10 @@ struct SumLine {
 }
 
 /// Working memory of [`scatter_pairs_range`] for one slot range (one per thread): a 64-byte
-/// line of force and lever sums per slot, and a bit per slot for the form sparse ranges take. The lines are never cleared in bulk; each form knows which lines hold sums
-/// and treats the others as zero. Between calls every bit is clear; nothing is allocated once
-/// it has grown to the longest range seen.
+/// line of force and lever sums per slot, and a bit per slot for the form sparse ranges take.
+/// The lines are never cleared in bulk; each form knows which lines hold sums and treats the
+/// others as zero. Between calls every bit is clear; nothing is allocated once it has grown
+/// to the longest range seen.
 #[derive(Clone, Debug, Default)]
 pub struct SumScratch {
     lines: Vec<SumLine>,
@@ -91,7 +92,8 @@ impl SumLines for Marked<'_> {
 }
 
 /// A frontier: every slot below `ready` holds its sums in its line, zero if nothing was added
-/// to it, and none above does. A slot at or above the frontier moves it past itself, zeroing
+/// to it (but for the first slot whose sums are held in registers meanwhile), and none above
+/// does. A slot at or above the frontier moves it past itself, zeroing
 /// the lines it passes. An addition then reads its line unconditionally, with no chain from
 /// one contact to the next but through a line two contacts share. In a dense range the
 /// frontier passes each line once, just before a contact adds to it (the list is sorted and
@@ -204,7 +206,7 @@ fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pai
     let force = |k: usize| f64x4::from([fx[k], fy[k], fz[k], 0.0]);
     let lever = |k: usize| f64x4::from([cx[k], cy[k], cz[k], 0.0]);
     // Pairs whose first slot lies below the range: only their second sphere can be ours.
-    for k in 0..own {
+    for k in 0..own.min(n) {
         let j = pair_j[k] as usize;
         if j < lo || j >= hi || !in_contact[k] {
             continue;

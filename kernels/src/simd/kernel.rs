@@ -645,11 +645,6 @@ fn pair_forces<const WIDE: bool, const N: usize, V: Lanes<N>, K: Switches, S: So
     }
 }
 
-/// [`pair_forces`] compiled with AVX-512F and AVX-512VL enabled, for the same operations: the
-/// compiler may then keep the pass's vectors in 32 registers (`ymm0`–`ymm31`, with the same
-/// 256-bit instructions in their EVEX encoding) instead of 16, which spares stack traffic;
-/// the arithmetic is the same IEEE operations, so the results are the same bits.
-///
 /// [`reject`] out of line, in the copy of the contact pass it is called from (`WIDE`: in
 /// [`pair_forces_wide_registers`], with AVX-512 enabled). Inlined into the pass, it changes
 /// how the compiler allocates the law's registers, and the eight-lane law ran 5-15 % slower
@@ -690,6 +685,11 @@ unsafe fn reject_wide_registers<const N: usize, V: Lanes<N>, S: Source, T: Sprin
     reject::<N, V, S, T>(pairs, springs, in_contact, maybe)
 }
 
+/// [`pair_forces`] compiled with AVX-512F and AVX-512VL enabled, for the same operations: the
+/// compiler may then keep the pass's vectors in 32 registers (`ymm0`–`ymm31`, with the same
+/// 256-bit instructions in their EVEX encoding) instead of 16, which spares stack traffic;
+/// the arithmetic is the same IEEE operations, so the results are the same bits.
+///
 /// # Safety
 /// The CPU must have AVX-512F and AVX-512VL (and the OS keep their state).
 #[cfg(target_arch = "x86_64")]
