@@ -33,6 +33,18 @@ impl SumScratch {
     pub fn is_clear(&self) -> bool {
         self.touched.iter().all(|&w| w == 0)
     }
+
+    /// The lines and bit words of a range of `len` slots, grown to it if shorter.
+    fn parts(&mut self, len: usize) -> (&mut [SumLine], &mut [u64]) {
+        let words = len.div_ceil(64);
+        if self.lines.len() < len {
+            self.lines.resize(len, SumLine::default());
+        }
+        if self.touched.len() < words {
+            self.touched.resize(words, 0);
+        }
+        (&mut self.lines[..len], &mut self.touched[..words])
+    }
 }
 
 /// How [`scatter_pairs_range`] knows which lines hold their slot's sums: a slot's sums before
@@ -73,19 +85,19 @@ impl SumLines for Marked<'_> {
     }
 
     fn write_out(self, lines: &[SumLine], sums: ForceSums<'_>, radius: &[f64]) {
-        let len = radius.len();
-        let ForceSums { fx, fy, fz, tx, ty, tz } = sums;
-        for (w, bits) in self.touched.iter_mut().enumerate() {
-            let r = w * 64..(w * 64 + 64).min(len);
+        let mut rest = sums;
+        for ((bits, lines), radius) in self.touched.iter_mut().zip(lines.chunks(64)).zip(radius.chunks(64)) {
+            let (mut word, tail) = rest.split_at(radius.len());
+            rest = tail;
             // A word with every slot touched writes each entry once.
             if *bits != u64::MAX {
-                write_zeros(&mut ForceSums { fx: &mut fx[r.clone()], fy: &mut fy[r.clone()], fz: &mut fz[r.clone()], tx: &mut tx[r.clone()], ty: &mut ty[r.clone()], tz: &mut tz[r.clone()] }, &radius[r.clone()]);
+                write_zeros(&mut word, radius);
             }
             // Then the touched slots, lowest first.
             while *bits != 0 {
-                let k = r.start + bits.trailing_zeros() as usize;
+                let k = bits.trailing_zeros() as usize;
                 *bits &= *bits - 1;
-                write_line(&lines[k], k, fx, fy, fz, tx, ty, tz, radius[k]);
+                write_line(&lines[k], &mut word, k, radius[k]);
             }
         }
     }
@@ -114,22 +126,20 @@ impl SumLines for Frontier {
     }
 
     fn write_out(self, lines: &[SumLine], sums: ForceSums<'_>, radius: &[f64]) {
-        let ready = self.ready;
-        let ForceSums { fx, fy, fz, tx, ty, tz } = sums;
-        for (k, line) in lines[..ready].iter().enumerate() {
-            write_line(line, k, fx, fy, fz, tx, ty, tz, radius[k]);
+        let (mut below, mut above) = sums.split_at(self.ready);
+        for (k, line) in lines[..self.ready].iter().enumerate() {
+            write_line(line, &mut below, k, radius[k]);
         }
-        write_zeros(&mut ForceSums { fx: &mut fx[ready..], fy: &mut fy[ready..], fz: &mut fz[ready..], tx: &mut tx[ready..], ty: &mut ty[ready..], tz: &mut tz[ready..] }, &radius[ready..]);
+        write_zeros(&mut above, &radius[self.ready..]);
     }
 }
 
 /// Slot `k`'s force and torque `T = R c` from its line.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn write_line(line: &SumLine, k: usize, fx: &mut [f64], fy: &mut [f64], fz: &mut [f64], tx: &mut [f64], ty: &mut [f64], tz: &mut [f64], radius: f64) {
+fn write_line(line: &SumLine, sums: &mut ForceSums<'_>, k: usize, radius: f64) {
     let ([f0, f1, f2, _], [c0, c1, c2, _]) = (line.force.to_array(), line.lever.to_array());
-    (fx[k], fy[k], fz[k]) = (f0, f1, f2);
-    (tx[k], ty[k], tz[k]) = (c0 * radius, c1 * radius, c2 * radius);
+    (sums.fx[k], sums.fy[k], sums.fz[k]) = (f0, f1, f2);
+    (sums.tx[k], sums.ty[k], sums.tz[k]) = (c0 * radius, c1 * radius, c2 * radius);
 }
 
 /// The sums of slots no contact added to: force `+0`, torque `0 R` (`+0` for any positive
@@ -169,20 +179,13 @@ pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &Pair
 #[allow(clippy::too_many_arguments)]
 pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pair_j: &[u32], f: &PairForces, own: usize, scratch: &mut SumScratch) {
     let len = sums.fx.len();
-    if scratch.lines.len() < len {
-        scratch.lines.resize(len, SumLine::default());
-    }
-    let words = len.div_ceil(64);
-    if scratch.touched.len() < words {
-        scratch.touched.resize(words, 0);
-    }
-    let lines = &mut scratch.lines[..len];
+    let (lines, touched) = scratch.parts(len);
     let own = own.min(pair_i.len());
     let own_candidates = pair_i[own..].partition_point(|&i| (i as usize) < lo + len);
     if own_candidates * FRONTIER_SLOTS >= len {
         sum_lines(lo, sums, radius, pair_i, pair_j, f, own, lines, Frontier { ready: 0 });
     } else {
-        sum_lines(lo, sums, radius, pair_i, pair_j, f, own, lines, Marked { touched: &mut scratch.touched[..words] });
+        sum_lines(lo, sums, radius, pair_i, pair_j, f, own, lines, Marked { touched });
     }
 }
 
@@ -306,13 +309,11 @@ mod tests {
                 rest = tail;
                 let own = first.partition_point(|&i| (i as usize) < lo);
                 let radius = &radius[lo..lo + len];
-                scratch.lines.resize(scratch.lines.len().max(len), SumLine::default());
-                scratch.touched.resize(scratch.touched.len().max(len.div_ceil(64)), 0);
-                let lines = &mut scratch.lines[..len];
+                let (lines, touched) = scratch.parts(len);
                 match form {
                     0 => reference::scatter_pairs_range(lo, sums, radius, first, second, f, own),
                     1 => sum_lines(lo, sums, radius, first, second, f, own, lines, Frontier { ready: 0 }),
-                    _ => sum_lines(lo, sums, radius, first, second, f, own, lines, Marked { touched: &mut scratch.touched[..len.div_ceil(64)] }),
+                    _ => sum_lines(lo, sums, radius, first, second, f, own, lines, Marked { touched }),
                 }
                 assert!(scratch.is_clear(), "form {form} left bits set");
             }
