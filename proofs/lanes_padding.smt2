@@ -3,15 +3,17 @@
 ;       and lane l < N, the lane's candidate min(full + l, len - 1) is in bounds (< len),
 ;       and is full + l itself for the real lanes l < len - full (padding lanes repeat the
 ;       last candidate, so their gathers read valid records);
-;   (2) contact pass: a chunk of `valid` candidates (1 <= valid <= N) takes lane l from
-;       k[min(l, valid - 1)], and its lane mask splat(valid as f64) > (l as f64) is true
+;   (2) contact pass: a chunk of `valid` candidates (1 <= valid <= N) from position `first`
+;       of the scheduled ones (first + valid <= their number, as valid = min(N, end - first))
+;       takes lane l from position first + min(l, valid - 1), below first + valid, and its
+;       lane mask splat(valid as f64) > (l as f64) is true
 ;       exactly for l < valid (the integer-to-f64 conversions are exact), so the tallies
 ;       count real lanes only (lanes_select: a false lane adds +0).
 ;   That padding lanes are never *stored* is code structure, not proved here: reject's
 ;   tail loop runs over `full..len` only, and the contact pass stores `take(c.valid)` lanes
 ;   (a contiguous run is stored only when valid == N).
 ; Justifies: granula_kernels::simd kernel.rs `reject` (the tail: `(full + l).min(len - 1)`)
-;   and `contacts` (`k[l.min(valid - 1)]`, the `lanes` closure
+;   and `contacts` (`first + l.min(valid - 1)`, the `lanes` closure
 ;   `V::splat(c.valid as f64).gt(lane_index)`).
 ; Assumes: indices as 32-bit unsigned (the kernel asserts len <= u32::MAX - N, so none
 ;   of these usize values exceeds 2^32 or wraps); `as f64` of an integer below 2^53 is

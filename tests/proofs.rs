@@ -292,7 +292,7 @@ fn lane_masking_lemmas() {
         (KERNEL_RS, "simd/kernel.rs", "lanes_select", "let live_or_zero = |v: V| live.select(v, zero);"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_select", "let live = touching & k_t.gt(zero);"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_padding", "let k: [u32; N] = per_lane(|l| (full + l).min(len - 1) as u32);"),
-        (KERNEL_RS, "simd/kernel.rs", "lanes_padding", "c.k = per_lane(|l| k[l.min(valid - 1)]);"),
+        (KERNEL_RS, "simd/kernel.rs", "lanes_padding", "let lane = |l: usize| first + l.min(valid - 1);"),
         (KERNEL_RS, "simd/kernel.rs", "lanes_padding", "V::splat(c.valid as f64).gt(lane_index)"),
     ];
     for (source, file, lemma, statement) in modelled {

@@ -197,8 +197,8 @@ impl Records {
 /// allocated once they have grown to the longest pair list seen.
 #[derive(Clone, Debug, Default)]
 pub struct LaneScratch {
-    /// The candidates the law runs on (those that pass the rejection test, or all), in
-    /// list order.
+    /// The candidates the law runs on after the rejection test ([`Candidates::Listed`]), in
+    /// list order ([`Candidates::Touching`] runs it on every candidate without a list).
     maybe: Vec<u32>,
 }
 

@@ -497,7 +497,27 @@ fn flag_bytes(bits: u32) -> u64 {
     spread(bits) | spread(bits >> 4) << 32
 }
 
-/// Contact pass: the full law for the candidates `maybe` (strictly increasing) in lanes of
+/// The candidates the contact pass runs the law on, in list order.
+#[derive(Clone, Copy)]
+enum Scheduled<'a> {
+    /// Those listed (strictly increasing), after [`reject`].
+    Listed(&'a [u32]),
+    /// Every candidate `0..n` ([`Candidates::Touching`]): no list to write and read back.
+    All(usize),
+}
+
+impl Scheduled<'_> {
+    /// Number of candidates scheduled.
+    #[inline(always)]
+    fn len(self) -> usize {
+        match self {
+            Scheduled::Listed(maybe) => maybe.len(),
+            Scheduled::All(n) => n,
+        }
+    }
+}
+
+/// Contact pass: the full law for the `scheduled` candidates in lanes of
 /// `N`, block by block in three phases ([`normal_phase`], [`trial_phase`], [`cap_phase`]);
 /// writes `in_contact`, force, lever and spring of each and adds to `tally`. With the
 /// reference's operation sequence (no fused multiply-add; correctly rounded `√` and `/`)
@@ -508,7 +528,7 @@ fn flag_bytes(bits: u32) -> u64 {
 fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
     sh: &Shared<V, S>,
     springs: &mut T,
-    maybe: &[u32],
+    scheduled: Scheduled,
     out: &mut PairForcesMut,
     tally: &mut TallyLanes<V>,
 ) {
@@ -526,11 +546,19 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
     let mut trials = [MaybeUninit::<Trial<V>>::uninit(); BLOCK_CHUNKS];
     let mut touching = [0u32; BLOCK_CHUNKS];
     let mut chunks = [Chunk { k: [0u32; N], valid: 0, run: false }; BLOCK_CHUNKS];
-    for block in maybe.chunks(N * BLOCK_CHUNKS) {
-        let nc = block.len().div_ceil(N);
-        for (c, k) in chunks[..nc].iter_mut().zip(block.chunks(N)) {
-            let valid = k.len();
-            c.k = per_lane(|l| k[l.min(valid - 1)]);
+    let count = scheduled.len();
+    for start in (0..count).step_by(N * BLOCK_CHUNKS) {
+        let end = count.min(start + N * BLOCK_CHUNKS);
+        let nc = (end - start).div_ceil(N);
+        for (n, c) in chunks[..nc].iter_mut().enumerate() {
+            let first = start + n * N;
+            let valid = N.min(end - first);
+            // Lanes past `valid` repeat the last candidate (`proofs/lanes_padding.smt2`).
+            let lane = |l: usize| first + l.min(valid - 1);
+            c.k = match scheduled {
+                Scheduled::Listed(maybe) => per_lane(|l| maybe[lane(l)]),
+                Scheduled::All(_) => per_lane(|l| lane(l) as u32),
+            };
             c.valid = valid;
             c.run = valid == N && (c.k[N - 1] - c.k[0]) as usize == N - 1;
         }
@@ -604,19 +632,18 @@ fn pair_forces<const WIDE: bool, const N: usize, V: Lanes<N>, K: Switches, S: So
     assert_eq!(springs.len(), len, "pair list and springs differ in length");
     assert_eq!(out.len(), len, "pair list and output columns differ in length");
     assert!(len <= u32::MAX as usize - N, "pair list too long for u32 candidate indices");
-    let maybe = &mut scratch.maybe;
-    if maybe.len() < len + N {
-        maybe.resize(len + N, 0);
-    }
-    let count = match candidates {
-        Candidates::Listed => reject_out_of_line::<WIDE, N, V, S, T>(&pairs, springs, out.in_contact, maybe),
-        Candidates::Touching => {
-            for (m, k) in maybe[..len].iter_mut().zip(0u32..) {
-                *m = k;
+    let scheduled = match candidates {
+        Candidates::Listed => {
+            let maybe = &mut scratch.maybe;
+            if maybe.len() < len + N {
+                maybe.resize(len + N, 0);
             }
-            len
+            let count = reject_out_of_line::<WIDE, N, V, S, T>(&pairs, springs, out.in_contact, maybe);
+            Scheduled::Listed(&maybe[..count])
         }
+        Candidates::Touching => Scheduled::All(len),
     };
+    let count = scheduled.len();
     let zero = V::splat(0.0);
     let mut t = TallyLanes { contacts: 0, normal_energy: zero, spring_energy: zero, tangential_damping_loss: zero };
     if count > 0 {
@@ -634,7 +661,7 @@ fn pair_forces<const WIDE: bool, const N: usize, V: Lanes<N>, K: Switches, S: So
             },
             dt: V::splat(dt),
         };
-        contacts::<N, V, K, S, T>(&sh, springs, &maybe[..count], &mut out, &mut t);
+        contacts::<N, V, K, S, T>(&sh, springs, scheduled, &mut out, &mut t);
     }
     let sum = |v: V| v.to_array().iter().sum::<f64>();
     StageTally {
