@@ -104,10 +104,10 @@ impl SumLines for Marked<'_> {
 }
 
 /// A frontier: every slot below `ready` holds its sums in its line, zero if nothing was added
-/// to it (but for the first slot whose sums are held in registers meanwhile), and none above
-/// does. A slot at or above the frontier moves it past itself, zeroing
-/// the lines it passes. An addition then reads its line unconditionally, with no chain from
-/// one contact to the next but through a line two contacts share. In a dense range the
+/// to it (but for the first slot of the latest contact, whose sums are held in registers
+/// meanwhile), and none above does. A slot at or above the frontier moves it past itself,
+/// zeroing the lines it passes. An addition then reads its line unconditionally, with no chain
+/// from one contact to the next but through a line two contacts share. In a dense range the
 /// frontier passes each line once, just before a contact adds to it (the list is sorted and
 /// a slot's partners lie near it), so it costs a store per slot; in a sparse one it zeroes
 /// lines no contact reads, which [`Marked`] would not write.
