@@ -28,8 +28,10 @@
 //! time per contact = time per candidate × candidates / contacts. The `simd_x4` and `simd_x8`
 //! timings include loading the particle records (`records_load` alone); the `*_columns`
 //! entries read the particle columns instead (`simd::Spheres`), and the `*_touching` entries
-//! read them without the rejection pass, as the world does (`simd::Candidates::Touching`);
-//! `*_kernel` entries time the kernel alone, `accumulate` the accumulation alone.
+//! read them without the rejection pass, as the world does (`simd::Candidates::Touching`),
+//! the `*_uniform` entries as the world reads a packing of one size (`simd::UniformSpheres`,
+//! its check included; `uniform_check` alone); `*_kernel` entries time the kernel alone,
+//! `accumulate` the accumulation alone.
 //!
 //! Times are CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`), not wall time:
 //! the machine is shared (two cores, often several busy processes), and time spent
@@ -167,6 +169,16 @@ impl Simd {
         simd::pair_forces_variant(variant, width, candidates, tally, &s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
     }
 
+    /// [`Self::run_on_columns`] as the `World` runs a packing of one size: found to be one
+    /// (`simd::UniformSpheres::of`, a pass over the radii and masses, which the `World` makes
+    /// once per step) and read with radii and masses splatted.
+    fn run_uniform(&mut self, s: &mut Stage, variant: Variant, width: Width, candidates: Candidates, tally: Tally, out: &mut PairForces) -> StageTally {
+        out.resize(s.first.len());
+        let out = PairForcesMut::new(out);
+        let uniform = simd::UniformSpheres::of(&s.particles).expect("the packing's balls have one size");
+        simd::pair_forces_variant(variant, width, candidates, tally, uniform, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut self.lanes, out)
+    }
+
     fn accumulate(&mut self, s: &mut Stage, out: &PairForces) {
         simd::scatter_pairs(&mut s.particles, &s.first, &s.second, out, &mut self.sums);
     }
@@ -218,12 +230,20 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
                     simd.accumulate(&mut s, &out);
                 })
             });
+            // The same on spheres of one size, as the `World` runs this packing.
+            group.bench_function(format!("{kname}_touching_contacts_uniform"), |b| {
+                b.iter(|| {
+                    simd.run_uniform(&mut s, narrowest, width, Candidates::Touching, Tally::Contacts, &mut out);
+                    simd.accumulate(&mut s, &out);
+                })
+            });
         }
         for (kname, width) in widths {
             group.bench_function(format!("{kname}_kernel"), |b| b.iter(|| simd.run(&mut s, narrowest, width, &mut out)));
             group.bench_function(format!("{kname}_columns_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Listed, Tally::Energies, &mut out)));
             group.bench_function(format!("{kname}_touching_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, Tally::Energies, &mut out)));
             group.bench_function(format!("{kname}_touching_contacts_kernel"), |b| b.iter(|| simd.run_on_columns(&mut s, narrowest, width, Candidates::Touching, Tally::Contacts, &mut out)));
+            group.bench_function(format!("{kname}_touching_contacts_uniform_kernel"), |b| b.iter(|| simd.run_uniform(&mut s, narrowest, width, Candidates::Touching, Tally::Contacts, &mut out)));
         }
         // The forces the accumulation entries sum, whichever entries a filter let run before.
         reference::pair_forces(&s.particles, &s.first, &s.second, &s.laws, &mut s.springs, s.dt, &mut out);
@@ -233,6 +253,7 @@ fn pair_stage(c: &mut Criterion<ThreadTime>) {
         });
         if name == "compressed" {
             group.bench_function("records_load", |b| b.iter(|| simd.records.load(&s.particles)));
+            group.bench_function("uniform_check", |b| b.iter(|| simd::UniformSpheres::of(&s.particles).is_some()));
         }
         if name == "separated" {
             let p = &s.particles;

@@ -205,6 +205,8 @@ pub struct ImpactSummary {
     pub setup_seconds: f64,
     /// Particle-steps per second of the time loop.
     pub particle_steps_per_second: f64,
+    /// Whether the contact stage read the spheres as one size ([`crate::World::uniform_spheres`]).
+    pub uniform_spheres: bool,
     /// Phase timers of the world.
     pub phases: crate::world::PhaseSeconds,
     /// Neighbour-list counters.
@@ -361,6 +363,7 @@ impl<'a> ImpactRun<'a> {
             wall_seconds: self.wall_seconds,
             setup_seconds: self.setup_seconds,
             particle_steps_per_second: world.particles.len() as f64 * steps as f64 / self.wall_seconds.max(1e-12),
+            uniform_spheres: world.uniform_spheres(),
             phases: world.phase_seconds(),
             list: world.list_stats(),
             head_force: self.head_force.clone(),
@@ -692,6 +695,7 @@ impl BenchmarkJob<'_> {
             "horizon_travel_reads": crate::cpu::horizon_travel_reads(),
             "kernel": format!("{:?}", world.kernel).to_lowercase(),
             "kernel_variant": granula_kernels::simd::Variant::for_laws(&crate::world::law_table(scene)).to_string(),
+            "sphere_sizes": if s.uniform_spheres { "uniform" } else { "mixed" },
             "lanes": format!("{:?}", world.lanes).to_lowercase(),
             "threads": crate::world::resolved_threads(world.threads),
             "packing": std::fs::canonicalize(&options.packing).unwrap_or_else(|_| options.packing.clone()),

@@ -303,6 +303,9 @@ pub struct World {
     lane_scratch: Vec<LaneScratch>,
     /// The narrowest exact kernel variant for the law table.
     variant: Variant,
+    /// Whether every particle has one radius and one mass (they never change): the SIMD
+    /// contact stage then reads them as [`simd::Spheres::Uniform`].
+    uniform_spheres: bool,
     /// A user force on every particle, added to the contact forces ([`World::set_body_force`]).
     body_force: Option<BodyForce>,
     /// The threads of the parallel phases (`None`: one thread).
@@ -485,6 +488,7 @@ impl World {
             pairs: ContactList::default(),
             lane_scratch: Vec::new(),
             variant: Variant::GENERAL,
+            uniform_spheres: false,
             body_force: None,
             team: Some(resolved_threads(options.threads)).filter(|&t| t > 1).map(|t| Arc::new(Team::new(t))),
             range_starts: Vec::new(),
@@ -525,6 +529,7 @@ impl World {
             Some(v) if v.is_exact_for(&world.laws) => v,
             _ => Variant::for_laws(&world.laws),
         };
+        world.uniform_spheres = simd::UniformSpheres::of(&world.particles).is_some();
         world.update_contacts(true);
         // Initial forces without advancing the springs (as LAMMPS's setup with
         // shearupdate = 0): the first half kick needs F(0).
@@ -605,6 +610,12 @@ impl World {
     /// The SIMD kernel variant in use.
     pub fn variant(&self) -> Variant {
         self.variant
+    }
+
+    /// Whether every particle has one radius and one mass, so that the SIMD contact stage
+    /// reads them as [`simd::Spheres::Uniform`] (splatted, not gathered: the same results).
+    pub fn uniform_spheres(&self) -> bool {
+        self.uniform_spheres
     }
 
     /// Worker threads in use.
@@ -1175,6 +1186,13 @@ impl World {
             let sums = if self.options.energy_ledger { simd::Tally::Energies } else { simd::Tally::Contacts };
             let (balance, seconds) = (&self.kernel_balance, Disjoint::new(&mut self.member_seconds[..]));
             let (horizons, p, travel) = (Disjoint::new(&mut self.horizons[..len]), &self.particles, &self.travel);
+            // Spheres of one size are read with their radius and mass splatted (the same
+            // values, two columns fewer to gather: README, "Uniform spheres"); the check is one
+            // pass over two columns per step, where the kernel runs once per block.
+            let spheres = match self.uniform_spheres && simd_kernel {
+                true => simd::UniformSpheres::of(p).map_or(simd::Spheres::Columns(p), simd::Spheres::Uniform),
+                false => simd::Spheres::Columns(p),
+            };
             let stage = |t: usize| {
                 let clock = Instant::now();
                 let (mine, a) = if simd_kernel {
@@ -1200,7 +1218,7 @@ impl World {
                         let (these, rest) = forces.split_at(block.len());
                         forces = rest;
                         let springs = simd::ListedSprings::new(springs_l, &awake[a.start + block.start..a.start + block.end], list.start);
-                        *tally = simd::pair_forces_variant(variant, width, candidates, sums, p, &first[block.clone()], &second[block], laws, springs, spring_dt, scratch, these);
+                        *tally = simd::pair_forces_variant(variant, width, candidates, sums, spheres, &first[block.clone()], &second[block], laws, springs, spring_dt, scratch, these);
                     }
                     // Back into the list while this member's results are in cache.
                     let horizons_l = unsafe { horizons.range(list.clone()) };

@@ -23,8 +23,10 @@
 //! (`simd::ListedSprings`: the entries between must stay untouched), the same without the
 //! rejection pass (`simd::Candidates::Touching`, as the world runs it: its tally's lanes
 //! hold other candidates, so it is checked against the reference's by the order bound only),
-//! the dispatching `simd::pair_forces`, and the list split into three uneven parts run on
-//! three threads over one shared `Records`.
+//! where the particles have one radius and one mass the narrowest one on
+//! `simd::UniformSpheres` (radii and masses splatted) with and without the rejection pass and
+//! the energy sums, the dispatching `simd::pair_forces`, and the list split into three
+//! uneven parts run on three threads over one shared `Records`.
 //!
 //! Cases:
 //! * `random_candidates`: 3000 random lists of lengths 0..40 (every tail length of both lane
@@ -34,7 +36,8 @@
 //!   Coulomb limit;
 //! * `random_variant_scenes`: 2000 such lists on law tables made for the variants: every
 //!   μ = 0, every e = 1, both, and materials with identical constants, in any combination
-//!   (each with `γ = −0` or `+0` for e = 1), every exact variant compared;
+//!   (each with `γ = −0` or `+0` for e = 1), every exact variant compared, and half of them
+//!   with one radius for every particle (`UniformSpheres` where the masses are equal too);
 //! * `dense_packing` and `dense_packing_variant_scenes`: 100 velocity-Verlet steps of a
 //!   3000-ball packing in a converging flow, on the world's pair list of 16 026 candidates (up
 //!   to 15 824 contacts, nearly all springs loaded), each kernel integrated in lockstep with the
@@ -59,7 +62,7 @@ use granula::kernels::integrate::{self, drift, kick, spin_kick};
 use granula::kernels::material::sphere_mass;
 use granula::kernels::particles::{ParticleInit, Particles};
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
-use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, SimdScratch, Tally, Variant, Width};
+use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, SimdScratch, Tally, UniformSpheres, Variant, Width};
 use granula::kernels::vec3::{add, dot, norm, scale, sub, Vec3};
 use granula::neighbour::Csr;
 use granula::packing::{fcc_block, rng, uniform, Rng};
@@ -85,6 +88,10 @@ enum Kernel {
     /// `Candidates::Listed`, as `Touching` (the world's kernel without the ledger) for
     /// `Candidates::Touching`. The energy sums must be 0, all else as with energies.
     Contacts(Variant, Width, Candidates),
+    /// As `Columns` (for `Candidates::Listed`) or `Touching` (for `Candidates::Touching`,
+    /// springs in order) on `simd::UniformSpheres` (particles of one radius and one mass):
+    /// radii and masses splatted, with the tally asked for.
+    Uniform(Variant, Width, Candidates, Tally),
     /// `simd::pair_forces`, which loads its own records.
     Dispatch,
     /// `simd::pair_forces_with_records` on three uneven parts of the list, one thread each,
@@ -105,10 +112,12 @@ fn all_variants() -> impl Iterator<Item = Variant> {
     (0..8u32).map(|b| Variant { friction: b & 1 != 0, damping: b & 2 != 0, single_material: b & 4 != 0 })
 }
 
-/// The kernels to compare for `laws`: those of the module documentation, the general
-/// variant first at each width.
-fn kernels_for(laws: &LawTable) -> Vec<Kernel> {
+/// The kernels to compare for `laws` on the particles `p`: those of the module
+/// documentation, the general variant first at each width (the `Uniform` ones where `p` has
+/// one radius and one mass).
+fn kernels_for(laws: &LawTable, p: &Particles) -> Vec<Kernel> {
     let mut k = Vec::new();
+    let uniform = UniformSpheres::of(p).is_some();
     for w in [Width::X4, Width::X8] {
         k.push(Kernel::Lanes(Variant::GENERAL, w));
         k.extend(all_variants().filter(|v| *v != Variant::GENERAL && v.is_exact_for(laws)).map(|v| Kernel::Lanes(v, w)));
@@ -117,6 +126,9 @@ fn kernels_for(laws: &LawTable) -> Vec<Kernel> {
         k.push(Kernel::Touching(Variant::for_laws(laws), w));
         for c in [Candidates::Listed, Candidates::Touching] {
             k.push(Kernel::Contacts(Variant::for_laws(laws), w, c));
+            if uniform {
+                k.extend([Tally::Energies, Tally::Contacts].map(|t| Kernel::Uniform(Variant::for_laws(laws), w, c, t)));
+            }
         }
     }
     k.extend([Kernel::Dispatch, Kernel::Threads]);
@@ -143,6 +155,11 @@ fn run(
             out.resize(len);
             s.records.load(p);
             simd::pair_forces_variant(v, w, Candidates::Listed, Tally::Energies, &s.records, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
+        }
+        Kernel::Uniform(v, w, c, t) => {
+            out.resize(len);
+            let uniform = UniformSpheres::of(p).expect("the particles have one radius and one mass");
+            simd::pair_forces_variant(v, w, c, t, uniform, pair_i, pair_j, laws, springs, dt, &mut s.lanes[0], PairForcesMut::new(out))
         }
         Kernel::Columns(v, w) | Kernel::Contacts(v, w, Candidates::Listed) => {
             out.resize(len);
@@ -265,7 +282,7 @@ fn check(
         }
     }
     let (n, t) = (e.tally.contacts, &e.tally);
-    if let Kernel::Contacts(..) = kernel {
+    if let Kernel::Contacts(..) | Kernel::Uniform(.., Tally::Contacts) = kernel {
         return if tally_bits(tally) == tally_bits(&StageTally { contacts: n, ..StageTally::default() }) {
             Ok(())
         } else {
@@ -279,7 +296,7 @@ fn check(
     {
         return Err(format!("{kernel:?}: tally {tally:?}\n  reference {t:?}"));
     }
-    if let Kernel::Lanes(v, w) | Kernel::Columns(v, w) | Kernel::Listed(v, w) = kernel {
+    if let Kernel::Lanes(v, w) | Kernel::Columns(v, w) | Kernel::Listed(v, w) | Kernel::Uniform(v, w, Candidates::Listed, Tally::Energies) = kernel {
         if v == Variant::GENERAL && matches!(kernel, Kernel::Lanes(..)) {
             general.retain(|(gw, _)| *gw != w);
             general.push((w, *tally));
@@ -406,7 +423,8 @@ fn variant_materials(g: &mut Rng, frictionless: bool, elastic: bool, identical: 
 /// `μ (4/3 Y*) δ / (8 G*)` (where `|F_t| = μ k_n δ` for a spring alone; with `μ = 0` the
 /// length for `μ = 0.5`), in a random direction (not in the tangent plane, so the rotation
 /// acts), one time in eight along `n`.
-fn candidates(g: &mut Rng, len: usize, mats: &[Material], laws: &LawTable) -> (Particles, Vec<u32>, Vec<u32>, Vec<Vec3>) {
+fn candidates(g: &mut Rng, len: usize, mats: &[Material], laws: &LawTable, one_radius: Option<f64>) -> (Particles, Vec<u32>, Vec<u32>, Vec<Vec3>) {
+    let radius = |g: &mut Rng| one_radius.unwrap_or_else(|| between(g, 0.5e-3, 2e-3));
     let mut p = Particles::default();
     let add_particle = |g: &mut Rng, p: &mut Particles, x: Vec3, r: f64, material: usize| -> u32 {
         p.push(ParticleInit {
@@ -425,11 +443,11 @@ fn candidates(g: &mut Rng, len: usize, mats: &[Material], laws: &LawTable) -> (P
             (uniform(g) * p.len() as f64) as u32 % p.len() as u32
         } else {
             let x = [0.0; 3].map(|_| between(g, -0.05, 0.05));
-            let (r, m) = (between(g, 0.5e-3, 2e-3), (uniform(g) * mats.len() as f64) as usize % mats.len());
+            let (r, m) = (radius(g), (uniform(g) * mats.len() as f64) as usize % mats.len());
             add_particle(g, &mut p, x, r, m)
         };
         let (ri, mi) = (p.radius[i as usize], p.material[i as usize] as usize);
-        let (rj, mj) = (between(g, 0.5e-3, 2e-3), (uniform(g) * mats.len() as f64) as usize % mats.len());
+        let (rj, mj) = (radius(g), (uniform(g) * mats.len() as f64) as usize % mats.len());
         let n = direction(g);
         let sum = ri + rj;
         let kind = uniform(g);
@@ -489,10 +507,10 @@ proptest! {
     fn random_candidates(len in 0usize..40, seed in any::<u64>(), dt_kind in 0u32..4) {
         let mut g = rng(seed);
         let (mats, laws) = materials(&mut g);
-        let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws);
+        let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws, None);
         let dt = time_step(&mut g, dt_kind);
         let mut scratch = Scratch::default();
-        if let Err(e) = compare(&p, &pair_i, &pair_j, &laws, &springs, dt, &kernels_for(&laws), &mut scratch) {
+        if let Err(e) = compare(&p, &pair_i, &pair_j, &laws, &springs, dt, &kernels_for(&laws, &p), &mut scratch) {
             return Err(TestCaseError::fail(e));
         }
     }
@@ -502,20 +520,23 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
     /// Random candidate lists on law tables made for the variants (`kind`: bit 0 every μ = 0,
-    /// bit 1 every e = 1, bit 2 identical materials): every exact variant against the
-    /// reference and against the general kernel; the narrowest variant is as narrow as the
-    /// table allows.
+    /// bit 1 every e = 1, bit 2 identical materials, bit 3 one radius): every exact variant
+    /// against the reference and against the general kernel, and on `UniformSpheres` where
+    /// the particles have one radius and one mass (bits 2 and 3); the narrowest variant is as
+    /// narrow as the table allows.
     #[test]
-    fn random_variant_scenes(len in 0usize..40, seed in any::<u64>(), dt_kind in 0u32..4, kind in 0u32..8) {
+    fn random_variant_scenes(len in 0usize..40, seed in any::<u64>(), dt_kind in 0u32..4, kind in 0u32..16) {
         let mut g = rng(seed);
-        let (frictionless, elastic, identical) = (kind & 1 != 0, kind & 2 != 0, kind & 4 != 0);
+        let (frictionless, elastic, identical, one_radius) = (kind & 1 != 0, kind & 2 != 0, kind & 4 != 0, kind & 8 != 0);
         let (mats, laws) = variant_materials(&mut g, frictionless, elastic, identical);
         let v = Variant::for_laws(&laws);
         prop_assert!((!frictionless || !v.friction) && (!elastic || !v.damping) && (!identical || v.single_material), "{v}");
-        let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws);
+        let radius = one_radius.then(|| between(&mut g, 0.5e-3, 2e-3));
+        let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws, radius);
+        prop_assert!(UniformSpheres::of(&p).is_some() == (!p.is_empty() && one_radius && (identical || p.material.iter().all(|&m| m == p.material[0]))));
         let dt = time_step(&mut g, dt_kind);
         let mut scratch = Scratch::default();
-        if let Err(e) = compare(&p, &pair_i, &pair_j, &laws, &springs, dt, &kernels_for(&laws), &mut scratch) {
+        if let Err(e) = compare(&p, &pair_i, &pair_j, &laws, &springs, dt, &kernels_for(&laws, &p), &mut scratch) {
             return Err(TestCaseError::fail(e));
         }
     }
@@ -768,8 +789,8 @@ fn scratch_is_reusable() {
     let mut scratch = Scratch::default();
     for len in [37, 0, 5, 80, 1, 16, 33] {
         let (mats, laws) = materials(&mut g);
-        let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws);
-        compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels_for(&laws), &mut scratch).unwrap();
+        let (p, pair_i, pair_j, springs) = candidates(&mut g, len, &mats, &laws, None);
+        compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels_for(&laws, &p), &mut scratch).unwrap();
     }
 }
 
@@ -787,7 +808,7 @@ fn underflowing_contact() {
     }
     let springs = vec![[1e-9, 2e-9, 0.0]; 9];
     let (pair_i, pair_j) = (vec![0u32; 9], vec![1u32; 9]);
-    let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels_for(&laws), &mut Scratch::default()).unwrap();
+    let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels_for(&laws, &p), &mut Scratch::default()).unwrap();
     assert_eq!(e.tally.contacts, 9);
     assert!(e.springs.iter().all(|s| *s == [0.0; 3]) && e.out.fx.iter().all(|f| *f == 0.0));
 }
@@ -811,8 +832,8 @@ fn frictionless_underflowing_tangential_force() {
             p.push(ParticleInit { position: x, velocity: vel, angular_velocity: [0.0; 3], radius: r, mass, material: 0 });
         }
         let (pair_i, pair_j, springs) = (vec![0u32; 5], vec![1u32; 5], vec![[0.0; 3]; 5]);
-        let kernels = kernels_for(&laws);
-        assert_eq!(kernels.len(), if e == 1.0 { 2 * 13 + 2 } else { 2 * 9 + 2 });
+        let kernels = kernels_for(&laws, &p);
+        assert_eq!(kernels.len(), if e == 1.0 { 2 * 17 + 2 } else { 2 * 13 + 2 });
         let e = compare(&p, &pair_i, &pair_j, &laws, &springs, 1e-8, &kernels, &mut Scratch::default()).unwrap();
         assert_eq!(e.tally.contacts, 5);
         let (f, c, s) = (e.out.fy[0], e.out.cz[0], e.springs[0]);
@@ -930,7 +951,8 @@ fn lockstep(material: Material) -> Lockstep {
     let (first, second) = world.candidate_pairs();
     let (first, second) = (first.to_vec(), second.to_vec());
     let laws = LawTable { materials: 1, laws: vec![pair_law(&scene, 0, 0)] };
-    let kernels = kernels_for(&laws);
+    let kernels = kernels_for(&laws, &world.particles);
+    assert!(kernels.iter().any(|k| matches!(k, Kernel::Uniform(..))), "the packing's balls have one size");
     let mut csr = Csr::default();
     csr.build(world.particles.len(), &first, &second);
     let dt = scene.dt;

@@ -104,8 +104,13 @@
 //!   subtracting `c v = ±0` changes no nonzero value.
 //! * **single-material** (every law of the table bitwise equal): the law's constants are
 //!   splatted once instead of gathered per lane: the same bits. Equal sizes are not a
-//!   switch: `R*`, `m*` are hoisted per chunk whenever its spheres all have slot 0's radius
-//!   and mass (Design, item 4).
+//!   switch of the law but a property of the spheres: `R*`, `m*` are hoisted per chunk
+//!   whenever its spheres all have slot 0's radius and mass (Design, item 4), and on
+//!   [`Spheres::Uniform`] ([`UniformSpheres::of`]: every particle has slot 0's radius and
+//!   mass, bitwise) the radii and masses are splatted instead of gathered and the chunk's
+//!   test is left out: the same values, so the same bits, with two of the eleven gathered
+//!   columns of the second spheres and the test spared (the kernel about 6 % faster on a
+//!   monodisperse packing; README, "Uniform spheres").
 //!
 //! Correctly rounded square roots and divisions per sliding contact (single material, equal
 //! sizes): general 10, frictionless 8, elastic 8, frictionless+elastic 3 while no spring is
@@ -147,7 +152,7 @@ use crate::reference::{LawTable, PairForces, StageTally};
 use crate::vec3::Vec3;
 pub use accumulate::{scatter_pairs, scatter_pairs_range, SumScratch, FRONTIER_SLOTS};
 pub use lanes::Quad;
-pub use spheres::Spheres;
+pub use spheres::{Spheres, UniformSpheres};
 pub use springs::{ListedSprings, SpringsMut};
 
 /// The particles as the SIMD kernel reads them: one 32-byte aligned record of four `f64`
@@ -374,8 +379,9 @@ pub enum Tally {
     /// The contact count only; the energy sums are 0. The sums' products and selects are
     /// 5–8 % of the contact pass (`pair_kernel`'s `pair_stage_compressed`): a caller that
     /// reads the energies seldom finds them when it needs them instead
-    /// ([`crate::reference::pair_elastic_energy`]). Faster for [`Spheres::Columns`] (the
-    /// `World`'s layout); [`Records`] compute the sums and drop them.
+    /// ([`crate::reference::pair_elastic_energy`]). Faster for [`Spheres::Columns`] and
+    /// [`Spheres::Uniform`] (the `World`'s layouts); [`Records`] compute the sums and drop
+    /// them.
     Contacts,
 }
 

@@ -264,7 +264,8 @@ struct Trial<V> {
 }
 
 /// Radius and mass of slot 0 with its effective values against itself: lanes whose both
-/// spheres have exactly these get `R*`, `m*` without the two divisions (the same bits).
+/// spheres have exactly these get `R*`, `m*` without the two divisions (the same bits),
+/// every lane of a [`Source::UNIFORM`] source without a test.
 #[derive(Clone, Copy)]
 struct Sizes<V> {
     radius: V,
@@ -342,8 +343,9 @@ fn normal_phase<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
     let vry = (vyi - vyj) - (sz * nx - sx * nz);
     let vrz = (vzi - vzj) - (sx * ny - sy * nx);
     let z = &sh.sizes;
-    let same = ri.eq(z.radius) & rj.eq(z.radius) & mi.eq(z.mass) & mj.eq(z.mass);
-    let (radius, mass) = if same.bitmask() == (1 << N) - 1 {
+    // A uniform source's radii and masses are slot 0's splatted: no test to make. (No closure
+    // for the test: one not inlined into the AVX-512 copy makes its lane operations calls.)
+    let (radius, mass) = if S::UNIFORM || (ri.eq(z.radius) & rj.eq(z.radius) & mi.eq(z.mass) & mj.eq(z.mass)).bitmask() == (1 << N) - 1 {
         (z.r_star, z.m_star)
     } else {
         (ri * rj / (ri + rj), mi * mj / (mi + mj))
@@ -738,8 +740,8 @@ fn dispatch<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
 }
 
 /// [`pair_forces`] with the switches of `variant` and `tally` on `spheres` with `springs`
-/// (monomorphised for each of the eight variants, both sphere layouts and both spring
-/// layouts, with energies; and without, for the particle columns).
+/// (monomorphised for each of the eight variants, the three sphere layouts and both spring
+/// layouts, with energies; and without, for the particle columns, uniform or not).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
     variant: Variant,
@@ -769,6 +771,10 @@ pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
                 (Spheres::Columns(p), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(p, sp, stage),
                 (Spheres::Columns(p), SpringsMut::Listed(mut sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(p, &mut sp, stage),
                 (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(p, &mut sp, stage),
+                (Spheres::Uniform(u), SpringsMut::InOrder(sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(&u, sp, stage),
+                (Spheres::Uniform(u), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(&u, sp, stage),
+                (Spheres::Uniform(u), SpringsMut::Listed(mut sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(&u, &mut sp, stage),
+                (Spheres::Uniform(u), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(&u, &mut sp, stage),
             }
         };
     }

@@ -1,5 +1,6 @@
-//! Where the contact pass reads the spheres: the step's [`Records`], or the particle columns
-//! themselves ([`Spheres`]). Both give the kernel the same values, hence the same bits.
+//! Where the contact pass reads the spheres: the step's [`Records`], the particle columns
+//! themselves, or the columns of spheres of one size ([`Spheres`]). All give the kernel the
+//! same values, hence the same bits.
 
 use super::lanes::{per_lane, Lanes, Near, Quad};
 use super::Records;
@@ -14,12 +15,50 @@ use crate::particles::Particles;
 /// * [`Spheres::Columns`]: the structure-of-arrays columns of [`Particles`], read lane by
 ///   lane (a cache line per column). No loading pass: the cheaper choice when few particles
 ///   have candidates to evaluate, for example a packing that has broken up.
+/// * [`Spheres::Uniform`]: the columns of particles that all have one radius and one mass
+///   ([`UniformSpheres::of`]): the radii and masses are not read per lane but splatted, and
+///   the effective radius and mass of every pair are those of slot 0 with itself, found
+///   once. The same values as [`Spheres::Columns`], two fewer columns to gather: the
+///   faster read of a monodisperse packing.
 #[derive(Clone, Copy, Debug)]
 pub enum Spheres<'a> {
     /// Records loaded from the particles after their last change.
     Records(&'a Records),
     /// The particles' columns.
     Columns(&'a Particles),
+    /// The columns of particles of one radius and one mass.
+    Uniform(UniformSpheres<'a>),
+}
+
+/// The columns of particles that all have the radius and the mass of slot 0, bitwise: found
+/// by [`UniformSpheres::of`], and holding the particles borrowed, so that they keep it.
+#[derive(Clone, Copy, Debug)]
+pub struct UniformSpheres<'a> {
+    particles: &'a Particles,
+    radius: f64,
+    mass: f64,
+}
+
+impl<'a> UniformSpheres<'a> {
+    /// `p` if every particle has the radius and the mass of slot 0 (bitwise; one pass over
+    /// both columns), else `None` (also for no particles).
+    pub fn of(p: &'a Particles) -> Option<Self> {
+        let (radius, mass) = (*p.radius.first()?, *p.mass.first()?);
+        // A fold without early exit, which the compiler vectorises.
+        let all = |c: &[f64], v: f64| c.iter().fold(true, |same, x| same & (x.to_bits() == v.to_bits()));
+        (all(&p.radius, radius) && all(&p.mass, mass)).then_some(UniformSpheres { particles: p, radius, mass })
+    }
+
+    /// The one radius and mass.
+    pub fn size(&self) -> (f64, f64) {
+        (self.radius, self.mass)
+    }
+}
+
+impl<'a> From<UniformSpheres<'a>> for Spheres<'a> {
+    fn from(spheres: UniformSpheres<'a>) -> Self {
+        Spheres::Uniform(spheres)
+    }
 }
 
 impl<'a> From<&'a Records> for Spheres<'a> {
@@ -71,6 +110,11 @@ pub(super) trait Source: Sync {
 
     /// Radius and mass of `slot` (panics unless `slot < self.slots()`).
     fn size(&self, slot: usize) -> (f64, f64);
+
+    /// Whether every slot has the radius and mass of slot 0 ([`Source::size`]`(0)`): the
+    /// fourth columns of [`Quantity::Position`] and [`Quantity::Velocity`] are then those
+    /// two values in every lane.
+    const UNIFORM: bool;
 }
 
 impl Source for Records {
@@ -107,6 +151,8 @@ impl Source for Records {
     fn size(&self, slot: usize) -> (f64, f64) {
         (self.pos[slot].0[3], self.vel[slot].0[3])
     }
+
+    const UNIFORM: bool = false;
 }
 
 impl Source for Particles {
@@ -122,7 +168,7 @@ impl Source for Particles {
     unsafe fn columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, idx: &[u32; N]) -> [V; 4] {
         // SAFETY: `idx[l] < self.slots()`, which no column used here is shorter than (the
         // caller's guarantee).
-        quantity_columns(self, quantity, |c| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) })))
+        quantity_columns(self, quantity, None, |c| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) })))
     }
 
     /// A run is one load per column instead of one per lane (and per cache line the lanes
@@ -133,7 +179,7 @@ impl Source for Particles {
     unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, near: Near) -> [V; 4] {
         // SAFETY: the run ends within `self.slots()`, which no column used here is shorter
         // than (the caller's guarantee).
-        quantity_columns(self, quantity, |c| unsafe { V::near_column(c, near) })
+        quantity_columns(self, quantity, None, |c| unsafe { V::near_column(c, near) })
     }
 
     #[inline]
@@ -145,15 +191,70 @@ impl Source for Particles {
     fn size(&self, slot: usize) -> (f64, f64) {
         (self.radius[slot], self.mass[slot])
     }
+
+    const UNIFORM: bool = false;
+}
+
+impl Source for UniformSpheres<'_> {
+    #[inline]
+    fn slots(&self) -> usize {
+        self.particles.slots()
+    }
+
+    #[inline(always)]
+    unsafe fn columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, idx: &[u32; N]) -> [V; 4] {
+        let sizes = Some((self.radius, self.mass));
+        // SAFETY: as for `Particles`.
+        quantity_columns(self.particles, quantity, sizes, |c| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) })))
+    }
+
+    const NEAR_RUNS: bool = true;
+
+    #[inline(always)]
+    unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, near: Near) -> [V; 4] {
+        let sizes = Some((self.radius, self.mass));
+        // SAFETY: as for `Particles`.
+        quantity_columns(self.particles, quantity, sizes, |c| unsafe { V::near_column(c, near) })
+    }
+
+    #[inline]
+    fn material(&self, slot: usize) -> u16 {
+        self.particles.material[slot]
+    }
+
+    /// The one radius and mass (every slot's, by [`UniformSpheres::of`]); panics unless
+    /// `slot < self.slots()`, as the other sources.
+    #[inline]
+    fn size(&self, slot: usize) -> (f64, f64) {
+        assert!(slot < self.slots(), "slot {slot} of {} spheres", self.slots());
+        (self.radius, self.mass)
+    }
+
+    const UNIFORM: bool = true;
 }
 
 /// The four columns of `quantity` ([`Quantity`]: the last is zero for the spin), each read
-/// by `column` from the particle column it comes from.
+/// by `column` from the particle column it comes from; with `sizes = Some((R, m))` (every
+/// particle's radius and mass) the radii and masses are `R` and `m` splatted instead of read.
 #[inline(always)]
-fn quantity_columns<const N: usize, V: Lanes<N>>(p: &Particles, quantity: Quantity, column: impl Fn(&[f64]) -> V) -> [V; 4] {
+fn quantity_columns<const N: usize, V: Lanes<N>>(p: &Particles, quantity: Quantity, sizes: Option<(f64, f64)>, column: impl Fn(&[f64]) -> V) -> [V; 4] {
+    // Plain matches, no closures or `Option` combinators: what is not inlined into the
+    // contact stage's AVX-512 copy is compiled without AVX-512, its lane operations calls.
     match quantity {
-        Quantity::Position => [column(&p.x), column(&p.y), column(&p.z), column(&p.radius)],
-        Quantity::Velocity => [column(&p.vx), column(&p.vy), column(&p.vz), column(&p.mass)],
+        Quantity::Position => {
+            let radius = match sizes {
+                Some((radius, _)) => V::splat(radius),
+                None => column(&p.radius),
+            };
+            [column(&p.x), column(&p.y), column(&p.z), radius]
+        }
+        Quantity::Velocity => {
+            let mass = match sizes {
+                Some((_, mass)) => V::splat(mass),
+                None => column(&p.mass),
+            };
+            [column(&p.vx), column(&p.vy), column(&p.vz), mass]
+        }
         Quantity::Spin => [column(&p.wx), column(&p.wy), column(&p.wz), V::splat(0.0)],
     }
 }
