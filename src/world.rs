@@ -1189,10 +1189,8 @@ impl World {
             // Spheres of one size are read with their radius and mass splatted (the same
             // values, two columns fewer to gather: README, "Uniform spheres"); the check is one
             // pass over two columns per step, where the kernel runs once per block.
-            let spheres = match self.uniform_spheres && simd_kernel {
-                true => simd::UniformSpheres::of(p).map_or(simd::Spheres::Columns(p), simd::Spheres::Uniform),
-                false => simd::Spheres::Columns(p),
-            };
+            let uniform = if self.uniform_spheres && simd_kernel { simd::UniformSpheres::of(p) } else { None };
+            let spheres = uniform.map_or(simd::Spheres::Columns(p), simd::Spheres::Uniform);
             let stage = |t: usize| {
                 let clock = Instant::now();
                 let (mine, a) = if simd_kernel {

@@ -48,11 +48,6 @@ impl<'a> UniformSpheres<'a> {
         let all = |c: &[f64], v: f64| c.iter().fold(true, |same, x| same & (x.to_bits() == v.to_bits()));
         (all(&p.radius, radius) && all(&p.mass, mass)).then_some(UniformSpheres { particles: p, radius, mass })
     }
-
-    /// The one radius and mass.
-    pub fn size(&self) -> (f64, f64) {
-        (self.radius, self.mass)
-    }
 }
 
 impl<'a> From<UniformSpheres<'a>> for Spheres<'a> {
@@ -166,9 +161,8 @@ impl Source for Particles {
 
     #[inline(always)]
     unsafe fn columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, idx: &[u32; N]) -> [V; 4] {
-        // SAFETY: `idx[l] < self.slots()`, which no column used here is shorter than (the
-        // caller's guarantee).
-        quantity_columns(self, quantity, None, |c| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) })))
+        // SAFETY: the caller's guarantee.
+        unsafe { lane_columns(self, quantity, None, idx) }
     }
 
     /// A run is one load per column instead of one per lane (and per cache line the lanes
@@ -177,9 +171,8 @@ impl Source for Particles {
 
     #[inline(always)]
     unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, near: Near) -> [V; 4] {
-        // SAFETY: the run ends within `self.slots()`, which no column used here is shorter
-        // than (the caller's guarantee).
-        quantity_columns(self, quantity, None, |c| unsafe { V::near_column(c, near) })
+        // SAFETY: the caller's guarantee.
+        unsafe { run_columns(self, quantity, None, near) }
     }
 
     #[inline]
@@ -203,18 +196,16 @@ impl Source for UniformSpheres<'_> {
 
     #[inline(always)]
     unsafe fn columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, idx: &[u32; N]) -> [V; 4] {
-        let sizes = Some((self.radius, self.mass));
-        // SAFETY: as for `Particles`.
-        quantity_columns(self.particles, quantity, sizes, |c| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) })))
+        // SAFETY: `self.slots()` is the particles' (the caller's guarantee).
+        unsafe { lane_columns(self.particles, quantity, Some((self.radius, self.mass)), idx) }
     }
 
     const NEAR_RUNS: bool = true;
 
     #[inline(always)]
     unsafe fn near_columns<const N: usize, V: Lanes<N>>(&self, quantity: Quantity, near: Near) -> [V; 4] {
-        let sizes = Some((self.radius, self.mass));
-        // SAFETY: as for `Particles`.
-        quantity_columns(self.particles, quantity, sizes, |c| unsafe { V::near_column(c, near) })
+        // SAFETY: `self.slots()` is the particles' (the caller's guarantee).
+        unsafe { run_columns(self.particles, quantity, Some((self.radius, self.mass)), near) }
     }
 
     #[inline]
@@ -231,6 +222,27 @@ impl Source for UniformSpheres<'_> {
     }
 
     const UNIFORM: bool = true;
+}
+
+/// [`quantity_columns`] of the slots `idx[l]`, lane by lane.
+///
+/// # Safety
+/// Every `idx[l] < p.slots()`.
+#[inline(always)]
+unsafe fn lane_columns<const N: usize, V: Lanes<N>>(p: &Particles, quantity: Quantity, sizes: Option<(f64, f64)>, idx: &[u32; N]) -> [V; 4] {
+    // SAFETY: no column read here is shorter than `p.slots()` (the caller's guarantee).
+    quantity_columns(p, quantity, sizes, |c| V::from_array(per_lane(|l| unsafe { *c.get_unchecked(idx[l] as usize) })))
+}
+
+/// [`quantity_columns`] of the slots of the run `near`, one load per column.
+///
+/// # Safety
+/// `near` came from [`Lanes::near`] of some slots for at most `p.slots()`.
+#[inline(always)]
+unsafe fn run_columns<const N: usize, V: Lanes<N>>(p: &Particles, quantity: Quantity, sizes: Option<(f64, f64)>, near: Near) -> [V; 4] {
+    // SAFETY: the run ends within `p.slots()`, which no column read here is shorter than
+    // (the caller's guarantee).
+    quantity_columns(p, quantity, sizes, |c| unsafe { V::near_column(c, near) })
 }
 
 /// The four columns of `quantity` ([`Quantity`]: the last is zero for the spin), each read
