@@ -53,10 +53,7 @@ impl SumScratch {
 trait SumLines {
     /// The sums of slot `s` so far (zero if none), after which its line counts as holding
     /// its sums: the caller stores them back.
-    ///
-    /// # Safety
-    /// `s < lines.len()`, and `lines` is the range's (as long as the bits or frontier are for).
-    unsafe fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine;
+    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine;
 
     /// Every slot's force and torque (`R` times the lever) into the columns: its line's sums
     /// where it holds them, else `+0` and `0 R` (the reference's for a slot no contact added to).
@@ -77,11 +74,10 @@ struct Marked<'a> {
 
 impl SumLines for Marked<'_> {
     #[inline(always)]
-    unsafe fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
+    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
         let zero = SumLine::default();
-        // SAFETY: `s < lines.len()` (the caller's guarantee), and there is a word per 64
-        // lines.
-        let (word, line) = unsafe { (self.touched.get_unchecked_mut(s >> 6), lines.get_unchecked(s) as *const SumLine) };
+        let word = &mut self.touched[s >> 6];
+        let line: *const SumLine = &lines[s];
         let source = if *word >> (s & 63) & 1 != 0 { line } else { &zero };
         *word |= 1u64 << (s & 63);
         // SAFETY: `source` is one of two valid references just taken.
@@ -121,16 +117,12 @@ struct Frontier {
 
 impl SumLines for Frontier {
     #[inline(always)]
-    unsafe fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
-        // SAFETY: every slot written or read is at most `s < lines.len()` (the caller's
-        // guarantee).
-        unsafe {
-            while self.ready <= s {
-                *lines.get_unchecked_mut(self.ready) = SumLine::default();
-                self.ready += 1;
-            }
-            *lines.get_unchecked(s)
+    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
+        while self.ready <= s {
+            lines[self.ready] = SumLine::default();
+            self.ready += 1;
         }
+        lines[s]
     }
 
     fn write_out(self, lines: &[SumLine], sums: ForceSums<'_>, radius: &[f64]) {
@@ -164,16 +156,10 @@ fn write_zeros(sums: &mut ForceSums<'_>, radius: &[f64]) {
 }
 
 /// Subtracts `force` from and adds `lever` to the sums of slot `s` (a pair's second sphere).
-///
-/// # Safety
-/// As for [`SumLines::take`].
 #[inline(always)]
-unsafe fn add_to_second(lines: &mut [SumLine], known: &mut impl SumLines, s: usize, force: f64x4, lever: f64x4) {
-    // SAFETY: the caller's guarantee.
-    unsafe {
-        let line = known.take(lines, s);
-        *lines.get_unchecked_mut(s) = SumLine { force: line.force - force, lever: line.lever + lever };
-    }
+fn add_to_second(lines: &mut [SumLine], known: &mut impl SumLines, s: usize, force: f64x4, lever: f64x4) {
+    let line = known.take(lines, s);
+    lines[s] = SumLine { force: line.force - force, lever: line.lever + lever };
 }
 
 /// [`crate::reference::scatter_pairs`] with the sums kept in `scratch`:
@@ -216,22 +202,19 @@ pub const FRONTIER_SLOTS: usize = 4;
 #[inline(always)]
 fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pair_j: &[u32], f: &PairForces, own: usize, lines: &mut [SumLine], mut known: impl SumLines) {
     let len = lines.len();
+    let hi = lo + len;
     let n = pair_i.len();
     let (pair_j, in_contact) = (&pair_j[..n], &f.in_contact[..n]);
     let (fx, fy, fz, cx, cy, cz) = (&f.fx[..n], &f.fy[..n], &f.fz[..n], &f.cx[..n], &f.cy[..n], &f.cz[..n]);
     let force = |k: usize| f64x4::from([fx[k], fy[k], fz[k], 0.0]);
     let lever = |k: usize| f64x4::from([cx[k], cy[k], cz[k], 0.0]);
-    // A slot `x` is the range's line `x − lo` if `(x − lo) mod 2⁶⁴ < len` (that is,
-    // `lo ≤ x < lo + len`): one comparison, and the lines are then read and written without
-    // a bounds check of their own (README, "One comparison per slot in the accumulation").
-    let line_of = |x: u32| Some((x as usize).wrapping_sub(lo)).filter(|&s| s < len);
     // Pairs whose first slot lies below the range: only their second sphere can be ours.
     for k in 0..own.min(n) {
-        let Some(j) = line_of(pair_j[k]) else { continue };
-        if in_contact[k] {
-            // SAFETY: `j < len`.
-            unsafe { add_to_second(lines, &mut known, j, force(k), lever(k)) };
+        let j = pair_j[k] as usize;
+        if j < lo || j >= hi || !in_contact[k] {
+            continue;
         }
+        add_to_second(lines, &mut known, j - lo, force(k), lever(k));
     }
     // The sums of the first slot of the latest contact are held in registers while the
     // contacts of that slot follow one another (a sorted list gives each first slot one
@@ -241,33 +224,34 @@ fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pai
     const NONE: usize = usize::MAX;
     let (mut held, mut held_force, mut held_lever) = (NONE, f64x4::splat(0.0), f64x4::splat(0.0));
     for k in own..n {
-        // Past the range (or, against the sorting `own` stands for, below it): done.
-        let Some(i) = line_of(pair_i[k]) else { break };
+        let i = pair_i[k] as usize;
+        if i >= hi {
+            break;
+        }
         if !in_contact[k] {
             continue;
         }
-        if i != held {
+        if i - lo != held {
             // A new first slot: its line into registers (the last one's back first).
             if held != NONE {
                 lines[held] = SumLine { force: held_force, lever: held_lever };
             }
-            held = i;
-            // SAFETY: `i < len`.
-            let line = unsafe { known.take(lines, held) };
+            held = i - lo;
+            let line = known.take(lines, held);
             (held_force, held_lever) = (line.force, line.lever);
         }
         let (fk, ck) = (force(k), lever(k));
         held_force += fk;
         // Both spheres turn with the same lever `c = −n × F_t` (n and F_t both flip).
         held_lever += ck;
-        if let Some(j) = line_of(pair_j[k]) {
-            if j == held {
+        let j = pair_j[k] as usize;
+        if j < hi {
+            if j - lo == held {
                 // A pair of a slot with itself: the reference subtracts from the same sums.
                 held_force -= fk;
                 held_lever += ck;
             } else {
-                // SAFETY: `j < len`.
-                unsafe { add_to_second(lines, &mut known, j, fk, ck) };
+                add_to_second(lines, &mut known, j - lo, fk, ck);
             }
         }
     }
