@@ -53,7 +53,10 @@ impl SumScratch {
 trait SumLines {
     /// The sums of slot `s` so far (zero if none), after which its line counts as holding
     /// its sums: the caller stores them back.
-    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine;
+    ///
+    /// # Safety
+    /// `s < lines.len()`, with `lines` the range's lines (those the bits or frontier are for).
+    unsafe fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine;
 
     /// Every slot's force and torque (`R` times the lever) into the columns: its line's sums
     /// where it holds them, else `+0` and `0 R` (the reference's for a slot no contact added to).
@@ -74,10 +77,10 @@ struct Marked<'a> {
 
 impl SumLines for Marked<'_> {
     #[inline(always)]
-    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
+    unsafe fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
         let zero = SumLine::default();
-        let word = &mut self.touched[s >> 6];
-        let line: *const SumLine = &lines[s];
+        // SAFETY: `s < lines.len()` (the caller's condition), and there is a bit per line.
+        let (word, line) = unsafe { (self.touched.get_unchecked_mut(s >> 6), lines.get_unchecked(s) as *const SumLine) };
         let source = if *word >> (s & 63) & 1 != 0 { line } else { &zero };
         *word |= 1u64 << (s & 63);
         // SAFETY: `source` is one of two valid references just taken.
@@ -117,12 +120,16 @@ struct Frontier {
 
 impl SumLines for Frontier {
     #[inline(always)]
-    fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
-        while self.ready <= s {
-            lines[self.ready] = SumLine::default();
-            self.ready += 1;
+    unsafe fn take(&mut self, lines: &mut [SumLine], s: usize) -> SumLine {
+        // SAFETY: every line written or read is at most `s < lines.len()` (the caller's
+        // condition).
+        unsafe {
+            while self.ready <= s {
+                *lines.get_unchecked_mut(self.ready) = SumLine::default();
+                self.ready += 1;
+            }
+            *lines.get_unchecked(s)
         }
-        lines[s]
     }
 
     fn write_out(self, lines: &[SumLine], sums: ForceSums<'_>, radius: &[f64]) {
@@ -156,10 +163,16 @@ fn write_zeros(sums: &mut ForceSums<'_>, radius: &[f64]) {
 }
 
 /// Subtracts `force` from and adds `lever` to the sums of slot `s` (a pair's second sphere).
+///
+/// # Safety
+/// As for [`SumLines::take`]: `s < lines.len()`.
 #[inline(always)]
-fn add_to_second(lines: &mut [SumLine], known: &mut impl SumLines, s: usize, force: f64x4, lever: f64x4) {
-    let line = known.take(lines, s);
-    lines[s] = SumLine { force: line.force - force, lever: line.lever + lever };
+unsafe fn add_to_second(lines: &mut [SumLine], known: &mut impl SumLines, s: usize, force: f64x4, lever: f64x4) {
+    // SAFETY: the caller's condition.
+    unsafe {
+        let line = known.take(lines, s);
+        *lines.get_unchecked_mut(s) = SumLine { force: line.force - force, lever: line.lever + lever };
+    }
 }
 
 /// [`crate::reference::scatter_pairs`] with the sums kept in `scratch`:
@@ -214,7 +227,8 @@ fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pai
         if j < lo || j >= hi || !in_contact[k] {
             continue;
         }
-        add_to_second(lines, &mut known, j - lo, force(k), lever(k));
+        // SAFETY: `lo ≤ j < hi = lo + len`.
+        unsafe { add_to_second(lines, &mut known, j - lo, force(k), lever(k)) };
     }
     // The sums of the first slot of the latest contact are held in registers while the
     // contacts of that slot follow one another (a sorted list gives each first slot one
@@ -237,7 +251,11 @@ fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pai
                 lines[held] = SumLine { force: held_force, lever: held_lever };
             }
             held = i - lo;
-            let line = known.take(lines, held);
+            // Once per first slot, and what makes the unchecked reads and writes of `held`'s
+            // line below sound whatever the input (`i < hi` was tested above).
+            assert!(i >= lo, "pair {k}: its first slot {i} lies below the range from {lo}, though `own` ({own}) must be the first pair with a first slot in it");
+            // SAFETY: `lo ≤ i < hi`.
+            let line = unsafe { known.take(lines, held) };
             (held_force, held_lever) = (line.force, line.lever);
         }
         let (fk, ck) = (force(k), lever(k));
@@ -246,12 +264,17 @@ fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pai
         held_lever += ck;
         let j = pair_j[k] as usize;
         if j < hi {
-            if j - lo == held {
+            let s = j.wrapping_sub(lo);
+            if s == held {
                 // A pair of a slot with itself: the reference subtracts from the same sums.
                 held_force -= fk;
                 held_lever += ck;
             } else {
-                add_to_second(lines, &mut known, j - lo, fk, ck);
+                // `j ≥ lo` by the contract `first < second`; tested, so that input against
+                // it panics (as the reference's indexing does) instead of writing elsewhere.
+                assert!(s < len, "pair {k}: its second slot {j} lies below the range from {lo} (the list must have first < second)");
+                // SAFETY: `lo ≤ j < hi`.
+                unsafe { add_to_second(lines, &mut known, s, fk, ck) };
             }
         }
     }
