@@ -397,4 +397,40 @@ mod tests {
             both_forms_are_the_reference(&radius, &first, &second, &f, &cuts, &mut scratch);
         }
     }
+    /// One pair in contact over the range `2..5`, with `own = 0`, through either form.
+    fn sum_one_pair(first: u32, second: u32, form: usize) {
+        let mut f = PairForces::default();
+        f.resize(1);
+        f.in_contact[0] = true;
+        let (mut columns, radius) = ([[0.0; 3]; 6], [1e-3; 3]);
+        let [fx, fy, fz, tx, ty, tz] = &mut columns;
+        let sums = ForceSums { fx, fy, fz, tx, ty, tz };
+        let mut scratch = SumScratch::default();
+        let (lines, touched) = scratch.parts(3);
+        match form {
+            0 => sum_lines(2, sums, &radius, &[first], &[second], &f, 0, lines, Frontier { ready: 0 }),
+            _ => sum_lines(2, sums, &radius, &[first], &[second], &f, 0, lines, Marked { touched }),
+        }
+    }
+
+    /// The lines are written unchecked; a list against the contract (a second slot below the
+    /// range after `own`) must panic, as the reference's indexing does, not write elsewhere.
+    #[test]
+    #[should_panic(expected = "lies below the range")]
+    fn a_second_slot_below_the_range_panics_with_the_frontier() {
+        sum_one_pair(3, 1, 0);
+    }
+
+    #[test]
+    #[should_panic(expected = "lies below the range")]
+    fn a_second_slot_below_the_range_panics_with_marks() {
+        sum_one_pair(3, 1, 1);
+    }
+
+    /// And so must a first slot below the range from `own` on (`own` not the partition point).
+    #[test]
+    #[should_panic]
+    fn a_first_slot_below_the_range_from_own_panics() {
+        sum_one_pair(0, 4, 0);
+    }
 }
