@@ -138,6 +138,7 @@ const LEMMAS: &[Lemma] = &[
     written("lanes_padding", Status::Proved),
     written("lanes_zero_sum", Status::Proved),
     generated("accumulation_range_order", Status::Proved, accumulation_range_order),
+    written("accumulation_slot_test", Status::Proved),
     written("newton_sum_step", Status::Proved),
     written("newton_sum_m4", Status::Proved),
     generated("newton_total_csr", Status::Proved, newton_total_csr),
@@ -302,20 +303,30 @@ fn lane_masking_lemmas() {
 }
 
 /// The accumulation lemmas take their loop conditions from the reference's
-/// `scatter_pairs_range`; the SIMD path's one-line-per-slot form
-/// (`kernels/src/simd/accumulate.rs`) must have the same loops with the same conditions.
+/// `scatter_pairs_range`. The SIMD path's one-line-per-slot form
+/// (`kernels/src/simd/accumulate.rs`) has the same loops, with one comparison in place of
+/// each of the reference's slot tests: `proofs/accumulation_slot_test.smt2` proves that it
+/// decides as the reference's three conditions (the ones checked here) do.
 #[test]
 fn accumulation_order_lemmas() {
-    let [skip, stop, second] = scatter_conditions().map(|(code, _)| code);
+    let conditions = scatter_conditions().map(|(code, _)| code);
+    assert_eq!(
+        conditions.each_ref().map(String::as_str),
+        ["j < lo || j >= hi", "i >= hi", "j < hi"],
+        "reference.rs scatter_pairs_range changed its slot tests: review proofs/accumulation_slot_test.smt2 \
+         (which states the reference's tests) against them, then update them here"
+    );
     for statement in [
-        "for k in 0..own.min(n) {".to_string(),
-        format!("if {skip} || !in_contact[k] {{"),
-        "for k in own..n {".to_string(),
-        format!("if {stop} {{"),
-        "if !in_contact[k] {".to_string(),
-        format!("if {second} {{"),
+        "let line_of = |x: u32| Some((x as usize).wrapping_sub(lo)).filter(|&s| s < len);",
+        "for k in 0..own.min(n) {",
+        "let Some(j) = line_of(pair_j[k]) else { continue };",
+        "if in_contact[k] {",
+        "for k in own..n {",
+        "let Some(i) = line_of(pair_i[k]) else { break };",
+        "if !in_contact[k] {",
+        "if let Some(j) = line_of(pair_j[k]) {",
     ] {
-        code_has(ACCUMULATE_RS, "simd/accumulate.rs", &statement, "accumulation_*");
+        code_has(ACCUMULATE_RS, "simd/accumulate.rs", statement, "accumulation_*");
     }
     check_group("accumulation_");
 }
@@ -337,6 +348,8 @@ fn false_lemmas_are_not_proved() {
         ("accumulation_range_without_incoming", accumulation_lemma(false)),
         // A stored horizon stepped the wrong way in its bits (up for a positive f32).
         ("horizon_stored_wrong_step", stored_wrong_step()),
+        // The one-comparison slot test of a range whose end `lo + len` wraps.
+        ("accumulation_slot_test_wrapping_range", slot_test_wrapping_range()),
     ];
     for (name, text) in cases {
         let a = z3(name, &text);
@@ -352,6 +365,14 @@ fn stored_wrong_step() -> String {
     let right = "(ite positive (bvsub b #x00000001) (bvadd b #x00000001))";
     assert!(first.contains(right), "proofs/horizon_stored.smt2 no longer steps the horizon by `{right}`");
     first.replace(right, "(ite positive (bvadd b #x00000001) (bvsub b #x00000001))")
+}
+
+/// `proofs/accumulation_slot_test.smt2` without its assumption that `lo + len` does not wrap.
+fn slot_test_wrapping_range() -> String {
+    let text = read(&proofs_dir().join("accumulation_slot_test.smt2"));
+    let assumption = "(assert (bvule lo hi))\n";
+    assert!(text.contains(assumption), "proofs/accumulation_slot_test.smt2 no longer assumes `{assumption}`");
+    text.replace(assumption, "")
 }
 
 /// The committed copies of the generated lemmas are what the code generates now.
