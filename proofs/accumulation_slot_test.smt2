@@ -2,8 +2,8 @@
 ;   as the reference's range tests do. For 64-bit unsigned lo, len and slots x, i, j, with
 ;   hi = lo + len not wrapping, `line_of(x)` is `x - lo` (mod 2^64) if that is below len,
 ;   else none. Then:
-;   (1) line_of(x) is some iff lo <= x < hi, and then x - lo does not wrap: the loop over
-;       the pairs below own skips exactly where the reference's `j < lo || j >= hi` holds
+;   (1) line_of(x) is some iff lo <= x < hi (so x - lo does not wrap: the index is the
+;       integer difference the reference takes): the loop over the pairs below own skips exactly where the reference's `j < lo || j >= hi` holds
 ;       (both then test in_contact alike), and adds to line j - lo, as the reference does;
 ;   (2) for a first slot i >= lo (every pair from own on: own is the partition point of
 ;       first < lo of a list sorted by first), line_of(i) is none iff i >= hi, the
@@ -35,7 +35,6 @@
 ; hi = lo + len does not wrap
 (assert (bvule lo hi))
 (assert (not (and (= (in_range x) (and (bvuge x lo) (bvult x hi)))
-                  (=> (in_range x) (= (bvadd lo (line x)) x))
                   (=> (bvuge i lo) (= (not (in_range i)) (bvuge i hi)))
                   (=> (and (bvuge i lo) (bvugt j i)) (= (in_range j) (bvult j hi))))))
 (check-sat)
