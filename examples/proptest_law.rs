@@ -6,12 +6,13 @@
 //! damping formula it was not built for — the toolkit shows the shrunk counterexample. It
 //! exits non-zero if a verdict differs from that.
 
-use granula::kernels::hertz_mindlin::{ContactForce, ContactKinematics};
+use granula::kernels::contact::{ContactForce, ContactKinematics, ContactModel};
 use granula::kernels::vec3::{add, dot, norm, scale, sub, Vec3};
-use granula::testing::{check_coulomb_limit, check_no_energy_gain, check_restitution, impact_setups, ContactLaw, ImpactSetup};
+use granula::testing::{check_coulomb_limit, check_no_energy_gain, check_restitution, impact_setups, ImpactSetup};
 
 /// `F_n = k δ − c v_n` (never attractive) with `c` from the linear-oscillator damping ratio of
 /// e; `F_t = −k_t ξ`, capped at μ F_n with the spring reset to the cap.
+#[derive(Clone, Copy, Debug)]
 struct LinearSpringDashpot {
     stiffness: f64,
     mass: f64,
@@ -26,7 +27,9 @@ impl LinearSpringDashpot {
     }
 }
 
-impl ContactLaw for LinearSpringDashpot {
+impl ContactModel for LinearSpringDashpot {
+    type History = Vec3;
+
     fn force(&self, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce {
         let ln_e = self.restitution.ln();
         let zeta = -ln_e / (std::f64::consts::PI * std::f64::consts::PI + ln_e * ln_e).sqrt();
@@ -46,11 +49,17 @@ impl ContactLaw for LinearSpringDashpot {
             force: add(scale(c.normal, f_n), f_t),
             tangential: f_t,
             normal: f_n,
-            normal_energy: 0.5 * self.stiffness * c.overlap * c.overlap,
-            spring_energy: 0.5 * k_t * dot(*spring, *spring),
+            normal_energy: self.elastic_energy(c.radius, c.overlap, spring).0,
+            spring_energy: self.elastic_energy(c.radius, c.overlap, spring).1,
             tangential_damping_loss: 0.0,
             sliding: norm(f_t) >= limit,
         }
+    }
+    fn elastic_energy(&self, _radius: f64, overlap: f64, spring: &Vec3) -> (f64, f64) {
+        (0.5 * self.stiffness * overlap * overlap, 0.5 * 0.5 * self.stiffness * dot(*spring, *spring))
+    }
+    fn elastic_normal_force(&self, _radius: f64, overlap: f64) -> f64 {
+        self.stiffness * overlap
     }
     fn friction(&self) -> Option<f64> {
         Some(self.friction)

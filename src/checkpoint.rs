@@ -8,7 +8,7 @@
 //! (u64); little-endian. The payload is the granula version that wrote it (a checkpoint of
 //! another version is refused: it may step differently), a job section (a length-prefixed block: empty for a
 //! bare world, the scene and the outputs' bookkeeping of a `granula run` or `granula impact`
-//! job, see [`crate::job`]) and then the world's state (`World::encode_state`): particle
+//! job, see [`crate::job`]) and then the world's state (`world_state::encode`): particle
 //! columns in storage (Morton) order, time and step, the contact list with its keys and
 //! tangential springs, the wall contacts and their springs, horizons, travels, frame
 //! velocities and the steps since the build, the list counters, the energy ledger and
@@ -24,6 +24,8 @@ use std::path::{Path, PathBuf};
 
 use crate::scene::Scene;
 use crate::world::{World, WorldOptions};
+
+mod world_state;
 
 /// Format version; a checkpoint of another version is refused. Version 2 added the job
 /// section, version 3 the particles' frame velocities and the steps since the list build
@@ -250,7 +252,7 @@ pub fn to_bytes(world: &World, scene: &Scene) -> Vec<u8> {
 /// The checkpoint of `world` (built from `scene`) with the job section `job`.
 pub fn to_bytes_with(world: &World, scene: &Scene, job: &[u8]) -> Vec<u8> {
     let mut state = Encoder::default();
-    world.encode_state(&mut state);
+    world_state::encode(world, &mut state);
     seal(scene_fingerprint(scene), job, &state.0)
 }
 
@@ -331,7 +333,7 @@ impl Opened<'_> {
         }
         let mut world = World::with_options(scene, options);
         let mut d = Decoder::new(self.state);
-        world.decode_state(&mut d).map_err(invalid)?;
+        world_state::decode(&mut world, &mut d).map_err(invalid)?;
         if !d.finished() {
             return Err(invalid("bytes left after the state: not a checkpoint of this granula".into()));
         }

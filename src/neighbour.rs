@@ -16,6 +16,8 @@
 //!   list and the every-step search.
 
 use granula_kernels::particles::Particles;
+use granula_kernels::reference::WallBody;
+use granula_kernels::walls::WallShape;
 use granula_kernels::vec3::Vec3;
 
 use crate::scene::{Scene, SceneError, MAX_INITIAL_OVERLAP};
@@ -381,6 +383,34 @@ impl ContactList {
             self.springs.push(xi);
         }
     }
+}
+
+/// The particle–wall candidates: every (particle, wall) whose surface is closer to the
+/// particle's centre than its radius plus `margin`, in the next columns of `list` ordered by
+/// (particle id, wall) (`order` is scratch), then committed with their springs carried
+/// over by key. The same skin as the pairs': a candidate not listed cannot touch before the
+/// particle has moved `margin` (the distance to a fixed set is 1-Lipschitz).
+pub fn find_wall_candidates(p: &Particles, walls: &[WallBody], margin: f64, order: &mut Vec<(u64, u32, u32)>, list: &mut ContactList) {
+    order.clear();
+    for (w, wall) in walls.iter().enumerate() {
+        for k in 0..p.len() {
+            if let Some(sp) = wall.shape.surface(p.position(k)) {
+                if sp.overlap(p.radius[k] + margin) > 0.0 {
+                    order.push((contact_key(p.id[k], w as u32), k as u32, w as u32));
+                }
+            }
+        }
+    }
+    order.sort_unstable_by_key(|&(key, _, _)| key);
+    list.next_first.clear();
+    list.next_second.clear();
+    list.next_keys.clear();
+    for &(key, k, w) in order.iter() {
+        list.next_keys.push(key);
+        list.next_first.push(k);
+        list.next_second.push(w);
+    }
+    list.commit();
 }
 
 /// For each particle slot, its pair-list entries in ascending order of partner slot:

@@ -1,5 +1,6 @@
 //! A toolkit for property-testing contact laws (feature `testing`, on by default): a
-//! [`ContactLaw`] trait, granula's law behind it ([`HertzMindlinLaw`]), a sphere–plane impact
+//! [`ContactModel`] trait of `granula_kernels::contact`, granula's Hertz–Mindlin law behind it
+//! ([`steel_law`]), a sphere–plane impact
 //! integrated with velocity Verlet exactly as the world does it ([`plane_impact`]), proptest
 //! strategies of impacts ([`impact_setups`]) and invariant checkers that run a law over those
 //! strategies and return the shrunk counterexample when an invariant fails
@@ -8,11 +9,12 @@
 //! checkers applied after every step ([`check_momentum`], [`check_energy`],
 //! [`check_scene_coulomb`]), which take any strategy of scenes, e.g. the user's own.
 //!
-//! A user tests their own law by implementing [`ContactLaw`]:
+//! A user tests their own law by implementing [`ContactModel`] (see its documentation for a
+//! model of one's own):
 //!
 //! ```
-//! use granula::testing::{check_no_energy_gain, impact_setups, HertzMindlinLaw};
-//! let result = check_no_energy_gain(&impact_setups(0.5..=1.0, 0.0..=1.0), 32, 1e-3, |s| HertzMindlinLaw::steel(s.restitution, s.friction));
+//! use granula::testing::{check_no_energy_gain, impact_setups, steel_law};
+//! let result = check_no_energy_gain(&impact_setups(0.5..=1.0, 0.0..=1.0), 32, 1e-3, |s| steel_law(s.restitution, s.friction));
 //! assert!(result.is_ok(), "{result:?}");
 //! ```
 
@@ -22,41 +24,19 @@
 use std::ops::RangeInclusive;
 
 use granula_kernels::damping::DampingMode;
-use granula_kernels::hertz_mindlin::{hertz_mindlin, ContactForce, ContactKinematics, PairLaw};
+use granula_kernels::contact::ContactKinematics;
+use granula_kernels::contact::ContactModel;
+use granula_kernels::hertz_mindlin::PairLaw;
 use granula_kernels::material::{effective_youngs_modulus, sphere_inertia, sphere_mass};
 use granula_kernels::vec3::{add, cross, dot, norm, scale, sub, Vec3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestError, TestRunner};
 
-/// A contact law: the force on particle `i` for one step of length `dt`, updating the
-/// tangential spring (the signature of [`hertz_mindlin`]).
-pub trait ContactLaw {
-    /// Force on `i` for the contact `c`; `spring` is the law's history, zero at first touch.
-    fn force(&self, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce;
-    /// The Coulomb coefficient the law promises to respect (`|F_t| ≤ μ F_n`), if any.
-    fn friction(&self) -> Option<f64>;
-}
-
-/// granula's Hertz–Mindlin law with MODEL.md's constants.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HertzMindlinLaw(pub PairLaw);
-
-impl HertzMindlinLaw {
-    /// Steel on a steel plane (E = 200 GPa, ν = 0.3) with restitution `e` (exact damping) and
-    /// friction `mu`.
-    pub fn steel(e: f64, mu: f64) -> Self {
-        let steel = crate::scene::Material::steel();
-        HertzMindlinLaw(crate::world::material_pair_law(&steel, &steel, e, mu, DampingMode::Exact))
-    }
-}
-
-impl ContactLaw for HertzMindlinLaw {
-    fn force(&self, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce {
-        hertz_mindlin(&self.0, c, spring, dt)
-    }
-    fn friction(&self) -> Option<f64> {
-        Some(self.0.friction)
-    }
+/// granula's Hertz–Mindlin law for steel on a steel plane (E = 200 GPa, ν = 0.3) with
+/// restitution `e` (exact damping) and friction `mu`.
+pub fn steel_law(e: f64, mu: f64) -> PairLaw {
+    let steel = crate::scene::Material::steel();
+    crate::world::material_pair_law(&steel, &steel, e, mu, DampingMode::Exact)
 }
 
 /// A sphere thrown onto the plane `z = 0` (normal +z).
@@ -109,7 +89,7 @@ pub struct ImpactOutcome {
 /// Integrates the impact of `setup` with `law` (velocity Verlet as [`crate::World::step`]:
 /// half kick, drift, force with the half-step velocities, half kick) at 200 steps per
 /// collision time at the impact speed, until the contact has ended.
-pub fn plane_impact(law: &dyn ContactLaw, setup: &ImpactSetup) -> ImpactOutcome {
+pub fn plane_impact<M: ContactModel>(law: &M, setup: &ImpactSetup) -> ImpactOutcome {
     let r = setup.radius;
     let m = sphere_mass(r, setup.density);
     let inertia = sphere_inertia(m, r);
@@ -125,7 +105,7 @@ pub fn plane_impact(law: &dyn ContactLaw, setup: &ImpactSetup) -> ImpactOutcome 
     let kinetic = |v: Vec3, w: Vec3| 0.5 * m * dot(v, v) + 0.5 * inertia * dot(w, w);
     let kinetic_before = kinetic(v, w);
     let v_in = v[2];
-    let mut spring = [0.0; 3];
+    let mut history = M::History::default();
     let (mut f, mut torque) = ([0.0; 3], [0.0; 3]);
     let (mut touched, mut steps, mut coulomb_excess) = (false, 0u64, f64::NEG_INFINITY);
     let h = 0.5 * dt;
@@ -136,7 +116,7 @@ pub fn plane_impact(law: &dyn ContactLaw, setup: &ImpactSetup) -> ImpactOutcome 
         let overlap = r - x[2];
         if overlap > 0.0 {
             let c = ContactKinematics { normal: n, overlap, radius: r, mass: m, relative_velocity: sub(v, cross(scale(w, r), n)) };
-            let out = law.force(&c, &mut spring, dt);
+            let out = law.force(&c, &mut history, dt);
             f = out.force;
             torque = scale(cross(n, out.tangential), -r);
             if let Some(mu) = law.friction() {
@@ -147,7 +127,7 @@ pub fn plane_impact(law: &dyn ContactLaw, setup: &ImpactSetup) -> ImpactOutcome 
             touched = true;
             steps += 1;
         } else {
-            spring = [0.0; 3];
+            history = M::History::default();
             (f, torque) = ([0.0; 3], [0.0; 3]);
         }
         v = add(v, scale(f, h / m));
@@ -169,7 +149,7 @@ fn runner(cases: u32) -> TestRunner {
 
 /// Runs `check` on `cases` impacts drawn from `setups` with the law `law_for(setup)`;
 /// returns the shrunk failing case.
-fn check<L: ContactLaw>(
+fn check<L: ContactModel>(
     setups: &impl Strategy<Value = ImpactSetup>,
     cases: u32,
     law_for: impl Fn(&ImpactSetup) -> L,
@@ -184,7 +164,7 @@ fn check<L: ContactLaw>(
 
 /// The sphere never leaves with more kinetic energy than it came with, beyond `bound`
 /// relative (velocity Verlet's error over a contact at 200 steps is about 2.5e-4).
-pub fn check_no_energy_gain<L: ContactLaw>(
+pub fn check_no_energy_gain<L: ContactModel>(
     setups: &impl Strategy<Value = ImpactSetup>,
     cases: u32,
     bound: f64,
@@ -200,7 +180,7 @@ pub fn check_no_energy_gain<L: ContactLaw>(
 }
 
 /// `|F_t| ≤ μ F_n (1 + bound)` at every step of every contact.
-pub fn check_coulomb_limit<L: ContactLaw>(
+pub fn check_coulomb_limit<L: ContactModel>(
     setups: &impl Strategy<Value = ImpactSetup>,
     cases: u32,
     bound: f64,
@@ -211,7 +191,7 @@ pub fn check_coulomb_limit<L: ContactLaw>(
 
 /// The normal rebound of head-on-ish impacts matches the setup's restitution within
 /// `tolerance` relative.
-pub fn check_restitution<L: ContactLaw>(
+pub fn check_restitution<L: ContactModel>(
     setups: &impl Strategy<Value = ImpactSetup>,
     cases: u32,
     tolerance: f64,

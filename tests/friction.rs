@@ -25,7 +25,8 @@
 
 mod common;
 
-use granula::kernels::hertz_mindlin::{hertz_mindlin, ContactForce, ContactKinematics};
+use granula::kernels::contact::{ContactForce, ContactKinematics};
+use granula::kernels::hertz_mindlin::hertz_mindlin;
 use granula::kernels::material::{effective_youngs_modulus, sphere_inertia, sphere_mass};
 use granula::kernels::particles::{ParticleInit, Particles};
 use granula::kernels::reference::{pair_kinematics, wall_kinematics, WallBody};

@@ -303,7 +303,7 @@ proptest! {
         let neg = |v: [f64; 3]| [-v[0], -v[1], -v[2]];
         prop_assert_eq!(fij.force, neg(fji.force));
         prop_assert_eq!(sij, neg(sji));
-        let c = |k: &granula::kernels::hertz_mindlin::ContactKinematics, f: [f64; 3]| {
+        let c = |k: &granula::kernels::contact::ContactKinematics, f: [f64; 3]| {
             granula::kernels::vec3::cross(k.normal, f).map(|x| -x)
         };
         prop_assert_eq!(c(&kij, fij.tangential), c(&kji, fji.tangential));

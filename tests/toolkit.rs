@@ -3,10 +3,12 @@
 //! incidence) is caught with a shrunk counterexample, and the toolkit's sphere–plane
 //! integrator agrees with the world on the same impact.
 
-use granula::kernels::hertz_mindlin::{ContactForce, ContactKinematics};
+use granula::kernels::contact::{ContactForce, ContactKinematics};
 use granula::kernels::vec3::{add, dot, norm, scale, sub, Vec3};
 use granula::scene::{Material, WallKind};
-use granula::testing::{check_coulomb_limit, check_no_energy_gain, check_restitution, impact_setups, plane_impact, ContactLaw, HertzMindlinLaw, ImpactSetup};
+use granula::testing::{check_coulomb_limit, check_no_energy_gain, check_restitution, impact_setups, plane_impact, steel_law, ImpactSetup};
+use granula::kernels::contact::ContactModel;
+use granula::kernels::hertz_mindlin::PairLaw;
 use granula::{Scene, World};
 
 /// Cases per check.
@@ -14,7 +16,7 @@ const CASES: u32 = 64;
 
 #[test]
 fn granula_law_passes_the_checkers() {
-    let law = |s: &ImpactSetup| HertzMindlinLaw::steel(s.restitution, s.friction);
+    let law = |s: &ImpactSetup| steel_law(s.restitution, s.friction);
     check_no_energy_gain(&impact_setups(0.5..=1.0, 0.0..=1.0), CASES, 1e-3, law).expect("no energy gain");
     // The rounded cap is proved within 5.6e-16 relative (proofs/coulomb_cap_rounding*).
     check_coulomb_limit(&impact_setups(0.05..=1.0, 0.05..=1.0), CASES, 1e-15, law).expect("Coulomb limit");
@@ -25,9 +27,12 @@ fn granula_law_passes_the_checkers() {
 /// Hertz–Mindlin plus a push of 5 % of the normal force along the sliding velocity whenever
 /// the contact slides three times faster than it closes: an energy source at grazing
 /// incidence (or with fast spin).
-struct GrazingPush(HertzMindlinLaw);
+#[derive(Clone, Copy, Debug)]
+struct GrazingPush(PairLaw);
 
-impl ContactLaw for GrazingPush {
+impl ContactModel for GrazingPush {
+    type History = Vec3;
+
     fn force(&self, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce {
         let mut out = self.0.force(c, spring, dt);
         let v_n = dot(c.relative_velocity, c.normal);
@@ -39,6 +44,12 @@ impl ContactLaw for GrazingPush {
         }
         out
     }
+    fn elastic_energy(&self, radius: f64, overlap: f64, spring: &Vec3) -> (f64, f64) {
+        self.0.elastic_energy(radius, overlap, spring)
+    }
+    fn elastic_normal_force(&self, radius: f64, overlap: f64) -> f64 {
+        self.0.elastic_normal_force(radius, overlap)
+    }
     fn friction(&self) -> Option<f64> {
         None
     }
@@ -46,7 +57,7 @@ impl ContactLaw for GrazingPush {
 
 #[test]
 fn a_law_that_injects_energy_at_grazing_incidence_is_caught() {
-    let result = check_no_energy_gain(&impact_setups(0.5..=1.0, 0.0..=1.0), 256, 1e-3, |s| GrazingPush(HertzMindlinLaw::steel(s.restitution, s.friction)));
+    let result = check_no_energy_gain(&impact_setups(0.5..=1.0, 0.0..=1.0), 256, 1e-3, |s| GrazingPush(steel_law(s.restitution, s.friction)));
     let err = result.expect_err("the broken law must fail");
     let text = format!("{err}");
     assert!(text.contains("kinetic energy"), "{text}");
@@ -68,7 +79,7 @@ fn a_law_that_injects_energy_at_grazing_incidence_is_caught() {
 #[test]
 fn toolkit_impact_agrees_with_the_world() {
     let setup = ImpactSetup { speed: 3.0, incidence: 40f64.to_radians(), spin: [0.0, 500.0, 0.0], restitution: 0.7, friction: 0.3, radius: 1e-3, density: 7800.0 };
-    let toolkit = plane_impact(&HertzMindlinLaw::steel(0.7, 0.3), &setup);
+    let toolkit = plane_impact(&steel_law(0.7, 0.3), &setup);
     let mut scene = Scene::new(1.0, 1.0, vec![Material::new("steel", 200e9, 0.3, 7800.0, 0.7, 0.3)]);
     let (s, c) = setup.incidence.sin_cos();
     let id = scene.add_particle(0, 1e-3, [0.0; 3], [3.0 * s, 0.0, -3.0 * c]);

@@ -6,6 +6,7 @@
 //! [`hertz_mindlin`]; a wall differs only in its effective radius and mass (`R_j, m_j → ∞`),
 //! so a wall contact is exactly the limit of a sphere–sphere contact.
 
+use crate::contact::{ContactForce, ContactKinematics, ContactModel};
 use crate::vec3::{add, dot, norm2, scale, sub, Vec3};
 
 /// Constants of the law for one pair of materials (or a material and a wall), found once at
@@ -22,43 +23,6 @@ pub struct PairLaw {
     pub gamma_t: f64,
     /// Coulomb friction coefficient `μ`.
     pub friction: f64,
-}
-
-/// Geometry and kinematics of one contact, seen from particle `i`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactKinematics {
-    /// Unit normal `n`, from `j` (or the wall) towards `i`.
-    pub normal: Vec3,
-    /// Overlap `δ = R_i + R_j − d > 0`, m.
-    pub overlap: f64,
-    /// Effective radius `R*`, m (`R_i` for a wall).
-    pub radius: f64,
-    /// Effective mass `m*`, kg (`m_i` for a wall).
-    pub mass: f64,
-    /// Velocity of `i`'s contact point relative to `j`'s,
-    /// `v_rel = (v_i − v_j) − (R_i ω_i + R_j ω_j) × n`, m/s.
-    pub relative_velocity: Vec3,
-}
-
-/// What one contact does during one step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactForce {
-    /// Total contact force on `i`, `F_n n + F_t`, N (on `j` it is the opposite).
-    pub force: Vec3,
-    /// Tangential force `F_t` on `i`, N; the torques are `T_i = −R_i n × F_t`, `T_j = −R_j n × F_t`.
-    pub tangential: Vec3,
-    /// Normal force magnitude `F_n = max(k_n δ − c_n v_rel·n, 0) ≥ 0`, N.
-    pub normal: f64,
-    /// Hertz elastic energy of the normal spring, `2/5 k_n δ²`, J (an exact potential).
-    pub normal_energy: f64,
-    /// Energy of the tangential spring after the step, `½ k_t |ξ|²`, J.
-    pub spring_energy: f64,
-    /// Estimated loss of the tangential dashpot during the step, `c_t |v_t|² Δt` while the
-    /// contact sticks (0 while it slides: all tangential loss is then friction), J. Only
-    /// used to split the tangential dissipation between damping and friction.
-    pub tangential_damping_loss: f64,
-    /// Whether the Coulomb limit was active (the contact slid).
-    pub sliding: bool,
 }
 
 /// The Hertz stiffnesses `(k_n, k_t)` of a contact of effective radius `R*` (`radius`) and
@@ -108,15 +72,7 @@ pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt
     let (k_n, k_t) = stiffness(law, c.radius, c.overlap);
     if !(k_t > 0.0) {
         *spring = [0.0; 3];
-        return ContactForce {
-            force: [0.0; 3],
-            tangential: [0.0; 3],
-            normal: 0.0,
-            normal_energy: 0.0,
-            spring_energy: 0.0,
-            tangential_damping_loss: 0.0,
-            sliding: false,
-        };
+        return ContactForce::NONE;
     }
     let c_n = law.gamma_n * (k_n * c.mass).sqrt();
     let c_t = law.gamma_t * (k_t * c.mass).sqrt();
@@ -158,5 +114,31 @@ pub fn hertz_mindlin(law: &PairLaw, c: &ContactKinematics, spring: &mut Vec3, dt
         spring_energy,
         tangential_damping_loss: if sliding { 0.0 } else { c_t * norm2(v_t) * dt },
         sliding,
+    }
+}
+
+/// Hertz–Mindlin as a [`ContactModel`]: the history is the tangential spring `ξ`, the force
+/// [`hertz_mindlin`], the energies [`elastic_energy`] and the elastic normal force `k_n δ`.
+impl ContactModel for PairLaw {
+    type History = Vec3;
+
+    #[inline]
+    fn force(&self, c: &ContactKinematics, spring: &mut Vec3, dt: f64) -> ContactForce {
+        hertz_mindlin(self, c, spring, dt)
+    }
+
+    #[inline]
+    fn elastic_energy(&self, radius: f64, overlap: f64, spring: &Vec3) -> (f64, f64) {
+        elastic_energy(self, radius, overlap, *spring)
+    }
+
+    #[inline]
+    fn elastic_normal_force(&self, radius: f64, overlap: f64) -> f64 {
+        let (k_n, _) = stiffness(self, radius, overlap);
+        k_n * overlap
+    }
+
+    fn friction(&self) -> Option<f64> {
+        Some(self.friction)
     }
 }

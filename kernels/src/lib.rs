@@ -12,6 +12,7 @@
 // `partial_cmp` form clippy suggests would hide that.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod contact;
 pub mod damping;
 pub mod hertz_mindlin;
 pub mod horizon;
@@ -21,5 +22,6 @@ pub mod morton;
 pub mod particles;
 pub mod reference;
 pub mod simd;
+pub mod stage;
 pub mod vec3;
 pub mod walls;

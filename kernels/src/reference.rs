@@ -7,105 +7,11 @@
 //! the contacts were evaluated: [`pair_forces`] writes one force per pair into pair-ordered
 //! buffers, then [`accumulate_pairs`] sums them per particle in an order fixed by an index.
 
-use crate::hertz_mindlin::{elastic_energy, hertz_mindlin, stiffness, ContactForce, ContactKinematics, PairLaw};
+use crate::contact::{ContactKinematics, ContactModel};
 use crate::particles::Particles;
+pub use crate::stage::{ContactPower, ElasticEnergy, ForceSums, LawTable, PairForces, StageTally};
 use crate::vec3::{cross, neg, scale, sub, Vec3};
 use crate::walls::{Wall, WallShape};
-
-/// Pair constants for every (material, material) pair, symmetric, row-major.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LawTable {
-    /// Number of materials.
-    pub materials: usize,
-    /// `laws[a * materials + b]` for materials `a`, `b`; `laws[a*m+b] == laws[b*m+a]`.
-    pub laws: Vec<PairLaw>,
-}
-
-impl LawTable {
-    /// The law between materials `a` and `b`.
-    #[inline]
-    pub fn get(&self, a: u16, b: u16) -> &PairLaw {
-        &self.laws[a as usize * self.materials + b as usize]
-    }
-}
-
-/// Contact count and energy bookkeeping of one contact stage (sums of the
-/// [`ContactForce`] energy terms), J.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StageTally {
-    /// Candidates that were in contact (overlap > 0).
-    pub contacts: usize,
-    /// Hertz elastic energy of the normal springs.
-    pub normal_energy: f64,
-    /// Energy of the tangential springs after the step.
-    pub spring_energy: f64,
-    /// Estimated tangential dashpot loss (sticking contacts) during the step.
-    pub tangential_damping_loss: f64,
-}
-
-impl StageTally {
-    #[inline]
-    fn add(&mut self, f: &ContactForce) {
-        self.contacts += 1;
-        self.normal_energy += f.normal_energy;
-        self.spring_energy += f.spring_energy;
-        self.tangential_damping_loss += f.tangential_damping_loss;
-    }
-
-    /// The sum of two tallies.
-    pub fn plus(&self, o: &StageTally) -> StageTally {
-        StageTally {
-            contacts: self.contacts + o.contacts,
-            normal_energy: self.normal_energy + o.normal_energy,
-            spring_energy: self.spring_energy + o.spring_energy,
-            tangential_damping_loss: self.tangential_damping_loss + o.tangential_damping_loss,
-        }
-    }
-}
-
-/// Pair-ordered results of the contact kernel: whether each candidate touches, and for those
-/// that do the force on `i` and the torque lever `c = −n × F_t`, from which `T_i = R_i c`,
-/// `T_j = R_j c`. The force columns of a candidate not in contact are unspecified (a fast
-/// kernel need not write them); [`accumulate_pairs`] skips such candidates.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct PairForces {
-    /// Whether candidate `k` is in contact (overlap > 0).
-    pub in_contact: Vec<bool>,
-    /// Force on `i`, N (on `j` the opposite).
-    pub fx: Vec<f64>,
-    /// Force on `i`, N.
-    pub fy: Vec<f64>,
-    /// Force on `i`, N.
-    pub fz: Vec<f64>,
-    /// `−n × F_t`, N.
-    pub cx: Vec<f64>,
-    /// `−n × F_t`, N.
-    pub cy: Vec<f64>,
-    /// `−n × F_t`, N.
-    pub cz: Vec<f64>,
-}
-
-impl PairForces {
-    /// Resizes every column to `n` entries (no allocation once the capacity suffices).
-    pub fn resize(&mut self, n: usize) {
-        self.in_contact.resize(n, false);
-        for col in [&mut self.fx, &mut self.fy, &mut self.fz, &mut self.cx, &mut self.cy, &mut self.cz] {
-            col.resize(n, 0.0);
-        }
-    }
-
-    /// Stores the force and lever of candidate `k` and whether it is in contact.
-    #[inline]
-    pub fn set(&mut self, k: usize, in_contact: bool, f: Vec3, c: Vec3) {
-        self.in_contact[k] = in_contact;
-        self.fx[k] = f[0];
-        self.fy[k] = f[1];
-        self.fz[k] = f[2];
-        self.cx[k] = c[0];
-        self.cy[k] = c[1];
-        self.cz[k] = c[2];
-    }
-}
 
 /// Kinematics of the pair `(i, j)` if its spheres overlap (`δ > 0` and distinct centres).
 ///
@@ -154,12 +60,12 @@ fn effective(a: f64, b: f64) -> f64 {
 /// Contact forces of every candidate pair `(pair_i[k], pair_j[k])` into `out` (resized to
 /// the list), updating `springs[k]`. A pair that does not overlap gets zero force and a zero
 /// spring (its contact has ended).
-pub fn pair_forces(
+pub fn pair_forces<M: ContactModel>(
     p: &Particles,
     pair_i: &[u32],
     pair_j: &[u32],
-    laws: &LawTable,
-    springs: &mut [Vec3],
+    laws: &LawTable<M>,
+    springs: &mut [M::History],
     dt: f64,
     out: &mut PairForces,
 ) -> StageTally {
@@ -170,12 +76,12 @@ pub fn pair_forces(
         match pair_kinematics(p, i, j) {
             Some(kin) => {
                 let law = laws.get(p.material[i], p.material[j]);
-                let f = hertz_mindlin(law, &kin, &mut springs[k], dt);
+                let f = law.force(&kin, &mut springs[k], dt);
                 out.set(k, true, f.force, neg(cross(kin.normal, f.tangential)));
                 tally.add(&f);
             }
             None => {
-                springs[k] = [0.0; 3];
+                springs[k] = M::History::default();
                 out.set(k, false, [0.0; 3], [0.0; 3]);
             }
         }
@@ -230,43 +136,6 @@ pub fn accumulate_pairs(p: &mut Particles, offsets: &[u32], entries: &[u32], f: 
 pub fn scatter_pairs(p: &mut Particles, pair_i: &[u32], pair_j: &[u32], f: &PairForces) {
     let (sums, radius) = ForceSums::of(p);
     scatter_pairs_range(0, sums, radius, pair_i, pair_j, f, 0);
-}
-
-/// The force and torque columns of the particle slots `lo .. lo + len`, borrowed for writing.
-#[derive(Debug)]
-pub struct ForceSums<'a> {
-    /// Force, N.
-    pub fx: &'a mut [f64],
-    /// Force, N.
-    pub fy: &'a mut [f64],
-    /// Force, N.
-    pub fz: &'a mut [f64],
-    /// Torque, N m.
-    pub tx: &'a mut [f64],
-    /// Torque, N m.
-    pub ty: &'a mut [f64],
-    /// Torque, N m.
-    pub tz: &'a mut [f64],
-}
-
-impl<'a> ForceSums<'a> {
-    /// The force and torque columns of every slot of `p`, and its radii.
-    pub fn of(p: &'a mut Particles) -> (ForceSums<'a>, &'a [f64]) {
-        let n = p.len();
-        let sums = ForceSums { fx: &mut p.fx[..n], fy: &mut p.fy[..n], fz: &mut p.fz[..n], tx: &mut p.tx[..n], ty: &mut p.ty[..n], tz: &mut p.tz[..n] };
-        (sums, &p.radius[..n])
-    }
-
-    /// Slots `..mid` and `mid..` of the range.
-    pub fn split_at(self, mid: usize) -> (ForceSums<'a>, ForceSums<'a>) {
-        let (fx, fx_b) = self.fx.split_at_mut(mid);
-        let (fy, fy_b) = self.fy.split_at_mut(mid);
-        let (fz, fz_b) = self.fz.split_at_mut(mid);
-        let (tx, tx_b) = self.tx.split_at_mut(mid);
-        let (ty, ty_b) = self.ty.split_at_mut(mid);
-        let (tz, tz_b) = self.tz.split_at_mut(mid);
-        (ForceSums { fx, fy, fz, tx, ty, tz }, ForceSums { fx: fx_b, fy: fy_b, fz: fz_b, tx: tx_b, ty: ty_b, tz: tz_b })
-    }
 }
 
 /// [`scatter_pairs`] for the particle slots `lo .. lo + sums.fx.len()` only (radii
@@ -372,14 +241,14 @@ pub fn wall_kinematics(p: &Particles, k: usize, wall: &WallBody) -> Option<(Cont
 /// lever `c`); the opposite force on each wall part is added to
 /// `wall_force[part_offset[wall] + part]`.
 #[allow(clippy::too_many_arguments)]
-pub fn wall_forces(
+pub fn wall_forces<M: ContactModel>(
     p: &mut Particles,
     contact_particle: &[u32],
     contact_wall: &[u32],
     walls: &[WallBody],
     part_offset: &[usize],
-    laws: &LawTable,
-    springs: &mut [Vec3],
+    laws: &LawTable<M>,
+    springs: &mut [M::History],
     dt: f64,
     wall_force: &mut [Vec3],
     out: &mut PairForces,
@@ -392,7 +261,7 @@ pub fn wall_forces(
         match wall_kinematics(p, pk, wall) {
             Some((kin, part)) => {
                 let law = laws.get(p.material[pk], wall.material);
-                let f = hertz_mindlin(law, &kin, &mut springs[k], dt);
+                let f = law.force(&kin, &mut springs[k], dt);
                 let c = neg(cross(kin.normal, f.tangential));
                 let r = p.radius[pk];
                 p.fx[pk] += f.force[0];
@@ -409,7 +278,7 @@ pub fn wall_forces(
                 tally.add(&f);
             }
             None => {
-                springs[k] = [0.0; 3];
+                springs[k] = M::History::default();
                 out.set(k, false, [0.0; 3], [0.0; 3]);
             }
         }
@@ -417,44 +286,18 @@ pub fn wall_forces(
     tally
 }
 
-/// Power of the contact forces of one stage on the current velocities, W, split into the
-/// parts that the energy bookkeeping needs.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ContactPower {
-    /// Power of the normal dashpots, `(F·n − k_n δ)(v_rel·n)` summed (≤ 0: dissipative).
-    pub normal_damping: f64,
-    /// Power of the tangential forces, `F_t·v_rel` summed.
-    pub tangential: f64,
-}
-
-impl ContactPower {
-    /// The sum of two powers.
-    pub fn plus(&self, o: &ContactPower) -> ContactPower {
-        ContactPower { normal_damping: self.normal_damping + o.normal_damping, tangential: self.tangential + o.tangential }
-    }
-}
-
-/// Elastic energies held by contacts, J.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ElasticEnergy {
-    /// Hertz potential of the normal springs, `Σ 2/5 k_n δ²`.
-    pub normal: f64,
-    /// Energy of the tangential springs, `Σ ½ k_t |ξ|²`.
-    pub spring: f64,
-}
-
 /// The elastic energies of the `candidates` `(i, j, ξ)` (slots and tangential spring) that
 /// touch at the current positions, summed in the order given: after a force evaluation on
-/// these positions, with the springs it left, the sum of [`hertz_mindlin`]'s `normal_energy`
+/// these positions, with the springs it left, the sum of [`ContactModel::force`]'s `normal_energy`
 /// and `spring_energy` over its contacts (the terms of the [`StageTally`] sums, added in
 /// this order instead). A candidate apart adds nothing.
-pub fn pair_elastic_energy(p: &Particles, laws: &LawTable, candidates: impl IntoIterator<Item = (u32, u32, Vec3)>) -> ElasticEnergy {
+pub fn pair_elastic_energy<M: ContactModel>(p: &Particles, laws: &LawTable<M>, candidates: impl IntoIterator<Item = (u32, u32, M::History)>) -> ElasticEnergy {
     let mut total = ElasticEnergy::default();
     for (i, j, spring) in candidates {
         let (i, j) = (i as usize, j as usize);
         // The geometry of `pair_kinematics` without its normal and velocities.
         if let Some((_, _, overlap)) = pair_overlap(p, i, j) {
-            let (normal, spring) = elastic_energy(laws.get(p.material[i], p.material[j]), effective(p.radius[i], p.radius[j]), overlap, spring);
+            let (normal, spring) = laws.get(p.material[i], p.material[j]).elastic_energy(effective(p.radius[i], p.radius[j]), overlap, &spring);
             total = ElasticEnergy { normal: total.normal + normal, spring: total.spring + spring };
         }
     }
@@ -464,14 +307,14 @@ pub fn pair_elastic_energy(p: &Particles, laws: &LawTable, candidates: impl Into
 /// Splits a stored contact force into its dashpot and tangential powers at `kin`'s
 /// velocity: the normal force beyond the Hertz spring `k_n δ` is the dashpot's.
 #[inline]
-fn contact_power(law: &PairLaw, kin: &ContactKinematics, force: Vec3) -> ContactPower {
+fn contact_power<M: ContactModel>(law: &M, kin: &ContactKinematics, force: Vec3) -> ContactPower {
     let n = kin.normal;
-    let (k_n, _) = stiffness(law, kin.radius, kin.overlap);
+    let elastic_normal = law.elastic_normal_force(kin.radius, kin.overlap);
     let f_n = force[0] * n[0] + force[1] * n[1] + force[2] * n[2];
     let v_n = kin.relative_velocity[0] * n[0] + kin.relative_velocity[1] * n[1] + kin.relative_velocity[2] * n[2];
     let f_t = sub(force, scale(n, f_n));
     ContactPower {
-        normal_damping: (f_n - k_n * kin.overlap) * v_n,
+        normal_damping: (f_n - elastic_normal) * v_n,
         tangential: f_t[0] * kin.relative_velocity[0] + f_t[1] * kin.relative_velocity[1] + f_t[2] * kin.relative_velocity[2],
     }
 }
@@ -480,7 +323,7 @@ fn contact_power(law: &PairLaw, kin: &ContactKinematics, force: Vec3) -> Contact
 /// on the current velocities. In velocity Verlet the kinetic energy changes by exactly
 /// `Σ F_n·v_n Δt` (full-step velocities, half weight at the ends), so evaluating the power
 /// after the second half kick measures the work that the forces did.
-pub fn pair_power(p: &Particles, pair_i: &[u32], pair_j: &[u32], laws: &LawTable, f: &PairForces) -> ContactPower {
+pub fn pair_power<M: ContactModel>(p: &Particles, pair_i: &[u32], pair_j: &[u32], laws: &LawTable<M>, f: &PairForces) -> ContactPower {
     let mut total = ContactPower::default();
     for (k, (&i, &j)) in pair_i.iter().zip(pair_j).enumerate() {
         // Candidates not in contact carry no force: skip them before any geometry.
@@ -498,12 +341,12 @@ pub fn pair_power(p: &Particles, pair_i: &[u32], pair_j: &[u32], laws: &LawTable
 
 /// [`ContactPower`] of the wall contact forces `f` (from [`wall_forces`]) on the current
 /// velocities.
-pub fn wall_power(
+pub fn wall_power<M: ContactModel>(
     p: &Particles,
     contact_particle: &[u32],
     contact_wall: &[u32],
     walls: &[WallBody],
-    laws: &LawTable,
+    laws: &LawTable<M>,
     f: &PairForces,
 ) -> ContactPower {
     let mut total = ContactPower::default();

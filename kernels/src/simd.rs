@@ -148,7 +148,7 @@ use wide::{f64x4, f64x8};
 
 use crate::hertz_mindlin::PairLaw;
 use crate::particles::Particles;
-use crate::reference::{LawTable, PairForces, StageTally};
+use crate::stage::{LawTable, PairForces, StageTally};
 use crate::vec3::Vec3;
 pub use accumulate::{scatter_pairs, scatter_pairs_range, SumScratch, FRONTIER_SLOTS};
 pub use lanes::Quad;
@@ -423,6 +423,7 @@ pub fn allow_wide_registers(allowed: bool) {
 /// results). Panics if the lengths differ, the list refers to a slot not loaded, or `variant`
 /// leaves out a term that is not zero for `laws` ([`Variant::is_exact_for`]).
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn pair_forces_variant<'a, 'b>(
     variant: Variant,
     width: Width,
@@ -437,8 +438,29 @@ pub fn pair_forces_variant<'a, 'b>(
     scratch: &mut LaneScratch,
     out: PairForcesMut<'_>,
 ) -> StageTally {
+    contact_stage(variant, width, candidates, tally, spheres.into(), pair_i, pair_j, laws, springs.into(), dt, scratch, out)
+}
+
+/// [`pair_forces_variant`] with its layouts converted: not generic, so that its copies of the
+/// contact pass are compiled once, in this crate, and not again in every crate or test that
+/// calls it.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn contact_stage(
+    variant: Variant,
+    width: Width,
+    candidates: Candidates,
+    tally: Tally,
+    spheres: Spheres<'_>,
+    pair_i: &[u32],
+    pair_j: &[u32],
+    laws: &LawTable,
+    springs: SpringsMut<'_>,
+    dt: f64,
+    scratch: &mut LaneScratch,
+    out: PairForcesMut<'_>,
+) -> StageTally {
     assert!(variant.is_exact_for(laws), "the {variant} kernel leaves out terms that these laws need");
-    let (spheres, springs) = (spheres.into(), springs.into());
     match width {
         Width::X4 => kernel::pair_forces_variant::<4, f64x4>(variant, candidates, tally, spheres, pair_i, pair_j, laws, springs, dt, scratch, out),
         Width::X8 => {
