@@ -6,9 +6,9 @@
 //! taken after [`WARM_STEPS`], not timed), so every case does the same work; only the steps
 //! are timed (`iter_custom`). They are taken in a row (`World::steps_while`), as
 //! `granula impact` takes the 100 steps between two of its stability checks. The window is
-//! long enough (100 steps, 0.13–0.2 s a sample) that the first steps after a clone (cold
-//! caches; the team's workers parked while the clone was made) weigh little: with 20 steps, 2 threads measured 1.26–1.37× against
-//! 1.6–1.7× in continuous stepping.
+//! long enough (100 steps) that the first steps after a clone (cold caches; the team's
+//! workers parked while the clone was made) weigh little: with 20 steps, 2 threads measured
+//! a clearly lower speed-up than in continuous stepping.
 //!
 //! `cargo bench --bench impact -- --warm-up-time 1 --measurement-time 3`
 

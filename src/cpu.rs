@@ -42,8 +42,8 @@ pub fn horizon_travel_reads() -> &'static str {
 /// The CPU the timings come from, as Linux names it (`/proc/cpuinfo`'s first processor:
 /// model name, vendor, family and model, e.g. `AMD EPYC (AuthenticAMD, family 25, model
 /// 17)`), or `unknown` where that file is not there. Printed beside every timing, because the
-/// ratios against other codes depend on it (README, "The impact benchmark against the paper
-/// and LIGGGHTS": 6.2–6.4× on one host, 8.8–10.9× on another).
+/// ratios against other codes depend on it (docs/performance.md, "Impact benchmark against
+/// LIGGGHTS 3.8": the same code's ratio differs from host to host).
 pub fn model() -> String {
     std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|text| model_from_cpuinfo(&text)).unwrap_or_else(|| "unknown".into())
 }

@@ -1,4 +1,4 @@
-//! Metrics of a head-force curve (the benchmark's output, MODEL.md "The benchmark scene"):
+//! Metrics of a head-force curve (the benchmark's output, docs/model.md "The benchmark scene"):
 //! the peak of the per-step curve and of its 100-step average, their times, and the impulse
 //! up to 105 µs (the end of the paper's experiment) and 200 µs (the end of the run).
 //!

@@ -1,10 +1,10 @@
-//! The bundled impact benchmark (MODEL.md, "The benchmark scene"; seed paper, section 2):
+//! The bundled impact benchmark (docs/model.md, "The benchmark scene"; the paper, section 2):
 //! a packing of steel balls thrown at 160 m/s onto a fixed rod with a hemispherical head,
 //! the axial force on the head recorded every step.
 //!
 //! The frame is the rod's: the rod is fixed with its tip at the packing's free surface and
 //! its axis pointing from the tip into the rod; every ball starts with `velocity` along the
-//! axis, toward the rod. Gravity is left out (MODEL.md: negligible over 200 µs; the packing
+//! axis, toward the rod. Gravity is left out (docs/model.md: negligible over 200 µs; the packing
 //! was formed under gravity).
 
 use std::ops::ControlFlow;
@@ -18,7 +18,7 @@ use crate::kernels::damping::DampingMode;
 use crate::scales::Scales;
 use crate::scene::{Material, ParticleSpec, Scene, SceneError, WallKind};
 
-/// Rod diameter and head diameter, m (MODEL.md).
+/// Rod diameter and head diameter, m (docs/model.md, "The benchmark scene").
 pub const ROD_RADIUS: f64 = 0.01;
 /// Rod length behind the tip, m: longer than the packing is deep, so no ball reaches its end.
 pub const ROD_LENGTH: f64 = 0.1;
@@ -126,9 +126,9 @@ pub enum ImpactError {
 /// Default skin for the impact: half the largest radius, five times the default of other
 /// scenes. With the contact horizons a listed candidate that does not touch costs one test
 /// per step, so a wider skin trades few such tests for many fewer rebuilds; measured with
-/// `granula impact --threads 1 --skin S` (README, "Skin"): 0.1 R 9.4 s (1235 rebuilds),
-/// 0.2 R 9.2 s, 0.3 R 9.1 s, 0.5 R 8.0–8.4 s (247), 0.7 R 8.3 s, 1.0 R 8.9 s. The trajectory
-/// does not depend on the skin (only the Morton re-sort times do).
+/// `granula impact --threads 1 --skin S` from 0.1 R to 1.0 R, 0.5 R was the fastest
+/// (docs/performance.md, "Skin"). The trajectory does not depend on the skin (only the
+/// Morton re-sort times do).
 pub fn default_skin(max_radius: f64) -> f64 {
     0.5 * max_radius
 }

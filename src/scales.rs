@@ -1,6 +1,6 @@
 //! Derived scales of a scene: the Rayleigh time, the Hertz collision at the largest relative
-//! speed, the recommended time step and the Verlet-list lifetime (MODEL.md, "Scales that set
-//! the time step" and "Analytic checks").
+//! speed, the recommended time step and the Verlet-list lifetime (docs/model.md, "Time-step
+//! scales" and "Analytic checks").
 
 use granula_kernels::material::{effective_youngs_modulus, shear_modulus, sphere_mass};
 use serde::Serialize;
@@ -12,7 +12,7 @@ pub const STEPS_PER_COLLISION: f64 = 100.0;
 /// Recommended time step as a fraction of the Rayleigh time.
 pub const RAYLEIGH_FRACTION: f64 = 0.1;
 
-/// A head-on, undamped Hertz collision at relative speed `v` (MODEL.md, "Analytic checks").
+/// A head-on, undamped Hertz collision at relative speed `v` (docs/model.md, "Time-step scales").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct HertzCollision {
     /// Relative speed, m/s.
@@ -27,12 +27,12 @@ pub struct HertzCollision {
 
 /// `2 ∫₀¹ dx / sqrt(1 − x^(5/2))`: the Hertz contact duration in units of `δ_max / v`
 /// (`= 2 sqrt(π) Γ(7/5) / Γ(9/10)`); times `(15/16)^(2/5)` it is the coefficient 2.868 of
-/// MODEL.md to all digits, 2.8682657 (`tests/hertz.rs` checks both).
+/// docs/model.md ("Time-step scales") to all digits, 2.8682657 (`tests/hertz.rs` checks both).
 pub const HERTZ_DURATION_INTEGRAL: f64 = 2.943_275_184_324_706;
 
 impl HertzCollision {
     /// The contact duration to all digits, `HERTZ_DURATION_INTEGRAL · δ_max / v`, s
-    /// ([`HertzCollision::duration`] uses MODEL.md's rounded 2.868, 8e-5 short of it).
+    /// ([`HertzCollision::duration`] uses the rounded 2.868, 8e-5 short of it).
     pub fn exact_duration(&self) -> f64 {
         HERTZ_DURATION_INTEGRAL * self.peak_overlap / self.speed
     }

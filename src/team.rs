@@ -3,12 +3,12 @@
 //! A step of a dense impact has a dozen short phases (a fraction of a millisecond each on
 //! 12 000 balls), each split over the threads and joined before the next. A thread pool that
 //! puts idle workers to sleep pays a wake-up at every phase: on the two-core virtual machine
-//! granula is developed on, a rayon join whose other worker has gone to sleep costs
-//! 50–160 µs more than the serial code, and the whole step ran slower on two threads than on
-//! one. A [`Team`] keeps its workers spinning on an atomic counter between phases, as
-//! OpenMP runtimes do between parallel regions (LLVM's default `KMP_BLOCKTIME` is 200 ms),
-//! and parks them only after [`SPIN`] without work, so a run keeps every phase's hand-over
-//! at the cost of a cache line, and an idle world costs no CPU.
+//! granula is developed on, a rayon join whose other worker has gone to sleep costs far more
+//! than the serial code, and the whole step ran slower on two threads than on one
+//! (docs/performance.md, "Threads"). A [`Team`] keeps its workers spinning on an atomic
+//! counter between phases, as OpenMP runtimes do between parallel regions (LLVM's default
+//! `KMP_BLOCKTIME` is 200 ms), and parks them only after [`SPIN`] without work, so a run keeps
+//! every phase's hand-over at the cost of a cache line, and an idle world costs no CPU.
 //!
 //! [`Team::broadcast`] runs one closure on every member, `f(0)` on the caller and `f(t)` on
 //! worker `t`, and returns when all have finished. What each member computes is chosen by

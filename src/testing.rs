@@ -37,7 +37,7 @@ pub trait ContactLaw {
     fn friction(&self) -> Option<f64>;
 }
 
-/// granula's Hertz–Mindlin law with MODEL.md's constants.
+/// granula's Hertz–Mindlin law with the constants of docs/model.md ("Contact law").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HertzMindlinLaw(pub PairLaw);
 

@@ -13,14 +13,14 @@
 //!   [`Instability`] naming the step, the time, the particles and the fix.
 //!
 //! `E_normal = Σ 2/5 k_n δ²` is the Hertz potential. The tangential springs' `½ k_t |ξ|²` is
-//! left out: after MODEL.md's sliding reset `ξ = −(F_t + c_t v_t)/k_t` a spring holds
-//! `½ (c_t v_t)²/k_t` even with μ = 0, where it never acts (the cap keeps `F_t = 0`); with
-//! `c_t² ∝ γ_t² k_t m*` that is up to `γ_t²` times the tangential kinetic energy, 40 times the
-//! impact energy for a ball hitting a wall at 45° with e = 0.01 (`tests/extremes.rs`). What a
-//! spring does give back shows up as kinetic energy. The tolerance is wide on purpose: the
-//! reset can itself create a few percent of the collision energy in a sliding contact at low
-//! restitution (README "Energy bookkeeping"), and Verlet's energy oscillates by O(Δt²) within
-//! a contact; an unstable run gains orders of magnitude more.
+//! left out: after the sliding reset `ξ = −(F_t + c_t v_t)/k_t` (docs/model.md, "Contact
+//! law") a spring holds `½ (c_t v_t)²/k_t` even with μ = 0, where it never acts (the cap
+//! keeps `F_t = 0`); with `c_t² ∝ γ_t² k_t m*` that is up to `γ_t²` times the tangential kinetic
+//! energy, 40 times the impact energy for a ball hitting a wall at 45° with e = 0.01
+//! (`tests/extremes.rs`). What a spring does give back shows up as kinetic energy. The tolerance is
+//! wide on purpose: the reset can itself create a few percent of the collision energy in a sliding
+//! contact at low restitution (docs/model.md, "Deviations"), and Verlet's energy oscillates by
+//! O(Δt²) within a contact; an unstable run gains orders of magnitude more.
 
 use crate::scales::Scales;
 use crate::scene::Scene;
@@ -28,8 +28,9 @@ use crate::world::World;
 
 /// Steps between two checks of the watch: once per collision time at the recommended step
 /// (`t_c/100`). A check costs a copy of the particle columns (the last good state), a pass
-/// over the particles and one over the contacts; every 10 steps that was 8–10 % of the
-/// impact's time loop, every 100 steps it is within the noise.
+/// over the particles and one over the contacts; every 10 steps that was a visible part of
+/// the impact's time loop, every 100 steps it is within the noise (docs/performance.md,
+/// "Other costs").
 pub const WATCH_EVERY: u64 = 100;
 
 /// Largest overlap the watch accepts, as a fraction of the smaller radius of the contact.

@@ -769,7 +769,7 @@ fn convergence_of_two_balls_against_hertz() {
 }
 
 /// The head-on elastic, frictionless collisions of the contact-file tests: 1 mm steel balls
-/// (MODEL.md's steel with e = 1, μ = 0), Δt = 1e-8 s, a contact file every
+/// (the benchmark's steel with e = 1, μ = 0), Δt = 1e-8 s, a contact file every
 /// [`HEAD_ON_EVERY`] steps.
 const HEAD_ON_E: f64 = 200e9;
 const HEAD_ON_NU: f64 = 0.3;
@@ -808,8 +808,8 @@ contacts_every = {HEAD_ON_EVERY}
     (dir, out)
 }
 
-/// MODEL.md's analytic Hertz contact of the head-on scenes: `(F_n(δ), δ_max)` for effective
-/// radius `r_star` and mass `m_star` at [`HEAD_ON_SPEED`], with `Y*` of steel on steel.
+/// The analytic Hertz contact of the head-on scenes (docs/model.md): `(F_n(δ), δ_max)` for
+/// effective radius `r_star` and mass `m_star` at [`HEAD_ON_SPEED`], with `Y*` of steel on steel.
 fn head_on_hertz(r_star: f64, m_star: f64) -> (impl Fn(f64) -> f64, f64) {
     let y_star = HEAD_ON_E / (2.0 * (1.0 - HEAD_ON_NU * HEAD_ON_NU));
     let peak_overlap = (15.0 * m_star * HEAD_ON_SPEED * HEAD_ON_SPEED / (16.0 * y_star * r_star.sqrt())).powf(0.4);
@@ -838,7 +838,7 @@ fn assert_reaches_peak(deepest: f64, peak_overlap: f64) {
 
 /// `[output] contacts_every`: a head-on elastic, frictionless collision of two 1 mm steel
 /// balls at 10 m/s. Every file from step 0 on lists the one contact while it lasts, with the
-/// force of Hertz's law for the overlap it gives (`F_n = 4/3 Y* √R* δ^(3/2)`, MODEL.md) and no
+/// force of Hertz's law for the overlap it gives (`F_n = 4/3 Y* √R* δ^(3/2)`, docs/model.md) and no
 /// tangential part, and the collision reaches most of Hertz's peak overlap.
 #[test]
 fn contact_files_hold_each_contacts_overlap_and_hertz_force() {
@@ -878,9 +878,9 @@ velocity = [0.0, 0.0, -{HEAD_ON_SPEED:e}]
 /// `[output] contacts_every` in a scene with a wall: a 1 mm steel ball hits a steel plane
 /// head-on at 10 m/s (elastic, frictionless). Every `wall_contacts_NNNNNNNN.csv` lists the
 /// contact while it lasts under the wall's name, with Hertz's force for a sphere on a plane
-/// of the same material (`R* = R`, MODEL.md's wall limit) for the listed overlap, no
-/// tangential part and the force along the plane's normal; the collision reaches most of
-/// Hertz's peak overlap; `contacts_*.csv` stay empty (one ball).
+/// of the same material (`R* = R`, the wall limit of docs/model.md, "Walls") for the listed
+/// overlap, no tangential part and the force along the plane's normal; the collision reaches
+/// most of Hertz's peak overlap; `contacts_*.csv` stay empty (one ball).
 #[test]
 fn wall_contact_files_hold_each_contacts_overlap_and_hertz_force() {
     let bodies = format!(

@@ -1,12 +1,12 @@
 //! Conservation laws of the whole time step (reference kernel, world, velocity Verlet), against
-//! MODEL.md "Analytic checks": kinetic + elastic energy is conserved for e = 1, μ = 0; with
+//! docs/model.md "Analytic checks": kinetic + elastic energy is conserved for e = 1, μ = 0; with
 //! damping and friction kinetic + elastic + dissipated stays equal to the initial energy; every
 //! pair interaction conserves linear momentum; angular momentum `L = Σ (m x × v + I ω)` is
-//! conserved without friction and, with friction, changes exactly as MODEL.md's torques imply.
+//! conserved without friction and, with friction, changes exactly as the model's torques imply.
 //!
 //! Angular momentum with friction. The torques `T_i = R_i c`, `T_j = R_j c`, `c = −n × F_t`
-//! (MODEL.md, as LAMMPS/LIGGGHTS) do not conserve `L`: with `F` the force on `i` and
-//! `x_i − x_j = d n`, the pair's total torque about the origin is
+//! (docs/model.md, "Conservation"; as LAMMPS/LIGGGHTS) do not conserve `L`: with `F` the
+//! force on `i` and `x_i − x_j = d n`, the pair's total torque about the origin is
 //! `x_i × F − x_j × F + (R_i + R_j) c = d n × F_t + (R_i + R_j) c = (R_i + R_j − d) c = δ c`.
 //! Velocity Verlet (`v½ = v + F h/m`, `x' = x + Δt v½`, `v' = v½ + F' h/m`, `h = Δt/2`) gives
 //! `m x' × v' = m x' × v½ + h x' × F' = m x × v½ + h x' × F'` (as `x' − x ∥ v½`)
@@ -470,8 +470,9 @@ fn frictionless_free_cluster_conserves_angular_momentum() {
 }
 
 /// μ = 0.3, e = 0.7: each step must satisfy `L(n+1) − L(n) = h (D(n) + D(n+1))` (module doc) to
-/// rounding, which shows that the torques are MODEL.md's and the integrator is velocity Verlet;
-/// the accumulated change `L − L0 = Σ h (D + D')` is MODEL.md's angular-momentum defect.
+/// rounding, which shows that the torques are the model's and the integrator is velocity Verlet;
+/// the accumulated change `L − L0 = Σ h (D + D')` is the model's angular-momentum defect
+/// (docs/model.md, "Conservation").
 #[test]
 fn frictional_free_cluster_angular_momentum_follows_torque_defect() {
     let scene = free_cluster(0.7, 0.3);

@@ -1,5 +1,5 @@
 //! Tangential (Mindlin spring + Coulomb limit) behaviour of the Hertz–Mindlin law
-//! (MODEL.md, "Hertz–Mindlin with tangential history"; issue 2, "oblique impact").
+//! (docs/model.md, "Contact law"; issue 2, "oblique impact").
 //!
 //! * Sliding regime (a ball on a plane wall, and two equal balls): when the contact point
 //!   slides throughout, `F_t = μ F_n` at every step, so the tangential impulse is
@@ -15,12 +15,12 @@
 //!   but the contact partly slips (`v_t/(μ v_n) = 3`), the spring reverses the contact-point
 //!   velocity, as Maw found. Neither gains kinetic energy.
 //! * A sphere–wall contact is the limit `R_j, m_j → ∞` of a sphere–sphere contact with the
-//!   wall's own E and ν (MODEL.md, "Contact geometry"): the kernel results differ by
+//!   wall's own E and ν (docs/model.md, "Walls"): the kernel results differ by
 //!   `O(R/R_j) + O(m/m_j)`, and a whole oblique impact on a huge ball equals one on a plane.
 //! * A spinning ball dropped vertically on a wall is driven in the rolling direction
 //!   `ω × n` by friction, which dissipates energy.
 //!
-//! Every run uses `Δt = t_c / 300` with `t_c` the Hertz contact time of MODEL.md at the normal
+//! Every run uses `Δt = t_c / 300` with `t_c` the Hertz contact time of docs/model.md at the normal
 //! impact speed (`granula::scales::HertzCollision`); each test states its value.
 
 mod common;

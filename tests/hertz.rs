@@ -1,4 +1,4 @@
-//! Elastic head-on Hertz impacts against the analytic solution (MODEL.md, "Analytic checks").
+//! Elastic head-on Hertz impacts against the analytic solution (docs/model.md, "Analytic checks").
 //!
 //! With e = 1 and μ = 0 (both damping modes then have γ_n = 0) a head-on contact obeys
 //! `m* δ'' = −K δ^(3/2)`, `K = 4/3 Y* sqrt(R*)`, whose solution gives
@@ -120,7 +120,8 @@ fn check_against_hertz(case: &str, mut scene: Scene, normal: Vec3, overlap_of: f
     );
     let c = exact;
     assert!((c.normal_speed_in + v).abs() < 1e-12 * v, "{case}: approach speed {} is not {v}", -c.normal_speed_in);
-    // 1 %: MODEL.md's tolerance; Δt = t_c/300 bounds the duration's sampling error to 0.33 %.
+    // 1 %: the original specification's tolerance; Δt = t_c/300 bounds the duration's sampling
+    // error to 0.33 %.
     let within = |got: f64, want: f64, what: &str| {
         assert!((got / want - 1.0).abs() < 0.01, "{case} at {v} m/s: {what} {got:e} vs Hertz {want:e} (> 1 %)");
     };

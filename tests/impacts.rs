@@ -9,8 +9,9 @@
 //!   μ from 0 to 1 and any spin, never leaves with more kinetic energy (translational plus
 //!   rotational, both bodies) than it came with, beyond velocity Verlet's O(Δt²) energy error
 //!   (bound below). LAMMPS's wall model once gained 34 % at 76°. The restitution is drawn from
-//!   [0.5, 1]: below about 0.4 MODEL.md's sliding reset does create energy in oblique contacts
-//!   (`tests/properties.rs`, `strongly_damped_oblique_pass_gains_no_energy`, ignored).
+//!   [0.5, 1]: below about 0.4 the sliding reset (docs/model.md, "Deviations") does create
+//!   energy in oblique contacts (`tests/properties.rs`,
+//!   `strongly_damped_oblique_pass_gains_no_energy`, ignored).
 //!
 //! `CASES` random cases per property; a failure shrinks towards slow, head-on, spinless,
 //! frictionless impacts.

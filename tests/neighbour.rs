@@ -1,4 +1,4 @@
-//! The Verlet skin list (MODEL.md, "Neighbour search"; issue 3):
+//! The Verlet skin list (docs/model.md, "Neighbour list"; issue 3):
 //! * the cell search lists exactly the pairs within `R_i + R_j + s` (against brute force),
 //!   and after any displacements of at most `s/2` per particle every contact is listed;
 //! * a dense impact run with the skin list gives bitwise the same trajectory and wall

@@ -55,7 +55,7 @@ const JITTER: f64 = 0.03e-3;
 const DURATION: f64 = 4e-4;
 /// Time steps per `1/ω` of the stiffest contact (see `Setup::new`).
 const STEPS_PER_OMEGA: f64 = 50.0;
-/// Smallest restitution of the frictional energy properties: below about e = 0.4 MODEL.md's
+/// Smallest restitution of the frictional energy properties: below about e = 0.4 the model's
 /// tangential law gains kinetic energy in oblique contacts
 /// (`strongly_damped_oblique_pass_gains_no_energy`).
 const MIN_FRICTIONAL_RESTITUTION: f64 = 0.5;
@@ -345,7 +345,7 @@ proptest! {
     /// the dashpot loss `dissipated_damping` never decreases by more than its own rounding
     /// and turning-point allowance (see `damping_decrease_bound`).
     ///
-    /// Why not `K + Energy::elastic`: with damping, MODEL.md's reset spring of a sliding
+    /// Why not `K + Energy::elastic`: with damping, the model's reset spring of a sliding
     /// contact holds `ξ = −c_t v_t / k_t`, and `elastic` counts its energy
     /// `½ k_t |ξ|² = ½ γ_t² m* |v_t|²`, which with μ = 0 never acts (the next trial force slides
     /// again and is zeroed) and is returned to `dissipated_friction` when the contact ends:
@@ -450,7 +450,7 @@ proptest! {
     /// velocity Verlet's excess per collision (`Setup::verlet_excess`; the tangential law
     /// gets no allowance: a net gain from it over a contact is what this property excludes,
     /// the "sphere never leaves with more kinetic energy than it came with" of issue 7).
-    /// Not below e = 0.5: with strong damping MODEL.md's law does gain energy in oblique
+    /// Not below e = 0.5: with strong damping the model's law does gain energy in oblique
     /// frictional contacts (`strongly_damped_oblique_pass_gains_no_energy`, ignored).
     #[test]
     fn frictional_contacts_release_no_energy(c in cluster(9, 0.0..=1.0f64, MIN_FRICTIONAL_RESTITUTION, None)) {
@@ -617,7 +617,7 @@ proptest! {
     }
 
     /// Angular momentum `Σ (m x × v + I ω)` of a frictionless free cluster changes by no more
-    /// than the accumulated rounding bound (`angular_step_bound`). With friction MODEL.md's
+    /// than the accumulated rounding bound (`angular_step_bound`). With friction the model's
     /// torques (lever `R_i`) give each contact the net torque `δ (−n × F_t)`, so L is not
     /// conserved by the model (tests/conservation.rs checks that defect): μ = 0 here.
     #[test]
@@ -1031,7 +1031,7 @@ proptest! {
 }
 
 proptest! {
-    // Fewer cases: a threaded step of these small scenes costs ~35 µs of pool hand-offs
+    // Fewer cases: a threaded step of these small scenes is mostly pool hand-offs
     // (tests/threads.rs checks threads on a dense impact of 5000 balls).
     #![proptest_config(ProptestConfig::with_cases(THREAD_CASES))]
 
@@ -1053,17 +1053,17 @@ proptest! {
 const THREAD_CASES: u32 = 6;
 
 /// Issue 7's "a sphere never leaves a contact with more kinetic energy than it came with"
-/// fails for MODEL.md's law with strong damping: two 0.9 mm steel balls passing at 0.5 m/s
-/// with impact parameter 0.9 (R_i + R_j), μ = 1, e = 0.1 (exact damping), no spin, leave
-/// with 5.7 % more kinetic energy at this test's Δt, 10.4 % at Δt/4 and 11.3 % at Δt/16 (at
-/// 4.45 m/s and b = 0.9999 (R_i + R_j): 0.86 %, rising to 0.99 %): the gain persists as
-/// Δt → 0, so it is the law, not the integration. A search over μ, b and speed found gains
-/// up to 0.08 % at e = 0.2, 0.03 % at e = 0.3 and none from e = 0.4 on. The energy ledger
-/// still balances (total within 1e-4 of e0): the sliding spring reset
-/// `ξ = −(F_t + c_t v_t)/k_t` stores the dashpot part `c_t v_t / k_t` without any work done, up
-/// to 15 e0 of spring energy in this pass, booked as up to −20 e0 of `dissipated_friction`
-/// against 8.8 e0 of dashpot loss, and part of it acts on the balls. Ignored until the law is
-/// changed; `cargo test --release --test properties -- --ignored` shows it failing.
+/// fails for the model's law with strong damping (docs/model.md, "Deviations"): two 0.9 mm
+/// steel balls passing at 0.5 m/s with impact parameter 0.9 (R_i + R_j), μ = 1, e = 0.1
+/// (exact damping), no spin, leave with 5.7 % more kinetic energy at this test's Δt, 10.4 % at Δt/4
+/// and 11.3 % at Δt/16 (at 4.45 m/s and b = 0.9999 (R_i + R_j): 0.86 %, rising to 0.99 %): the gain
+/// persists as Δt → 0, so it is the law, not the integration. A search over μ, b and speed found
+/// gains up to 0.08 % at e = 0.2, 0.03 % at e = 0.3 and none from e = 0.4 on. The energy ledger
+/// still balances (total within 1e-4 of e0): the sliding spring reset `ξ = −(F_t + c_t v_t)/k_t`
+/// stores the dashpot part `c_t v_t / k_t` without any work done, up to 15 e0 of spring energy in
+/// this pass, booked as up to −20 e0 of `dissipated_friction` against 8.8 e0 of dashpot loss, and
+/// part of it acts on the balls. Ignored until the law is changed; `cargo test --release --test
+/// properties -- --ignored` shows it failing.
 #[test]
 #[ignore = "known: MODEL.md's spring reset gains energy in strongly damped oblique contacts (e < 0.4)"]
 fn strongly_damped_oblique_pass_gains_no_energy() {

@@ -1,5 +1,5 @@
 //! Measured coefficient of restitution of damped head-on Hertz impacts, in both damping modes
-//! (MODEL.md, "Hertz–Mindlin with tangential history" and its note on Schwager & Pöschel 2007).
+//! (docs/model.md, "Damping", and Schwager & Pöschel 2007 on the linear dashpot model).
 //!
 //! The measured restitution is the normal separation speed over the approach speed of two
 //! equal steel balls (R = 1 mm, μ = 0) for prescribed e ∈ {0.1, 0.3, 0.5, 0.7, 0.9, 1.0} at
@@ -9,7 +9,7 @@
 //!
 //! * `exact` mode solves for the γ_n that rebounds with e: the measurement must equal e
 //!   within 0.5 % (what remains is the time discretisation);
-//! * `paper` mode takes γ_n = −sqrt(5) β from MODEL.md's β formula, derived for a linear
+//! * `paper` mode takes γ_n = −sqrt(5) β from the β formula of docs/model.md, derived for a linear
 //!   spring; with Hertz stiffness and the force clipped at zero it rebounds faster than e.
 //!   Its measurement must not depend on the speed (within 2 %) and must not fall below e;
 //!   its deviation from e is reported, not bounded;
@@ -22,7 +22,8 @@
 //! N ≈ 980), hence N ≈ 1200 to stay well inside the 0.5 % bound. The bodies start a gap of
 //! 2.5 v Δt apart, so the contact begins inside the run.
 //!
-//! `cargo test --release --test restitution -- --nocapture` prints the table for the README.
+//! `cargo test --release --test restitution -- --nocapture` prints the table of docs/model.md,
+//! "Damping".
 
 mod common;
 

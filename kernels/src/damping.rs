@@ -1,7 +1,7 @@
 //! Normal and tangential damping coefficients of the Hertz–Mindlin law from a coefficient of
 //! restitution `e`.
 //!
-//! With Hertz stiffness `k_n = 4/3 Y* sqrt(R* δ)` the damping of MODEL.md,
+//! With Hertz stiffness `k_n = 4/3 Y* sqrt(R* δ)` the damping of docs/model.md ("Damping"),
 //! `c_n = −2 sqrt(5/6) β sqrt(S_n m*)` with `S_n = 3/2 k_n`, is `c_n = γ_n sqrt(k_n m*)` with
 //! `γ_n = −sqrt(5) β`, and `c_t = −2 sqrt(5/6) β sqrt(k_t m*) = γ_t sqrt(k_t m*)`,
 //! `γ_t = sqrt(2/3) γ_n`. In the variables `x = δ/δ₀`, `τ = t v₀/δ₀` with
@@ -24,7 +24,7 @@
 /// How the damping coefficient follows from the coefficient of restitution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DampingMode {
-    /// MODEL.md's β formula, as LIGGGHTS applies it (the benchmark uses it).
+    /// The β formula of docs/model.md ("Damping"), as LIGGGHTS applies it (the benchmark uses it).
     Paper,
     /// The damping for which a Hertz collision with a non-attractive force rebounds with
     /// exactly the prescribed `e`.
@@ -47,7 +47,7 @@ pub fn damping_coefficients(mode: DampingMode, restitution: f64) -> (f64, f64) {
     (gamma_n, gamma_t_from_gamma_n(gamma_n))
 }
 
-/// `γ_t = sqrt(2/3) γ_n`, i.e. the same β for both directions (MODEL.md).
+/// `γ_t = sqrt(2/3) γ_n`, i.e. the same β for both directions (docs/model.md, "Damping").
 #[inline]
 fn gamma_t_from_gamma_n(gamma_n: f64) -> f64 {
     gamma_n * (2.0f64 / 3.0).sqrt()

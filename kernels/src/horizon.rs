@@ -186,13 +186,13 @@ static HARDWARE_GATHERS_ALLOWED: AtomicBool = AtomicBool::new(true);
 /// Whether the fast forms of [`wake_into`] read a candidate's two travels with the CPU's
 /// gather instructions (`vgatherdpd`) or with one load per lane: gathers unless the CPU is
 /// AMD's (or Hygon's, the same design), or [`allow_hardware_gathers`] forbade them. On an AMD
-/// EPYC of family 25 (Zen 4) the loads took 19 % less time with AVX-512 and 24 % less with
-/// AVX2 where the travels and the list come from beyond L2, as they do in a step (medians of
-/// 400 interleaved rounds per form, caches flushed by 4 MB of writes before each; the same
-/// time where both are in L1 and L2); the run's profile there had the gathers' completion as
-/// the test's hottest instructions. On the host of the earlier measurements the two were not
-/// compared, so other vendors keep the gathers. Both forms read the same values, so the
-/// woken candidates are the same; only speed differs.
+/// EPYC of family 25 (Zen 4) the loads took less time with AVX-512 and with AVX2 where the
+/// travels and the list come from beyond L2, as they do in a step (interleaved rounds per
+/// form, caches flushed before each; the same time where both are in L1 and L2;
+/// docs/performance.md, "Changes measured one against the other"); the run's profile there
+/// had the gathers' completion as the test's hottest instructions. On the host of the earlier
+/// measurements the two were not compared, so other vendors keep the gathers. Both forms read
+/// the same values, so the woken candidates are the same; only speed differs.
 #[inline]
 pub fn hardware_gathers() -> bool {
     HARDWARE_GATHERS_ALLOWED.load(Ordering::Relaxed) && !gathers_are_slow()

@@ -1,5 +1,5 @@
 //! Velocity-Verlet integration of translation and rotation over particle columns
-//! (MODEL.md, "Equations of motion": half kick, drift, force, half kick, as LIGGGHTS's
+//! (docs/model.md, "Equations of motion": half kick, drift, force, half kick, as LIGGGHTS's
 //! `fix nve/sphere`).
 
 /// One velocity component after a half kick: `v + (f/m + g) h`. Every kick below is made of

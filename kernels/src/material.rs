@@ -1,9 +1,10 @@
-//! Effective (pair) elastic constants of Hertz–Mindlin contact theory (MODEL.md, "Effective quantities").
+//! Effective (pair) elastic constants of Hertz–Mindlin contact theory (docs/model.md,
+//! "Effective constants").
 
 /// `1/Y* = (1 − ν_i²)/Y_i + (1 − ν_j²)/Y_j` — effective Young's modulus of a contact, Pa.
 ///
 /// A wall enters with its own `Y` and `ν`: it is rigid in the sense of infinite mass and
-/// radius, not of infinite stiffness (MODEL.md, "Contact geometry").
+/// radius, not of infinite stiffness (docs/model.md, "Walls").
 #[inline]
 pub fn effective_youngs_modulus(y_i: f64, nu_i: f64, y_j: f64, nu_j: f64) -> f64 {
     1.0 / ((1.0 - nu_i * nu_i) / y_i + (1.0 - nu_j * nu_j) / y_j)

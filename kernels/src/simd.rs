@@ -33,10 +33,10 @@
 //! 1. **Spheres.** The kernel reads either `[x, y, z, R]`, `[v, m]` and `[ω, 0]` of every
 //!    particle from 32-byte aligned [`Records`] (four particles' columns are four aligned
 //!    loads and a 4×4 transpose) or the same values from the particle columns, lane by lane
-//!    ([`Spheres`]). Records cost a loading pass over every particle per step (about 80 µs
-//!    for 12 250 particles here, `pair_kernel`'s `records_load`); the `World` reads the
-//!    columns, which measured as fast or faster over the whole impact even at its densest
-//!    (README, "Performance"). The pair list's slots are checked once per call
+//!    ([`Spheres`]). Records cost a loading pass over every particle per step
+//!    (`pair_kernel`'s `records_load`); the `World` reads the columns, which measured as
+//!    fast or faster over the whole impact even at its densest (docs/design.md, "The pair
+//!    stage"; figures in docs/performance.md). The pair list's slots are checked once per call
 //!    (`Pairs::new`) so that the spheres are read without a bounds check per lane (an
 //!    `unsafe` with its proof beside it). The springs are read and written either in the
 //!    candidates' order or where a longer table keeps them ([`SpringsMut`],
@@ -55,11 +55,10 @@
 //! 3. **Contact pass** over the compacted list (or every candidate) in lanes, in blocks of 16 chunks
 //!    and three phases per block (kinematics and normal force, spring rotation and trial
 //!    force, Coulomb cap and stores). Per contact the law needs ten correctly rounded square
-//!    roots and divisions when sliding (seven when sticking), and they are the bound: the
-//!    divider takes about 3 cycles per `f64` lane for either, in 256- and 512-bit registers
-//!    alike. The phases keep each chain of dependent ones short, so that the out-of-order
-//!    core overlaps many chunks (a whole law per chunk is one chain of six, longer than the
-//!    reorder buffer covers; the phases made the pass about 1.5× faster). Chunks of
+//!    roots and divisions when sliding (seven when sticking), and they bound it together with the
+//!    instruction count (docs/performance.md, "The law alone by packing size"). The phases keep
+//!    each chain of dependent ones short, so that the out-of-order core overlaps many chunks (a
+//!    whole law per chunk is one chain of six, longer than the reorder buffer covers). Chunks of
 //!    consecutive candidates, the usual case in a dense packing, load and store contiguously.
 //! 4. **Exactness.** Every lane runs the reference's operation sequence: no fused
 //!    multiply-add, `d = √(r·r)`, `n = r (1/d)`, `R_i R_j/(R_i + R_j)`, the rotation with its
@@ -91,12 +90,13 @@
 //!   `(v_t c_t)(−1/k_t)` (`0` without damping, and no division). It still rotates and
 //!   advances the spring and computes the trial force and the lever, because with `μ = 0` the
 //!   reference still depends on them: (a) whether a lane slides is `|F_t|² > 0` of the trial
-//!   force; (b) with damping a sliding spring is not zero but `−c_t v_t/k_t` (MODEL.md's
-//!   reset `ξ = −(F_t + c_t v_t)/k_t`), which the next step rotates and the tally counts as
-//!   spring energy; (c) a contact whose trial `|F_t|²` is 0 does not slide and keeps its trial
-//!   force and spring: all components of `F_t` below about `1.5·10⁻¹⁶²` N, whose squares
-//!   underflow, or an exact cancellation of `k_t ξ` and `c_t v_t` (at `Δt = 0`). So a μ = 0
-//!   scene still has springs and, in case (c), tiny torques: the left-out term is the cap.
+//!   force; (b) with damping a sliding spring is not zero but `−c_t v_t/k_t` (the sliding
+//!   reset `ξ = −(F_t + c_t v_t)/k_t` of docs/model.md, "Contact law"), which the next step
+//!   rotates and the tally counts as spring energy; (c) a contact whose trial `|F_t|²` is 0
+//!   does not slide and keeps its trial force and spring: all components of `F_t` below about
+//!   `1.5·10⁻¹⁶²` N, whose squares underflow, or an exact cancellation of `k_t ξ` and `c_t v_t` (at
+//!   `Δt = 0`). So a μ = 0 scene still has springs and, in case (c), tiny torques: the left-out
+//!   term is the cap.
 //! * **elastic** (every `γ_n = γ_t = 0`, `e = 1`): `c_n`, `c_t` are not computed (two square
 //!   roots per contact), `F_n = max(k_n δ, 0)`, the trial `F_t = ξ (−k_t)`, the reset
 //!   `F_t (−1/k_t)`, and no dashpot loss. The general kernel's `c = (±0) √(k m*)` is `±0`
@@ -109,8 +109,8 @@
 //!   [`Spheres::Uniform`] ([`UniformSpheres::of`]: every particle has slot 0's radius and
 //!   mass, bitwise) the radii and masses are splatted instead of gathered and the chunk's
 //!   test is left out: the same values, so the same bits, with two of the eleven gathered
-//!   columns of the second spheres and the test spared (the kernel about 6 % faster on a
-//!   monodisperse packing; README, "Uniform spheres").
+//!   columns of the second spheres and the test spared (docs/design.md, "The pair stage";
+//!   measured in docs/performance.md).
 //!
 //! Correctly rounded square roots and divisions per sliding contact (single material, equal
 //! sizes): general 10, frictionless 8, elastic 8, frictionless+elastic 3 while no spring is
@@ -124,14 +124,15 @@
 //! # Lane width
 //! [`pair_forces`] and [`pair_forces_with_records`] use 4 lanes ([`Width::X4`]). On the
 //! x86-64-v3 build (AVX2) an `f64x8` is two registers: more spills (≈ 215 instead of ≈ 183
-//! instructions per contact) and 5–15 % slower; where the CPU has AVX-512F and VL
+//! instructions per contact) and slower; where the CPU has AVX-512F and VL
 //! ([`wide_registers`]), [`Width::X8`] instead runs on one AVX-512 register per value
 //! (`zmm::Zmm`, the same IEEE operations per lane as `wide`'s, so the same bits) in the
 //! contact stage's AVX-512 copy. On the first hosts (an x86-64-v4 build, `wide`'s `f64x8` in
 //! one register) 8 lanes measured no faster than 4; on an AMD Zen 5 (full-width AVX-512
-//! units) the impact runs 5–9 % faster with 8 (README, "Instruction set"), which is why
-//! `granula impact` times both on its first steps (`granula::world::fastest_lanes`). Both
-//! widths are tested against the reference at every tail length.
+//! units) the impact runs faster with 8 (docs/performance.md, "Instruction set: AVX2 against
+//! AVX-512"), which is why `granula impact` times both on its first steps
+//! (`granula::world::fastest_lanes`). Both widths are tested against the reference at every tail
+//! length.
 
 mod accumulate;
 mod kernel;
@@ -376,12 +377,12 @@ pub enum Tally {
     /// and the tangential dashpot's loss (the terms of
     /// [`crate::hertz_mindlin::ContactForce`]).
     Energies,
-    /// The contact count only; the energy sums are 0. The sums' products and selects are
-    /// 5–8 % of the contact pass (`pair_kernel`'s `pair_stage_compressed`): a caller that
-    /// reads the energies seldom finds them when it needs them instead
-    /// ([`crate::reference::pair_elastic_energy`]). Faster for [`Spheres::Columns`] and
-    /// [`Spheres::Uniform`] (the `World`'s layouts); [`Records`] compute the sums and drop
-    /// them.
+    /// The contact count only; the energy sums are 0. The sums' products and selects are a
+    /// measurable part of the contact pass (`pair_kernel`'s `pair_stage_compressed`;
+    /// docs/performance.md, "Kernel variants"): a caller that reads the energies seldom finds them
+    /// when it needs them instead ([`crate::reference::pair_elastic_energy`]). Faster for
+    /// [`Spheres::Columns`] and [`Spheres::Uniform`] (the `World`'s layouts); [`Records`] compute
+    /// the sums and drop them.
     Contacts,
 }
 

@@ -206,9 +206,8 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
 /// A range has [`scatter_pairs_range`] use a frontier where it has a candidate of its own per
 /// this many slots or more. Measured with every `m`-th candidate of a compressed packing
 /// (`cargo bench --bench pair_kernel -- accumulate_by_density`, builds with this constant at 0
-/// and at 10⁶, Zen 5): the frontier is faster down to 0.35 candidates per slot (`every_16`:
-/// 55 / 40 against 76 / 56 µs), as fast near 0.23 (`every_24`: 46 / 35 against 40 / 35 µs)
-/// and slower at 0.09 (`every_64`: 27 / 28 against 20 / 18 µs).
+/// and at 10⁶): the frontier is faster down to about 0.35 candidates per slot, as fast near
+/// 0.23 and slower at 0.09 (docs/performance.md, "Changes measured one against the other").
 pub const FRONTIER_SLOTS: usize = 4;
 
 /// [`scatter_pairs_range`] with the lines known by `known`.
@@ -223,7 +222,7 @@ fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pai
     let lever = |k: usize| f64x4::from([cx[k], cy[k], cz[k], 0.0]);
     // A slot `x` is the range's line `x − lo` if `(x − lo) mod 2⁶⁴ < len` (that is,
     // `lo ≤ x < lo + len`): one comparison, and the lines are then read and written without
-    // a bounds check of their own (README, "One comparison per slot in the accumulation").
+    // a bounds check of their own (docs/design.md, "Accumulation").
     // Its three uses decide as the reference's `j < lo || j >= hi`, `i >= hi` and `j < hi`
     // do on a list sorted as required (proofs/accumulation_slot_test.smt2).
     let line_of = |x: u32| Some((x as usize).wrapping_sub(lo)).filter(|&s| s < len);

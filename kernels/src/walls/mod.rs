@@ -1,7 +1,7 @@
 //! Analytic wall shapes: one file per kind. Each maps a sphere centre to the closest point of
 //! the wall's surface, as a signed distance and the unit normal from the surface towards the
 //! centre. The contact law then treats the wall as a sphere of infinite radius and mass with
-//! the wall's own material (MODEL.md, "Contact geometry").
+//! the wall's own material (docs/model.md, "Walls").
 
 mod cylinder;
 mod plane;
