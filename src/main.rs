@@ -109,7 +109,7 @@ enum Command {
         #[command(flatten)]
         checkpointing: Checkpointing,
     },
-    /// The bundled benchmark: the packing thrown at 160 m/s onto the fixed rod (MODEL.md);
+    /// The bundled benchmark: the packing thrown at 160 m/s onto the fixed rod (docs/model.md, "The benchmark scene");
     /// writes the head force every step and averaged over 100 steps, and summary.json.
     Impact {
         /// Packing CSV (`x,y,z,radius`); default: the committed 400 g packing.
@@ -141,8 +141,8 @@ enum Command {
         threads: Option<usize>,
         /// Lanes of the SIMD contact kernel: 4, 8, or auto, the faster of the two on this
         /// machine, timed on the scene's first steps (`world::fastest_lanes`). The same
-        /// results; 8 are one AVX-512 register where the CPU has AVX-512 (README, "Instruction
-        /// set").
+        /// results; 8 are one AVX-512 register where the CPU has AVX-512 (docs/usage.md, "Threads
+        /// and lanes").
         #[arg(long, default_value = "auto", value_parser = ["auto", "4", "8"])]
         lanes: String,
         /// Run even if the time step is above the safe limit (4× the recommended step).

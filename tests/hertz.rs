@@ -70,7 +70,7 @@ fn duration_constant_2_868_is_the_rounded_exact_coefficient() {
     // so the coefficient is 2 I (15/16)^(2/5) = (4 sqrt(π) Γ(2/5) / (5 Γ(9/10))) (15/16)^(2/5) ≈ 2.86825.
     let integral = hertz_duration_integral();
     let exact = 2.0 * integral * (15.0f64 / 16.0).powf(0.4);
-    println!("∫₀¹ dx/sqrt(1 − x^(5/2)) = {integral:.7}, exact t_c coefficient = {exact:.6} (MODEL.md: 2.868)");
+    println!("∫₀¹ dx/sqrt(1 − x^(5/2)) = {integral:.7}, exact t_c coefficient = {exact:.6} (rounded: 2.868)");
     // Γ(2/5) = 2.218159543757688, Γ(9/10) = 1.068628702119319 (16 digits); 1e-9: Simpson's
     // error with 2·10⁵ intervals is far smaller, so this checks the substitution is right.
     let from_gamma = 0.4 * core::f64::consts::PI.sqrt() * 2.218_159_543_757_688 / 1.068_628_702_119_319;

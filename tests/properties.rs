@@ -1065,7 +1065,7 @@ const THREAD_CASES: u32 = 6;
 /// part of it acts on the balls. Ignored until the law is changed; `cargo test --release --test
 /// properties -- --ignored` shows it failing.
 #[test]
-#[ignore = "known: MODEL.md's spring reset gains energy in strongly damped oblique contacts (e < 0.4)"]
+#[ignore = "known: the sliding spring reset gains energy in strongly damped oblique contacts (e < 0.4)"]
 fn strongly_damped_oblique_pass_gains_no_energy() {
     let p = Pass {
         radii: [0.9e-3, 0.9e-3],

@@ -97,7 +97,7 @@ impl ContactForce {
 /// The world calls [`ContactModel::force`] once per contact and step, with the history the
 /// contact's previous step left (or `Default` at first touch); the torques follow from the
 /// returned tangential force, `T_i = −R_i n × F_t`, `T_j = −R_j n × F_t` (docs/model.md,
-/// "Contact forces"). Implementations must be deterministic functions of their arguments:
+/// "Contact law"). Implementations must be deterministic functions of their arguments:
 /// then every stage that runs them gives the same bits for any thread count.
 pub trait ContactModel: Copy + Send + Sync {
     /// What a contact carries from one step to the next (Hertz–Mindlin: the tangential

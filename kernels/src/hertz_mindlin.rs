@@ -1,5 +1,5 @@
 //! The Hertz–Mindlin contact law with tangential history and Coulomb limit
-//! (MODEL.md, "Hertz–Mindlin with tangential history"), for one contact.
+//! (docs/model.md, "Contact law"), for one contact.
 //!
 //! This is the scalar *reference*: the slow, obvious statement of the law that every fast
 //! path is tested against. Sphere–sphere and sphere–wall contacts both go through
@@ -26,7 +26,7 @@ pub struct PairLaw {
 }
 
 /// The Hertz stiffnesses `(k_n, k_t)` of a contact of effective radius `R*` (`radius`) and
-/// overlap `δ`, with `s = sqrt(R* δ)`: `k_n = 4/3 Y* s`, `k_t = 8 G* s` (MODEL.md, "Contact
+/// overlap `δ`, with `s = sqrt(R* δ)`: `k_n = 4/3 Y* s`, `k_t = 8 G* s` (docs/model.md, "Contact
 /// law"), in the operation order of [`hertz_mindlin`].
 #[inline]
 pub fn stiffness(law: &PairLaw, radius: f64, overlap: f64) -> (f64, f64) {
@@ -62,7 +62,7 @@ fn spring_energies(k_n: f64, k_t: f64, overlap: f64, spring: Vec3) -> (f64, f64)
 /// 2. `ξ ← ξ − (ξ·n) n`, rescaled to its old length (rotation into the tangent plane),
 ///    then `ξ ← ξ + v_t Δt` with `v_t = v_rel − (v_rel·n) n`.
 /// 3. `F_t = −k_t ξ − c_t v_t`; if `|F_t| > μ F_n` it is scaled to `μ F_n` and the spring is
-///    reset to `ξ = −(F_t + c_t v_t)/k_t` (MODEL.md, paper eq. 4).
+///    reset to `ξ = −(F_t + c_t v_t)/k_t` (docs/model.md, "Contact law"; the paper's eq. 4).
 ///
 /// The caller guarantees `overlap > 0`; if `R* δ` underflows so that `k_t = 0`, the contact
 /// carries no force and its spring is zeroed (no division by zero).

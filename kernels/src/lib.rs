@@ -5,7 +5,7 @@
 //! velocity-Verlet integration, as free functions over structure-of-arrays columns.
 //! No I/O, and no allocation inside a step once buffers have their capacity.
 //!
-//! The physics is stated in MODEL.md of the granula repository; each function's doc comment
+//! The physics is stated in docs/model.md of the granula repository; each function's doc comment
 //! gives the formula it implements, in SI units.
 
 // `!(x > 0.0)` and the like reject NaN together with the out-of-range values; the

@@ -14,7 +14,7 @@ pub fn pair_law(scene: &Scene, a: usize, b: usize) -> PairLaw {
 }
 
 /// The pair law of materials `ma`, `mb` with restitution `e` and friction `mu`: effective
-/// moduli (docs/model.md, "Contact forces") and the damping of `damping` for `e`.
+/// moduli (docs/model.md, "Effective constants") and the damping of `damping` for `e`.
 pub fn material_pair_law(ma: &Material, mb: &Material, e: f64, mu: f64, damping: DampingMode) -> PairLaw {
     let (gamma_n, gamma_t) = damping_coefficients(damping, e);
     PairLaw {

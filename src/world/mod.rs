@@ -549,7 +549,7 @@ impl World {
     /// step but the last is done in the pass of the next step's first half kick
     /// ([`granula_kernels::integrate::kick_drift_travel`] with its pending kick), which spares
     /// a pass over the particles' velocities, forces and masses per step (docs/design.md,
-    /// "Steps in a row"). With the energy ledger on ([`WorldOptions::energy_ledger`]), which
+    /// "Integration and steps in a row"). With the energy ledger on ([`WorldOptions::energy_ledger`]), which
     /// books each complete step's work, the steps are [`World::step`]'s one by one.
     pub fn steps_while(&mut self, n: u64, mut each: impl FnMut(StepForces<'_>) -> ControlFlow<()>) -> u64 {
         let mut taken = 0;
