@@ -5,7 +5,7 @@
 //! `cargo bench --bench neighbour -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use granula::packing::fcc_block;
+use granula::internals::packing::fcc_block;
 use granula::scene::Material;
 use granula::world::{Resort, WorldOptions};
 use granula::{Scene, World};
@@ -16,9 +16,9 @@ fn dense_packing(count: usize) -> Scene {
     let r = 1e-3;
     let mut scene = Scene::new(1e-8, 1e-6, vec![Material::steel()]);
     scene.skin = 1e-4;
-    let mut g = granula::packing::rng(3);
+    let mut g = granula::internals::packing::rng(3);
     for c in fcc_block(count, r, 0.005, 0.002, 1) {
-        let v = [0.0, 1.0, 2.0].map(|_| 2.0 * granula::packing::uniform(&mut g) - 1.0);
+        let v = [0.0, 1.0, 2.0].map(|_| 2.0 * granula::internals::packing::uniform(&mut g) - 1.0);
         scene.add_particle(0, r, c, v);
     }
     scene
@@ -43,7 +43,7 @@ fn rebuild(c: &mut Criterion) {
 /// The parts of one rebuild of the 12 250-ball packing: the cell search and the
 /// accumulation index.
 fn rebuild_parts(c: &mut Criterion) {
-    use granula::neighbour::{CellSearch, Csr, Spheres};
+    use granula::internals::neighbour::{CellSearch, Csr, Spheres};
     let mut group = c.benchmark_group("rebuild_parts_12250");
     group.sample_size(20);
     let world = World::new(&dense_packing(12_250));

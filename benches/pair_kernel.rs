@@ -49,7 +49,7 @@ use granula::kernels::horizon;
 use granula::kernels::reference::{self, LawTable, PairForces, StageTally};
 use granula::kernels::simd::{self, Candidates, LaneScratch, PairForcesMut, Records, Tally, Variant, Width};
 use granula::kernels::vec3::Vec3;
-use granula::packing::{fcc_block, rng, uniform};
+use granula::internals::packing::{fcc_block, rng, uniform};
 use granula::scene::Material;
 use granula::world::pair_law;
 use granula::{Scene, World};

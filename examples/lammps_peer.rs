@@ -157,7 +157,7 @@ fn lammps_rod(work: &Path, dt: f64) -> Result<Vec<(f64, f64)>> {
 }
 
 fn compare(granula: &Path, work: &Path) -> Result<()> {
-    use granula::force_curve::metrics;
+    use granula::internals::force_curve::metrics;
     let run = read_granula(granula)?;
     let dt = run.dt;
     let (ours, theirs) = (granula_rod(granula)?, lammps_rod(work, dt)?);

@@ -1,5 +1,5 @@
 //! granula's vectors at the API edge. Inside, a vector is a plain `[f64; 3]`
-//! ([`Vec3`](crate::kernels::vec3::Vec3)), in the kernels' columns and in every function; at
+//! ([`Vec3`]), in the kernels' columns and in every function; at
 //! the edge it converts to and from nalgebra's `Vector3<f64>` and `Point3<f64>`, the types of
 //! rapier and parry, so that their users pass and read their own types.
 //!

@@ -543,7 +543,7 @@ pub fn benchmark(
     benchmark_with(options, out, world, snapshot_times, &Control::default(), progress)
 }
 
-/// [`benchmark`] with checkpoints and stops as `control` says ([`crate::job`]): the
+/// [`benchmark`] with checkpoints and stops as `control` says ([`crate::internals::job`]): the
 /// checkpoint is `out/checkpoint.bin`; a stopped run returns [`ImpactError::Halted`] after
 /// writing it, the force CSV files up to its step and a `summary.json` saying where it stopped.
 pub fn benchmark_with(

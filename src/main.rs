@@ -18,7 +18,7 @@ struct Cli {
     command: Command,
 }
 
-/// Checkpoints and stops of a run (`granula::job`).
+/// Checkpoints and stops of a run (`granula::internals::job`).
 #[derive(clap::Args, Clone, Copy)]
 struct Checkpointing {
     /// Write OUT/checkpoint.bin every T of simulated time, s (atomically: the previous one
@@ -36,9 +36,9 @@ static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool:
 
 impl Checkpointing {
     /// The control of a run with time step `dt`, stopped by [`INTERRUPT`].
-    fn control(self, dt: f64) -> anyhow::Result<granula::job::Control<'static>> {
-        let steps = |flag: &str, t: Option<f64>| t.map(|t| granula::job::steps_for(flag, t, dt)).transpose().map_err(anyhow::Error::msg);
-        Ok(granula::job::Control {
+    fn control(self, dt: f64) -> anyhow::Result<granula::internals::job::Control<'static>> {
+        let steps = |flag: &str, t: Option<f64>| t.map(|t| granula::internals::job::steps_for(flag, t, dt)).transpose().map_err(anyhow::Error::msg);
+        Ok(granula::internals::job::Control {
             checkpoint_every: steps("--checkpoint-every", self.checkpoint_every)?,
             stop_at: steps("--stop-at", self.stop_at)?,
             interrupt: Some(&INTERRUPT),
@@ -62,11 +62,11 @@ fn install_interrupt_handler() -> anyhow::Result<()> {
 
 /// The exit of a run that stopped before its end: 0 if it stopped where it was asked to
 /// (`--stop-at`), 130 (128 + SIGINT) if it was interrupted; the message says how to resume.
-fn halted(h: &granula::job::Halted) -> ExitCode {
+fn halted(h: &granula::internals::job::Halted) -> ExitCode {
     eprintln!("{h}");
     match h.reason {
-        granula::job::Halt::StopAt => ExitCode::SUCCESS,
-        granula::job::Halt::Interrupted => ExitCode::from(130),
+        granula::internals::job::Halt::StopAt => ExitCode::SUCCESS,
+        granula::internals::job::Halt::Interrupted => ExitCode::from(130),
     }
 }
 
@@ -195,10 +195,10 @@ enum Command {
         t_end: f64,
         /// Time steps as multiples of the recommended step (comma-separated); the smallest is
         /// the reference.
-        #[arg(long, value_delimiter = ',', default_values_t = granula::convergence::ConvergenceOptions::default().dt_factors)]
+        #[arg(long, value_delimiter = ',', default_values_t = granula::internals::convergence::ConvergenceOptions::default().dt_factors)]
         dt_factors: Vec<f64>,
         /// Skins as multiples of the default skin, each at the recommended step.
-        #[arg(long, value_delimiter = ',', default_values_t = granula::convergence::ConvergenceOptions::default().skin_factors)]
+        #[arg(long, value_delimiter = ',', default_values_t = granula::internals::convergence::ConvergenceOptions::default().skin_factors)]
         skin_factors: Vec<f64>,
         /// Worker threads of every run (default 1: timings of one core).
         #[arg(long, default_value_t = 1)]
@@ -316,7 +316,7 @@ fn main() -> ExitCode {
 
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
-    granula::cpu::check().map_err(anyhow::Error::msg)?;
+    granula::internals::cpu::check().map_err(anyhow::Error::msg)?;
     match cli.command {
         Command::Run { scene, out, neighbours, threads, force_dt, checkpointing } => {
             let s = Scene::from_file(&scene)?;
@@ -378,14 +378,14 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Convergence { scene: Some(scene), dt_factors, out, .. } => {
             let s = Scene::from_file(&scene)?;
             let started = std::time::Instant::now();
-            let report = granula::convergence::two_body_sweep(&s, &dt_factors, &mut |line| eprintln!("{line}")).with_context(|| format!("{}", scene.display()))?;
-            granula::convergence::write_two_body(&out, &report)?;
-            print!("{}", granula::convergence::two_body_table(&report));
+            let report = granula::internals::convergence::two_body_sweep(&s, &dt_factors, &mut |line| eprintln!("{line}")).with_context(|| format!("{}", scene.display()))?;
+            granula::internals::convergence::write_two_body(&out, &report)?;
+            print!("{}", granula::internals::convergence::two_body_table(&report));
             println!("sweep took {:.1} s; outputs in {}", started.elapsed().as_secs_f64(), out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Convergence { scene: None, packing, t_end, dt_factors, skin_factors, threads, out } => {
-            let options = granula::convergence::ConvergenceOptions {
+            let options = granula::internals::convergence::ConvergenceOptions {
                 impact: granula::impact::ImpactOptions {
                     packing: packing.unwrap_or_else(|| granula::impact::default_packing().to_path_buf()),
                     t_end,
@@ -397,9 +397,9 @@ fn run() -> anyhow::Result<ExitCode> {
                 out: out.clone(),
             };
             let started = std::time::Instant::now();
-            let report = granula::convergence::impact_sweep(&options, &mut |line| eprintln!("{line}"))?;
-            granula::convergence::write(&out, &report)?;
-            print!("{}", granula::convergence::table(&report));
+            let report = granula::internals::convergence::impact_sweep(&options, &mut |line| eprintln!("{line}"))?;
+            granula::internals::convergence::write(&out, &report)?;
+            print!("{}", granula::internals::convergence::table(&report));
             println!("sweep took {:.0} s; outputs in {}", started.elapsed().as_secs_f64(), out.display());
             Ok(ExitCode::SUCCESS)
         }
@@ -452,10 +452,10 @@ fn run() -> anyhow::Result<ExitCode> {
 
 /// `granula resume`: continues the job of the checkpoint, a run or an impact.
 fn resume(checkpoint: &std::path::Path, out: Option<&std::path::Path>, threads: Option<usize>, checkpointing: Checkpointing) -> anyhow::Result<ExitCode> {
-    use granula::job::JobKind;
-    let (kind, scene) = granula::job::peek(checkpoint)?;
+    use granula::internals::job::JobKind;
+    let (kind, scene) = granula::internals::job::peek(checkpoint)?;
     install_interrupt_handler()?;
-    let dir = || out.unwrap_or(granula::job::checkpoint_dir(checkpoint)).to_path_buf();
+    let dir = || out.unwrap_or(granula::internals::job::checkpoint_dir(checkpoint)).to_path_buf();
     match (kind, scene) {
         (JobKind::Pack, _) => {
             if checkpointing.stop_at.is_some() {

@@ -70,7 +70,7 @@ pub fn run(scene: &Scene, out: &Path, options: WorldOptions) -> Result<RunSummar
     run_with(scene, out, options, &Control::default())
 }
 
-/// [`run`] with checkpoints and stops as `control` says ([`crate::job`]): the checkpoint is
+/// [`run`] with checkpoints and stops as `control` says ([`crate::internals::job`]): the checkpoint is
 /// `out/checkpoint.bin`; a stopped run returns [`RunError::Halted`] after writing it, the
 /// complete rows so far and a `summary.json` saying where it stopped.
 pub fn run_with(scene: &Scene, out: &Path, options: WorldOptions, control: &Control<'_>) -> Result<RunSummary, RunError> {

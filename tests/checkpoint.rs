@@ -7,8 +7,8 @@
 //! foreign and other-scene checkpoints are refused with a message saying which; a failed
 //! write leaves the previous checkpoint readable.
 
-use granula::checkpoint::{self, CheckpointError};
-use granula::packing::{fcc_block, rng, uniform};
+use granula::internals::checkpoint::{self, CheckpointError};
+use granula::internals::packing::{fcc_block, rng, uniform};
 use granula::scene::{Material, WallKind};
 use granula::world::WorldOptions;
 use granula::{Scene, World};

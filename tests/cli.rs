@@ -861,7 +861,7 @@ velocity = [0.0, 0.0, -{HEAD_ON_SPEED:e}]
     let mut deepest = 0.0_f64;
     let mut files = 0;
     for step in (0..=600).step_by(HEAD_ON_EVERY as usize) {
-        let rows = read_csv(&out.join(format!("contacts_{step:08}.csv")), granula::output::CONTACTS_HEADER);
+        let rows = read_csv(&out.join(format!("contacts_{step:08}.csv")), granula::internals::output::CONTACTS_HEADER);
         files += 1;
         assert!(rows.len() <= 1, "step {step}: one pair, at most one contact: {rows:?}");
         for r in rows {
@@ -906,11 +906,11 @@ material = "steel"
     let mut deepest = 0.0_f64;
     for step in (0..=500).step_by(HEAD_ON_EVERY as usize) {
         let pairs = fs::read_to_string(out.join(format!("contacts_{step:08}.csv"))).expect("contacts file");
-        assert_eq!(pairs.trim_end(), granula::output::CONTACTS_HEADER, "step {step}: one ball, no pair contact");
+        assert_eq!(pairs.trim_end(), granula::internals::output::CONTACTS_HEADER, "step {step}: one ball, no pair contact");
         let file = out.join(format!("wall_contacts_{step:08}.csv"));
         let content = fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         let mut lines = content.lines();
-        assert_eq!(lines.next(), Some(granula::output::WALL_CONTACTS_HEADER), "step {step}: header");
+        assert_eq!(lines.next(), Some(granula::internals::output::WALL_CONTACTS_HEADER), "step {step}: header");
         let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
         assert!(rows.len() <= 1, "step {step}: one ball and one wall, at most one contact: {rows:?}");
         for r in rows {

@@ -278,7 +278,7 @@ fn leaving_the_bounds_stops_the_run() {
 /// the kinetic energy has fallen below that of a 1 mm fall.
 #[test]
 fn packing_compressed_in_a_closed_box() {
-    use granula::packing::{fcc_block, rng, uniform};
+    use granula::internals::packing::{fcc_block, rng, uniform};
     let r = 1e-3;
     let g = 9.81e4;
     let mut scene = Scene::new(1.0, 1.0, vec![Material::steel()]);

@@ -5,7 +5,7 @@
 //! a fixed length and checksum, so that the decoders behind it meet the mutation (the world
 //! state, and a `granula run` job's section: scene, options, output records).
 
-use granula::checkpoint;
+use granula::internals::checkpoint;
 use granula::scene::Material;
 use granula::world::WorldOptions;
 use granula::{Scene, World};
@@ -113,12 +113,12 @@ proptest! {
     ) {
         let text = lines.join("\n");
         let mut out = Vec::new();
-        let _ = granula::packing::parse_csv(&text, 0, [0.0; 3], &mut out);
+        let _ = granula::internals::packing::parse_csv(&text, 0, [0.0; 3], &mut out);
     }
 }
 
 /// Bytes of a checkpoint before its payload: magic (19), version (4), fingerprint (8),
-/// payload length (8) (`granula::checkpoint`).
+/// payload length (8) (`granula::internals::checkpoint`).
 const HEADER: usize = 19 + 4 + 8 + 8;
 
 /// `bytes` (a valid checkpoint) with its payload mutated by `edits` and then sealed again:
@@ -168,13 +168,13 @@ proptest! {
     fn sealed_mutated_job_checkpoints_never_panic(edits in proptest::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..4), case in 0u32..1_000_000) {
         let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-job-{case}"));
         let _ = std::fs::remove_dir_all(&dir);
-        let control = granula::job::Control { stop_at: Some(12), ..Default::default() };
+        let control = granula::internals::job::Control { stop_at: Some(12), ..Default::default() };
         let stopped = granula::run::run_with(&job_scene(), &dir, WorldOptions::default(), &control);
         prop_assert!(matches!(stopped, Err(granula::run::RunError::Halted(_))));
         let path = dir.join("checkpoint.bin");
         let bytes = std::fs::read(&path).expect("checkpoint");
         std::fs::write(&path, mutate_sealed(&bytes, &edits)).expect("write");
-        let _ = granula::run::resume(&path, None, 1, &granula::job::Control::default());
+        let _ = granula::run::resume(&path, None, 1, &granula::internals::job::Control::default());
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
@@ -190,17 +190,17 @@ proptest! {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("dir");
         let packing = dir.join("packing.csv");
-        let rows: Vec<String> = granula::packing::fcc_block(27, 1e-3, 0.01, 0.001, 3).iter().map(|c| format!("{},{},{},1e-3", c[0] - 2e-3, c[1] - 2e-3, c[2])).collect();
+        let rows: Vec<String> = granula::internals::packing::fcc_block(27, 1e-3, 0.01, 0.001, 3).iter().map(|c| format!("{},{},{},1e-3", c[0] - 2e-3, c[1] - 2e-3, c[2])).collect();
         std::fs::write(&packing, format!("x,y,z,radius\n{}\n", rows.join("\n"))).expect("packing");
         let options = granula::impact::ImpactOptions { packing, t_end: 6e-7, ..Default::default() };
-        let control = granula::job::Control { stop_at: Some(12), ..Default::default() };
+        let control = granula::internals::job::Control { stop_at: Some(12), ..Default::default() };
         let out = dir.join("out");
         let stopped = granula::impact::benchmark_with(&options, &out, WorldOptions::default(), &[3e-7], &control, &mut |_, _| {});
         prop_assert!(matches!(stopped, Err(granula::impact::ImpactError::Halted(_))), "{:?}", stopped.err());
         let path = out.join("checkpoint.bin");
         let bytes = std::fs::read(&path).expect("checkpoint");
         std::fs::write(&path, mutate_sealed(&bytes, &edits)).expect("write");
-        let _ = granula::impact::resume(&path, None, 1, &granula::job::Control::default(), &mut |_, _| {});
+        let _ = granula::impact::resume(&path, None, 1, &granula::internals::job::Control::default(), &mut |_, _| {});
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
@@ -216,11 +216,11 @@ proptest! {
         std::fs::create_dir_all(&dir).expect("dir");
         let valid = dir.join(format!("valid_{case}.stl"));
         let triangles = vec![[[0.0, 0.0, 0.0], [1e-3, 0.0, 0.0], [0.0, 1e-3, 0.0]], [[0.0, 0.0, 1e-3], [1e-3, 0.0, 1e-3], [0.0, 1e-3, 1e-3]]];
-        granula::stl::write_ascii(&valid, "fuzz", &triangles, 1e-3).expect("write");
+        granula::internals::stl::write_ascii(&valid, "fuzz", &triangles, 1e-3).expect("write");
         let bytes = std::fs::read(&valid).expect("read");
         let mutated = dir.join(format!("mutated_{case}.stl"));
         std::fs::write(&mutated, mutate(&bytes, &edits)).expect("write mutated");
-        if let Ok(read) = granula::stl::read_ascii(&mutated, 1e-3) {
+        if let Ok(read) = granula::internals::stl::read_ascii(&mutated, 1e-3) {
             prop_assert!(read.iter().flatten().flatten().all(|x| x.is_finite()), "non-finite vertex accepted");
         }
         let _ = std::fs::remove_file(&valid);

@@ -6,8 +6,8 @@
 //! * tangential springs survive rebuilds and Morton re-sorts unchanged.
 
 use granula::kernels::vec3::{dot, norm, scale, sub};
-use granula::neighbour::{CellSearch, Spheres};
-use granula::packing::{fcc_block, rng, uniform};
+use granula::internals::neighbour::{CellSearch, Spheres};
+use granula::internals::packing::{fcc_block, rng, uniform};
 use granula::scene::{Material, WallKind};
 use granula::world::{NeighbourMode, Resort, WorldOptions};
 use granula::{Scene, World};

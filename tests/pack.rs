@@ -19,7 +19,7 @@ fn committed() -> PathBuf {
 /// Reads a packing CSV with the reader scenes use.
 fn read(path: &Path) -> Vec<ParticleSpec> {
     let mut balls = Vec::new();
-    granula::packing::read_csv(path, 0, 0, [0.0; 3], &mut balls).expect("readable packing");
+    granula::internals::packing::read_csv(path, 0, 0, [0.0; 3], &mut balls).expect("readable packing");
     balls
 }
 

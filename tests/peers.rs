@@ -6,11 +6,11 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use granula::force_curve::{self, block_average, impulse, metrics};
+use granula::internals::force_curve::{self, block_average, impulse, metrics};
 use granula::kernels::vec3::{cross, dot, norm, sub};
 use granula::peers::liggghts::{self, files, Aim, DeckSettings};
 use granula::scene::ParticleSpec;
-use granula::stl::{self, RodGeometry};
+use granula::internals::stl::{self, RodGeometry};
 
 fn tmp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("granula_peers_{name}_{}", std::process::id()));
@@ -470,8 +470,8 @@ fn process_times_from_proc_stat() {
 fn cpu_model_from_cpuinfo() {
     let two = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 17\nmodel name\t: AMD EPYC\nflags\t\t: fpu avx2\n\n\
                processor\t: 1\nvendor_id\t: GenuineIntel\nmodel name\t: Other\n";
-    assert_eq!(granula::cpu::model_from_cpuinfo(two).as_deref(), Some("AMD EPYC (AuthenticAMD, family 25, model 17)"));
-    assert_eq!(granula::cpu::model_from_cpuinfo("model name : Some CPU\n").as_deref(), Some("Some CPU"));
-    assert_eq!(granula::cpu::model_from_cpuinfo("processor : 0\nvendor_id : X\n\nmodel name : later\n"), None);
-    assert!(!granula::cpu::model().is_empty());
+    assert_eq!(granula::internals::cpu::model_from_cpuinfo(two).as_deref(), Some("AMD EPYC (AuthenticAMD, family 25, model 17)"));
+    assert_eq!(granula::internals::cpu::model_from_cpuinfo("model name : Some CPU\n").as_deref(), Some("Some CPU"));
+    assert_eq!(granula::internals::cpu::model_from_cpuinfo("processor : 0\nvendor_id : X\n\nmodel name : later\n"), None);
+    assert!(!granula::internals::cpu::model().is_empty());
 }

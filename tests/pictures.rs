@@ -5,9 +5,9 @@ use std::collections::{HashMap, HashSet};
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use granula::plot::{self, Mark, Series, AVERAGED_RGB, PER_STEP_RGB, PLOT_SIZE, SERIES_RGB};
-use granula::render::{self, colour_map, RodOutline, SliceOptions, SlicePlane, ROD_FILL};
-use granula::vtk::{self, Encoding, ParticleColumns};
+use granula::internals::plot::{self, Mark, Series, AVERAGED_RGB, PER_STEP_RGB, PLOT_SIZE, SERIES_RGB};
+use granula::internals::render::{self, colour_map, RodOutline, SliceOptions, SlicePlane, ROD_FILL};
+use granula::internals::vtk::{self, Encoding, ParticleColumns};
 
 /// A fresh directory for one test.
 fn dir(name: &str) -> PathBuf {

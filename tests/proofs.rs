@@ -24,7 +24,7 @@ use std::time::Instant;
 
 use granula::kernels::horizon::{HORIZON_MARGIN, TRAVEL_ROUNDING};
 use granula::kernels::morton::{BITS, MAX_COORD, SPREAD_MASKS};
-use granula::neighbour::Csr;
+use granula::internals::neighbour::Csr;
 use granula::world::{REBUILD_FRACTION, WALL_REBUILD_FRACTION};
 
 /// Wall-clock limit of z3 per file, s.
@@ -988,7 +988,7 @@ fn newton_total_csr() -> String {
     format!(
         "; Lemma: newton_total_csr -- Newton's third law of the accumulation, with its rounding
 ;   bound: for the pair list {pairs_list:?} over {n_slots} slots, indexed by
-;   granula::neighbour::Csr::build exactly as the world does (entry e: pair e >> 1, + at
+;   granula::internals::neighbour::Csr::build exactly as the world does (entry e: pair e >> 1, + at
 ;   its first slot, - at its second; the entries of each slot are listed below), the
 ;   per-particle sums computed in entry order satisfy
 ;     |Sum_k fl(F_k)| <= 2 ((1 + u)^(M-1) - 1) Sum_pairs |P_p|,   M = {m} (largest slot),
@@ -1000,7 +1000,7 @@ fn newton_total_csr() -> String {
 ;   counted in two slots, hence the factor 2). A pair not in contact is skipped by both of
 ;   its slots (PairForces::in_contact): the same list without that pair.
 ; Justifies: granula_kernels::reference::accumulate_pairs with the index of
-;   granula::neighbour::Csr::build (the test also checks the two entries of every pair),
+;   granula::internals::neighbour::Csr::build (the test also checks the two entries of every pair),
 ;   and reference::scatter_pairs / scatter_pairs_range, the world's accumulation (serial
 ;   and threaded), which add each slot's terms in the same order
 ;   (accumulation_range_order).

@@ -9,7 +9,7 @@
 //! compared within the bound of that reordering.
 
 use granula::kernels::simd::Width;
-use granula::packing::{fcc_block, rng, uniform};
+use granula::internals::packing::{fcc_block, rng, uniform};
 use granula::scene::{Material, Scene, WallKind};
 use granula::world::{World, WorldOptions};
 

@@ -375,7 +375,7 @@ pub enum Candidates {
 pub enum Tally {
     /// The contact count and the energy sums: normal `Σ 2/5 k_n δ²`, springs `Σ ½ k_t |ξ|²`
     /// and the tangential dashpot's loss (the terms of
-    /// [`crate::hertz_mindlin::ContactForce`]).
+    /// [`crate::contact::ContactForce`]).
     Energies,
     /// The contact count only; the energy sums are 0. The sums' products and selects are a
     /// measurable part of the contact pass (`pair_kernel`'s `pair_stage_compressed`;

@@ -62,7 +62,7 @@ impl StageTally {
 /// Pair-ordered results of the contact kernel: whether each candidate touches, and for those
 /// that do the force on `i` and the torque lever `c = −n × F_t`, from which `T_i = R_i c`,
 /// `T_j = R_j c`. The force columns of a candidate not in contact are unspecified (a fast
-/// kernel need not write them); [`accumulate_pairs`] skips such candidates.
+/// kernel need not write them); [`crate::reference::accumulate_pairs`] skips such candidates.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PairForces {
     /// Whether candidate `k` is in contact (overlap > 0).

@@ -1,12 +1,12 @@
 //! The simulated world: particle columns, walls, pair laws, contact state, and the
 //! velocity-Verlet time step, run as stages that each own their scratch:
 //!
-//! 1. [`integrate`]: half kick and drift of the owned particles;
-//! 2. [`upkeep`]: list upkeep — re-sort, pair and wall candidates, horizons — when the skin
+//! 1. `integrate`: half kick and drift of the owned particles;
+//! 2. `upkeep`: list upkeep — re-sort, pair and wall candidates, horizons — when the skin
 //!    is used up;
-//! 3. [`forces`]: the horizon test, the pair stage (the scalar reference or the SIMD kernel,
-//!    chosen once when the world is built: [`pair_stage`]), the accumulation, the walls;
-//! 4. the second half kick, then the energy ledger ([`ledger`]) books the step's work.
+//! 3. `forces`: the horizon test, the pair stage (the scalar reference or the SIMD kernel,
+//!    chosen once when the world is built: `pair_stage`), the accumulation, the walls;
+//! 4. the second half kick, then the energy ledger (`ledger`) books the step's work.
 //!
 //! Every parallel pass splits its work over the team by fixed chunks or blocks and adds the
 //! partial sums in a fixed order, so no bit depends on the thread count.

@@ -27,7 +27,7 @@ pub enum Resort {
 }
 
 /// The list is rebuilt once the accumulated `Σ max_k |v_k − V| Δt` in the list's frame `V`
-/// (a velocity fixed at each build, [`ListStats::frame`]) exceeds this fraction of the skin:
+/// (a velocity fixed at each build, [`ListStats::frame`](super::ListStats::frame)) exceeds this fraction of the skin:
 /// each particle has then moved at most `½ s` relative to `V t`, so two particles have
 /// approached by at most `2 · ½ s = s` (their common `V t` cancels), and a pair that was not
 /// listed (`d ≥ R_i + R_j + s`) cannot touch (the skin-safety lemma of `proofs/`). With
@@ -71,17 +71,17 @@ pub struct WorldOptions {
     /// (`granula_kernels::horizon`; changes no bit, only the work done). Off: every
     /// candidate is evaluated at every step.
     pub horizons: bool,
-    /// Keep the energy ledger (the dissipation columns of [`Energy`]): a pass over the
-    /// contacts after every step. Off: [`World::energy`] reports the dissipation as NaN.
+    /// Keep the energy ledger (the dissipation columns of [`Energy`](super::Energy)): a pass over the
+    /// contacts after every step. Off: [`World::energy`](super::World::energy) reports the dissipation as NaN.
     pub energy_ledger: bool,
     /// Worker threads; 0: as many as the machine has cores. Results do not depend on it
-    /// (every parallel sum has a fixed order: see [`World::step`]).
+    /// (every parallel sum has a fixed order: see [`World::step`](super::World::step)).
     pub threads: usize,
     /// Lanes of the SIMD kernel (results do not depend on it).
     pub lanes: Width,
     /// Kernel variant; `None`: the narrowest that is exact for the scene
     /// ([`Variant::for_laws`]). A variant that leaves out a term the scene needs is replaced
-    /// by the narrowest exact one (see [`World::variant`]).
+    /// by the narrowest exact one (see [`World::variant`](super::World::variant)).
     pub variant: Option<Variant>,
 }
 
