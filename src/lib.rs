@@ -25,8 +25,10 @@
 //! world.run_for(scene.t_end, |w| peak = peak.max(w.wall_forces()[0][2].abs()));
 //! // It has bounced: the floor felt far more than the ball's weight.
 //! assert!(peak > 100.0 * world.particles.mass[0] * 9.81);
+//! // The energy ledger closes: kinetic + elastic + dissipated − gravity's work stays at its
+//! // initial 0 (to 1 % of the work gravity did).
 //! let e = world.energy();
-//! assert!(e.total() <= e.gravity_work.abs() + 1e-12);
+//! assert!(e.dissipated_damping > 0.0 && e.total().abs() < 1e-2 * e.gravity_work);
 //! # Ok::<(), granula::SceneError>(())
 //! ```
 //!
