@@ -731,12 +731,26 @@ unsafe fn pair_forces_wide_registers<const N: usize, V: Lanes<N>, K: Switches, S
 /// [`pair_forces`].
 #[inline(always)]
 fn dispatch<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
+    // The conditions on `V`'s constants are decided when `V` is known: a copy a lane type
+    // never runs is not compiled for it (`Lanes::WIDE_COPY`, `Lanes::PLAIN_COPY`).
     #[cfg(target_arch = "x86_64")]
-    if super::wide_registers() {
-        // SAFETY: `wide_registers` is true only on a CPU with AVX-512F and AVX-512VL.
-        return unsafe { pair_forces_wide_registers::<N, V, K, S, T>(spheres, springs, stage) };
+    if V::WIDE_COPY {
+        if V::PLAIN_COPY {
+            if super::wide_registers() {
+                // SAFETY: `wide_registers` is true only on a CPU with AVX-512F and AVX-512VL.
+                return unsafe { pair_forces_wide_registers::<N, V, K, S, T>(spheres, springs, stage) };
+            }
+        } else {
+            // SAFETY: a lane type with the AVX-512 copy only (`Zmm`) is used only where
+            // `wide_registers` found AVX-512F and AVX-512VL (`simd::contact_stage`).
+            return unsafe { pair_forces_wide_registers::<N, V, K, S, T>(spheres, springs, stage) };
+        }
     }
-    pair_forces::<false, N, V, K, S, T>(spheres, springs, stage)
+    if V::PLAIN_COPY {
+        pair_forces::<false, N, V, K, S, T>(spheres, springs, stage)
+    } else {
+        unreachable!("a lane type without the plain copy runs only where AVX-512 is")
+    }
 }
 
 /// [`pair_forces`] with the switches of `variant` and `tally` on `spheres` with `springs`

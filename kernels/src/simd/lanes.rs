@@ -20,6 +20,14 @@ pub(super) trait Lanes<const N: usize>:
     + BitAnd<Output = Self>
     + Not<Output = Self>
 {
+    /// Whether the contact pass is compiled for this lane type with AVX-512 enabled (32
+    /// vector registers; `dispatch`).
+    const WIDE_COPY: bool;
+    /// Whether it is compiled for it without. A copy that can never run is not compiled:
+    /// `f64x8` runs only where its eight lanes are not one AVX-512 register (or in a build for
+    /// AVX-512, whose plain copy has it), `Zmm` only where the CPU has AVX-512, so each needs
+    /// one copy, `f64x4` both.
+    const PLAIN_COPY: bool;
     fn splat(x: f64) -> Self;
     fn from_array(a: [f64; N]) -> Self;
     fn to_array(self) -> [f64; N];
@@ -124,6 +132,8 @@ pub(super) fn run_offsets<const N: usize>(idx: &[u32; N], slots: usize) -> Optio
 }
 
 impl Lanes<4> for f64x4 {
+    const WIDE_COPY: bool = true;
+    const PLAIN_COPY: bool = true;
     lanes_common!(f64x4, 4);
     #[inline(always)]
     fn near(idx: &[u32; 4], slots: usize) -> Option<Near> {
@@ -170,6 +180,8 @@ impl Lanes<4> for f64x4 {
 }
 
 impl Lanes<8> for f64x8 {
+    const WIDE_COPY: bool = false;
+    const PLAIN_COPY: bool = true;
     lanes_common!(f64x8, 8);
     #[inline(always)]
     fn near(_: &[u32; 8], _: usize) -> Option<Near> {

@@ -84,6 +84,8 @@ impl Not for Zmm {
 }
 
 impl Lanes<8> for Zmm {
+    const WIDE_COPY: bool = true;
+    const PLAIN_COPY: bool = false;
     #[inline(always)]
     fn splat(x: f64) -> Self {
         Zmm(avx512!(_mm512_set1_pd(x)))
