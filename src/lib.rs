@@ -21,8 +21,6 @@ pub mod neighbour;
 pub mod output;
 pub mod pack;
 pub mod packing;
-#[cfg(feature = "cli")]
-pub mod peers;
 #[cfg(feature = "plots")]
 pub mod plot;
 #[cfg(feature = "plots")]

@@ -151,10 +151,6 @@ enum Command {
         #[command(flatten)]
         checkpointing: Checkpointing,
     },
-    /// LIGGGHTS 3.8 side by side: writes an equivalent deck for a `granula impact` run (head
-    /// as a 0.2 mm STL mesh), runs it serially and compares the head-force curves and timings;
-    /// or, with --one-ball, one ball onto the head mesh against Hertz (benches/peers/liggghts).
-    Liggghts(granula::peers::liggghts::Args),
     /// Form the benchmark's packing the way the paper did: balls poured under gravity into
     /// the 54.5 mm cylinder and settled at rest at E = 200 GPa (granula::pack); writes the
     /// packing CSV and its JSON report next to it.
@@ -401,10 +397,6 @@ fn run() -> anyhow::Result<ExitCode> {
             granula::convergence::write(&out, &report)?;
             print!("{}", granula::convergence::table(&report));
             println!("sweep took {:.0} s; outputs in {}", started.elapsed().as_secs_f64(), out.display());
-            Ok(ExitCode::SUCCESS)
-        }
-        Command::Liggghts(args) => {
-            granula::peers::liggghts::main(&args)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Pack { seed, count, out, threads, checkpoint_every } => {

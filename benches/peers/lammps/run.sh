@@ -21,12 +21,13 @@ mkdir -p "$out/lammps"
 source "$here/../install.sh"
 install_if_missing lmp lammps
 
-# 2. granula and the peer program, release build.
+# 2. granula and the peer tool (the granula-peers crate in benches/peers), release build.
 cd "$root"
-echo "== building granula and examples/lammps_peer (release)"
-cargo build --release --quiet --bin granula --example lammps_peer
+echo "== building granula and granula-peers (release)"
+cargo build --release --quiet -p granula -p granula-peers
 granula="$root/target/release/granula"
-peer="$root/target/release/examples/lammps_peer"
+# `cargo run --release -p granula-peers -- …`, without cargo in between.
+peers="$root/target/release/granula-peers"
 
 # 3. granula on one core (or a finished run).
 if [ -n "${GRANULA_OUT:-}" ]; then
@@ -38,19 +39,19 @@ else
     "$granula" impact --packing "$packing" --dt "$dt" --threads 1 --out "$granula_out"
 fi
 
-# 4. The balls as a data file (the one `granula liggghts` writes; LAMMPS reads it as
+# 4. The balls as a data file (the one `granula-peers liggghts` writes; LAMMPS reads it as
 #    atom_style sphere), the LAMMPS deck, the serial LAMMPS run and the comparison.
-echo "== data file (granula liggghts --deck-only), LAMMPS deck, LAMMPS run (serial)"
-"$granula" liggghts --granula "$granula_out" --work "$out/liggghts_deck" --deck-only >/dev/null
+echo "== data file (granula-peers liggghts --deck-only), LAMMPS deck, LAMMPS run (serial)"
+"$peers" liggghts --granula "$granula_out" --work "$out/liggghts_deck" --deck-only >/dev/null
 cp "$out/liggghts_deck/data.balls" "$out/lammps/data.balls"
-"$peer" deck "$granula_out" "$out/lammps"
+"$peers" lammps deck "$granula_out" "$out/lammps"
 (cd "$out/lammps" && lmp -in in.impact -log log.lammps > screen.txt)
-"$peer" compare "$granula_out" "$out/lammps" | tee "$out/lammps/comparison.txt"
+"$peers" lammps compare "$granula_out" "$out/lammps" | tee "$out/lammps/comparison.txt"
 
 # 5. One ball onto a plane and a sphere region, elastic, the wall's E as given and divided by
 #    1 + nu, against Hertz: why the deck divides it.
 if [ "${SKIP_ONE_BALL:-0}" != 1 ]; then
     echo "== one ball onto LAMMPS wall regions"
     mkdir -p "$out/one_ball"
-    "$peer" one-ball "$out/one_ball" | tee "$out/one_ball/one_ball.txt"
+    "$peers" lammps one-ball "$out/one_ball" | tee "$out/one_ball/one_ball.txt"
 fi

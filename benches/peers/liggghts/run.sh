@@ -21,17 +21,21 @@ out="${OUT:-$root/out/peers}"
 source "$here/../install.sh"
 install_if_missing liggghts liggghts
 
-# 2. granula, release build.
+# 2. granula and the peer tool (the granula-peers crate in benches/peers), release build; the
+#    peer tool runs granula itself in the one-ball case, so both come from the same build.
 cd "$root"
 if [ -n "${GRANULA_CPU:-}" ]; then
-    echo "== building granula (release, target-cpu=$GRANULA_CPU)"
-    RUSTFLAGS="-C target-cpu=$GRANULA_CPU" CARGO_TARGET_DIR="$root/target/$GRANULA_CPU" cargo build --release --quiet
-    granula="$root/target/$GRANULA_CPU/release/granula"
+    echo "== building granula and granula-peers (release, target-cpu=$GRANULA_CPU)"
+    RUSTFLAGS="-C target-cpu=$GRANULA_CPU" CARGO_TARGET_DIR="$root/target/$GRANULA_CPU" cargo build --release --quiet -p granula -p granula-peers
+    bin="$root/target/$GRANULA_CPU/release"
 else
-    echo "== building granula (release)"
-    cargo build --release --quiet
-    granula="$root/target/release/granula"
+    echo "== building granula and granula-peers (release)"
+    cargo build --release --quiet -p granula -p granula-peers
+    bin="$root/target/release"
 fi
+granula="$bin/granula"
+# `cargo run --release -p granula-peers -- …`, without cargo in between.
+peers="$bin/granula-peers"
 
 # 3. granula on one core: the impact with the head force every step.
 echo "== granula impact --threads 1 --dt $dt --packing $packing $*"
@@ -43,13 +47,13 @@ bash -c 't0=$(date +%s.%N); "$@"; rc=$?; t1=$(date +%s.%N); { echo "$t0 $t1"; ca
 
 # 4. The equivalent LIGGGHTS deck (same balls, material, e, mu, dt, skin, steps; head as a
 #    0.2 mm STL mesh written by granula), run serially, and the comparison with both ratios.
-echo "== granula liggghts: deck, LIGGGHTS run (serial), comparison"
-"$granula" liggghts --granula "$out/granula" --work "$out/liggghts"
+echo "== granula-peers liggghts: deck, LIGGGHTS run (serial), comparison"
+"$peers" liggghts --granula "$out/granula" --work "$out/liggghts"
 
 # 5. The one-ball case: one ball at 160 m/s onto a facet, an edge and a vertex of the head
 #    mesh, LIGGGHTS and granula against Hertz.
 if [ "${SKIP_ONE_BALL:-0}" != 1 ]; then
-    echo "== granula liggghts --one-ball"
-    "$granula" liggghts --one-ball --dt "$dt" --work "$out/one_ball"
+    echo "== granula-peers liggghts --one-ball"
+    "$peers" liggghts --one-ball --dt "$dt" --work "$out/one_ball"
 fi
 echo "== outputs in $out (comparison.txt/json in $out/liggghts, one_ball.txt/json in $out/one_ball)"

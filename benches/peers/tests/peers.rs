@@ -1,14 +1,14 @@
-//! The LIGGGHTS side-by-side tooling (`granula liggghts`, benches/peers/liggghts): deck and
-//! data generation, the rod STL meshes, the log parser and the force-curve metrics. None of
-//! these need LIGGGHTS; the tests that run it are `#[ignore]`d
-//! (`cargo test --release --test peers -- --ignored`).
+//! The LIGGGHTS side-by-side tooling (`granula-peers liggghts`, benches/peers/liggghts): deck
+//! and data generation, the rod STL meshes, the log parser and the force-curve metrics. None
+//! of these need LIGGGHTS; the tests that run it are `#[ignore]`d
+//! (`cargo test --release -p granula-peers --test peers -- --ignored`).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use granula::force_curve::{self, block_average, impulse, metrics};
 use granula::kernels::vec3::{cross, dot, norm, sub};
-use granula::peers::liggghts::{self, files, Aim, DeckSettings};
+use granula_peers::liggghts::{self, files, Aim, DeckSettings};
 use granula::scene::ParticleSpec;
 use granula::stl::{self, RodGeometry};
 
@@ -154,7 +154,7 @@ fn deck_has_every_required_command_and_the_balls_exactly() {
 fn deck_reproduces_a_granula_impact_run_from_its_summary() {
     // A fake `granula impact` output on the small packing, as the contract describes it.
     let dir = tmp_dir("fake_run");
-    let packing = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/rod_packing.csv");
+    let packing = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/rod_packing.csv");
     let options = granula::impact::ImpactOptions {
         packing: packing.clone(),
         dt: Some(1e-8),

@@ -1,19 +1,21 @@
-//! LAMMPS beside granula on the impact benchmark (`benches/peers/lammps/run.sh` runs it).
+//! LAMMPS beside granula on the impact benchmark (`benches/peers/lammps/run.sh` runs it;
+//! `benches/peers/lammps/README.md` documents the commands and the measurements).
 //!
-//! `cargo run --release --example lammps_peer -- deck GRANULA_OUT WORK` writes `WORK/in.impact`,
-//! a LAMMPS deck for the `granula impact` run in `GRANULA_OUT` (its scene and rod rebuilt from
-//! its `summary.json` as `granula liggghts` does, `granula::peers::liggghts::granula_scene`): the same
-//! balls (`WORK/data.balls`, the data file `granula liggghts --deck-only` writes), Δt, steps,
-//! skin, e, μ, E and ν, with the rod as an exact region (a sphere for the head and a cylinder
-//! for the shaft; the balls live in the intersection of their outsides) instead of LIGGGHTS's STL mesh.
+//! `cargo run --release -p granula-peers -- lammps deck GRANULA_OUT WORK` ([`write_deck`])
+//! writes `WORK/in.impact`, a LAMMPS deck for the `granula impact` run in `GRANULA_OUT` (its
+//! scene and rod rebuilt from its `summary.json` as `granula-peers liggghts` does,
+//! [`crate::liggghts::granula_scene`]): the same balls (`WORK/data.balls`, the data file
+//! `granula-peers liggghts --deck-only` writes), Δt, steps, skin, e, μ, E and ν, with the rod
+//! as an exact region (a sphere for the head and a cylinder for the shaft; the balls live in
+//! the intersection of their outsides) instead of LIGGGHTS's STL mesh.
 //!
-//! `cargo run --release --example lammps_peer -- compare GRANULA_OUT WORK` compares the axial
-//! force on the whole rod (granula's head plus shaft against LAMMPS's `WORK/forces.txt`) and the
-//! time loops (`WORK/log.lammps`), and prints the table.
+//! `cargo run --release -p granula-peers -- lammps compare GRANULA_OUT WORK` ([`comparison`])
+//! compares the axial force on the whole rod (granula's head plus shaft against LAMMPS's
+//! `WORK/forces.txt`) and the time loops (`WORK/log.lammps`), and prints the table.
 //!
-//! `cargo run --release --example lammps_peer -- one-ball WORK` runs one elastic ball at 160 m/s
-//! onto a plane and a sphere region with the wall's E as given and divided by `1 + ν`, and
-//! prints LAMMPS's peak wall force against Hertz's.
+//! `cargo run --release -p granula-peers -- lammps one-ball WORK` ([`one_ball`]) runs one
+//! elastic ball at 160 m/s onto a plane and a sphere region with the wall's E as given and
+//! divided by `1 + ν`, and prints LAMMPS's peak wall force against Hertz's.
 //!
 //! The law is granula's `damping = "paper"` written in LAMMPS 2021's `pair_style granular`:
 //! * normal `hertz/material`, `F_n = (4/3) E* a δ` with `a = √(R* δ)`, damping `tsuji`, whose
@@ -28,29 +30,30 @@
 //!
 //! Two LAMMPS details the deck corrects or reports: `fix wall/gran` with `hertz/material`
 //! acts as if it combined the wall's modulus as `E/(2(1 − ν))`, not `E/(2(1 − ν²))` (measured with
-//! `one-ball`, Δt = 1e-9 s, no damping: 8 385.6 N on a plane and 8 227.3 N on a 10 mm sphere
+//! `lammps one-ball`, Δt = 1e-9 s, no damping: 8 385.6 N on a plane and 8 227.3 N on a 10 mm sphere
 //! against Hertz's 7 550.2 N and 7 407.6 N, the ratio `(1 + ν)^(2/5)` = 1.1107 of a stiffness
 //! `1 + ν` too large; with the wall's E divided by `1 + ν`, Hertz's to five digits), so the deck
 //! passes `E/(1 + ν)` for the wall; and the head force alone
 //! would need a per-atom variable evaluated every step, so the rod's total axial force is
 //! compared (the shaft carries a small part of it).
 
-use std::path::Path;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 use granula::kernels::material::{effective_youngs_modulus, sphere_mass};
-use granula::peers::liggghts::{granula_scene, parse_log, read_granula};
 use granula::scales::HertzCollision;
 use granula::world::pair_law;
 
-type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+use crate::error::{io_err, PeerError};
+use crate::liggghts::{granula_scene, parse_log, read_granula};
 
 /// Tsuji's damping factor α(e) as LAMMPS evaluates it (pair granular, `damping tsuji`).
-fn tsuji_alpha(e: f64) -> f64 {
+pub fn tsuji_alpha(e: f64) -> f64 {
     1.2728 - 4.2783 * e + 11.087 * e.powi(2) - 22.348 * e.powi(3) + 27.467 * e.powi(4) - 18.022 * e.powi(5) + 4.8218 * e.powi(6)
 }
 
 /// The restitution in (0.3, 1) at which [`tsuji_alpha`] equals `alpha` (it decreases there).
-fn tsuji_restitution(alpha: f64) -> f64 {
+pub fn tsuji_restitution(alpha: f64) -> f64 {
     let (mut lo, mut hi) = (0.3, 1.0);
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
@@ -63,11 +66,12 @@ fn tsuji_restitution(alpha: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-fn deck(granula: &Path, work: &Path) -> Result<()> {
+/// The LAMMPS deck for the `granula impact` run in `granula` (see the module documentation).
+pub fn deck_text(granula: &Path) -> Result<String, PeerError> {
     let run = read_granula(granula)?;
     // The impact scene's rod lies on the z axis, pointing up from its tip (`granula::impact::scene`).
     let (scene, rod) = granula_scene(&run, granula)?;
-    let material = scene.materials.first().ok_or("the run's scene has no material")?;
+    let material = scene.materials.first().ok_or_else(|| PeerError::Lammps("the run's scene has no material".into()))?;
     let (youngs, nu, e) = (material.youngs_modulus, material.poisson_ratio, material.restitution);
     let (dt, steps, skin, radius) = (scene.dt, scene.steps(), scene.skin, rod.radius);
     let (centre, top) = (rod.tip[2] + radius, rod.tip[2] + rod.length);
@@ -80,8 +84,8 @@ fn deck(granula: &Path, work: &Path) -> Result<()> {
     let x_t = law.gamma_t / gamma_n * (k_t / (4.0 / 3.0 * law.youngs_modulus)).sqrt();
     let wall_youngs = youngs / (1.0 + nu);
     let coefficients = |e_mod: f64| format!("hertz/material {e_mod:e} {e_tsuji:.15} {nu} tangential mindlin {k_t:e} {x_t:.15} {mu} damping tsuji limit_damping");
-    let text = format!(
-        "# LAMMPS deck written by granula's examples/lammps_peer.rs for the granula run in {granula}
+    Ok(format!(
+        "# LAMMPS deck written by granula-peers (`granula-peers lammps deck`) for the granula run in {granula}
 # Same balls, dt, steps, skin, e, mu, E, nu; the rod exact (sphere + cylinder regions).
 # tsuji restitution {e_tsuji:.6} gives alpha = granula's gamma_n = {gamma_n:.6} (e = {e});
 # tangential damping ratio {x_t:.6}; the wall's E is E/(1 + nu) because LAMMPS 2021's fix
@@ -115,22 +119,26 @@ run {steps}
         granula = granula.display(),
         pair = coefficients(youngs),
         wall = coefficients(wall_youngs),
-    );
+    ))
+}
+
+/// Writes [`deck_text`] to `WORK/in.impact`; returns that path.
+pub fn write_deck(granula: &Path, work: &Path) -> Result<PathBuf, PeerError> {
+    let text = deck_text(granula)?;
     let path = work.join("in.impact");
-    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-    println!("wrote {}", path.display());
-    Ok(())
+    std::fs::write(&path, text).map_err(io_err(&path))?;
+    Ok(path)
 }
 
 /// `(time µs, force N)` of granula's rod: head plus shaft, from `head_force.csv`.
-fn granula_rod(granula: &Path) -> Result<Vec<(f64, f64)>> {
+pub fn granula_rod(granula: &Path) -> Result<Vec<(f64, f64)>, PeerError> {
     let path = granula.join("head_force.csv");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate().skip(1) {
-        let cols: Vec<f64> = line.split(',').map(str::parse).collect::<std::result::Result<_, _>>().map_err(|e| format!("{}:{}: {e}", path.display(), n + 1))?;
+        let cols: Vec<f64> = line.split(',').map(str::parse).collect::<Result<_, _>>().map_err(|e| PeerError::Lammps(format!("{}:{}: {e}", path.display(), n + 1)))?;
         if cols.len() != 3 {
-            return Err(format!("{}:{}: expected time, head and shaft force", path.display(), n + 1).into());
+            return Err(PeerError::Lammps(format!("{}:{}: expected time, head and shaft force", path.display(), n + 1)));
         }
         out.push((cols[0], cols[1] + cols[2]));
     }
@@ -140,14 +148,14 @@ fn granula_rod(granula: &Path) -> Result<Vec<(f64, f64)>> {
 /// `(time µs, force N)` from LAMMPS's `forces.txt` (`step force` rows), at `step Δt`, from
 /// step 1 on: `fix print` also writes step 0 (the set-up), which granula's curve does not have,
 /// and the 100-step blocks of both curves must start at the same step.
-fn lammps_rod(work: &Path, dt: f64) -> Result<Vec<(f64, f64)>> {
+pub fn lammps_rod(work: &Path, dt: f64) -> Result<Vec<(f64, f64)>, PeerError> {
     let path = work.join("forces.txt");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate().filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty()) {
-        let cols: Vec<f64> = line.split_whitespace().map(str::parse).collect::<std::result::Result<_, _>>().map_err(|e| format!("{}:{}: {e}", path.display(), n + 1))?;
+        let cols: Vec<f64> = line.split_whitespace().map(str::parse).collect::<Result<_, _>>().map_err(|e| PeerError::Lammps(format!("{}:{}: {e}", path.display(), n + 1)))?;
         if cols.len() != 2 {
-            return Err(format!("{}:{}: expected step and force", path.display(), n + 1).into());
+            return Err(PeerError::Lammps(format!("{}:{}: expected step and force", path.display(), n + 1)));
         }
         if cols[0] >= 1.0 {
             out.push((cols[0] * dt * 1e6, cols[1]));
@@ -156,43 +164,49 @@ fn lammps_rod(work: &Path, dt: f64) -> Result<Vec<(f64, f64)>> {
     Ok(out)
 }
 
-fn compare(granula: &Path, work: &Path) -> Result<()> {
+/// The comparison of the granula run in `granula` with the LAMMPS run in `work`, as the table
+/// `granula-peers lammps compare` prints.
+pub fn comparison(granula: &Path, work: &Path) -> Result<String, PeerError> {
     use granula::force_curve::metrics;
     let run = read_granula(granula)?;
     let dt = run.dt;
     let (ours, theirs) = (granula_rod(granula)?, lammps_rod(work, dt)?);
     let (a, b) = (metrics(&ours), metrics(&theirs));
     let rel = |x: f64, y: f64| format!("{:+.2} %", 100.0 * (x - y) / y);
-    println!("axial force on the rod (head + shaft), granula (exact rod) vs LAMMPS (exact region rod), same packing and dt");
-    println!("{:<36} {:>12} {:>12} {:>12}", "", "granula", "LAMMPS", "difference");
-    println!("{:<36} {:>12.4} {:>12.4} {:>12}", "peak, per step (kN)", a.peak / 1e3, b.peak / 1e3, rel(a.peak, b.peak));
-    println!("{:<36} {:>12.4} {:>12.4} {:>+9.2} µs", "time of that peak (µs)", a.peak_time, b.peak_time, a.peak_time - b.peak_time);
-    println!("{:<36} {:>12.4} {:>12.4} {:>12}", "peak of the 100-step average (kN)", a.peak_avg100 / 1e3, b.peak_avg100 / 1e3, rel(a.peak_avg100, b.peak_avg100));
-    println!("{:<36} {:>12.4} {:>12.4} {:>+9.2} µs", "time of that peak (µs)", a.peak_avg100_time, b.peak_avg100_time, a.peak_avg100_time - b.peak_avg100_time);
-    println!("{:<36} {:>12.4} {:>12.4} {:>12}", "impulse to 105 µs (N·s)", a.impulse_105us, b.impulse_105us, rel(a.impulse_105us, b.impulse_105us));
-    println!("{:<36} {:>12.4} {:>12.4} {:>12}", "impulse to 200 µs (N·s)", a.impulse_200us, b.impulse_200us, rel(a.impulse_200us, b.impulse_200us));
-    // LAMMPS's log has the timing table that `granula liggghts` reads from LIGGGHTS's.
+    let mut t = String::new();
+    let w = &mut t;
+    let _ = writeln!(w, "axial force on the rod (head + shaft), granula (exact rod) vs LAMMPS (exact region rod), same packing and dt");
+    let _ = writeln!(w, "{:<36} {:>12} {:>12} {:>12}", "", "granula", "LAMMPS", "difference");
+    let _ = writeln!(w, "{:<36} {:>12.4} {:>12.4} {:>12}", "peak, per step (kN)", a.peak / 1e3, b.peak / 1e3, rel(a.peak, b.peak));
+    let _ = writeln!(w, "{:<36} {:>12.4} {:>12.4} {:>+9.2} µs", "time of that peak (µs)", a.peak_time, b.peak_time, a.peak_time - b.peak_time);
+    let _ = writeln!(w, "{:<36} {:>12.4} {:>12.4} {:>12}", "peak of the 100-step average (kN)", a.peak_avg100 / 1e3, b.peak_avg100 / 1e3, rel(a.peak_avg100, b.peak_avg100));
+    let _ = writeln!(w, "{:<36} {:>12.4} {:>12.4} {:>+9.2} µs", "time of that peak (µs)", a.peak_avg100_time, b.peak_avg100_time, a.peak_avg100_time - b.peak_avg100_time);
+    let _ = writeln!(w, "{:<36} {:>12.4} {:>12.4} {:>12}", "impulse to 105 µs (N·s)", a.impulse_105us, b.impulse_105us, rel(a.impulse_105us, b.impulse_105us));
+    let _ = writeln!(w, "{:<36} {:>12.4} {:>12.4} {:>12}", "impulse to 200 µs (N·s)", a.impulse_200us, b.impulse_200us, rel(a.impulse_200us, b.impulse_200us));
+    // LAMMPS's log has the timing table that `granula-peers liggghts` reads from LIGGGHTS's.
     let log = work.join("log.lammps");
-    let timing = parse_log(&std::fs::read_to_string(&log).map_err(|e| format!("{}: {e}", log.display()))?).map_err(|e| format!("{}: {e}", log.display()))?;
+    let timing = parse_log(&std::fs::read_to_string(&log).map_err(io_err(&log))?).map_err(|message| PeerError::Parse { path: log.clone(), message })?;
     let (loop_s, pair_s, modify_s) = (timing.loop_time, timing.pair, timing.modify);
     let (ours_loop, stage) = (run.wall_seconds, run.pair_seconds + run.accumulate_seconds);
     let cpu = run.summary.get("cpu").and_then(|c| c.as_str()).unwrap_or("unknown CPU");
-    println!("wall clock, one core each, on {cpu}");
-    println!("  LAMMPS:  Loop time {loop_s:.2} s (Pair {pair_s:.2}, Modify {modify_s:.2}: the rod and the integration)");
-    println!("  granula: time loop {ours_loop:.2} s (pair stage {stage:.2} s)");
-    println!("  whole run:     {:.2}x", loop_s / ours_loop);
-    println!("  contact stage: {:.2}x (LAMMPS Pair / granula pair_forces + accumulate)", pair_s / stage);
-    Ok(())
+    let _ = writeln!(w, "wall clock, one core each, on {cpu}");
+    let _ = writeln!(w, "  LAMMPS:  Loop time {loop_s:.2} s (Pair {pair_s:.2}, Modify {modify_s:.2}: the rod and the integration)");
+    let _ = writeln!(w, "  granula: time loop {ours_loop:.2} s (pair stage {stage:.2} s)");
+    let _ = writeln!(w, "  whole run:     {:.2}x", loop_s / ours_loop);
+    let _ = writeln!(w, "  contact stage: {:.2}x (LAMMPS Pair / granula pair_forces + accumulate)", pair_s / stage);
+    Ok(t)
 }
 
 /// One steel ball (R = 1 mm) at 160 m/s onto a `plane` region and onto a 10 mm `sphere`
 /// region, elastic, with the wall's E as given and divided by `1 + ν`: LAMMPS's peak wall
-/// force against Hertz's, each case a deck in `work` run by `lmp`.
-fn one_ball(work: &Path) -> Result<()> {
+/// force against Hertz's, each case a deck in `work` run by `lmp`; returns the table.
+pub fn one_ball(work: &Path) -> Result<String, PeerError> {
     let (youngs, nu, r, density, speed, head) = (2e11, 0.3, 1e-3, 7800.0, 160.0, 1e-2);
     let (mass, y_star) = (sphere_mass(r, density), effective_youngs_modulus(youngs, nu, youngs, nu));
-    println!("one ball (R = 1 mm, steel, 160 m/s, elastic) onto LAMMPS wall regions: peak wall force");
-    println!("{:<8} {:<16} {:>12} {:>12} {:>10}", "region", "wall E", "LAMMPS (N)", "Hertz (N)", "ratio");
+    let mut t = String::new();
+    let w = &mut t;
+    let _ = writeln!(w, "one ball (R = 1 mm, steel, 160 m/s, elastic) onto LAMMPS wall regions: peak wall force");
+    let _ = writeln!(w, "{:<8} {:<16} {:>12} {:>12} {:>10}", "region", "wall E", "LAMMPS (N)", "Hertz (N)", "ratio");
     for (name, region, r_star) in [("plane", format!("plane 0 0 {:e} 0 0 -1", 2.0 * r), r), ("sphere", format!("sphere 0 0 {:e} {head:e} side out", 2.0 * r + head), r * head / (r + head))] {
         for (label, wall_youngs) in [("E", youngs), ("E/(1 + nu)", youngs / (1.0 + nu))] {
             let case = format!("{name}_{}", if wall_youngs == youngs { "e" } else { "corrected" });
@@ -222,27 +236,21 @@ run 20000
                 d = 2.0 * r,
             );
             let path = work.join(format!("{case}.in"));
-            std::fs::write(&path, deck).map_err(|e| format!("{}: {e}", path.display()))?;
-            let status = std::process::Command::new("lmp").args(["-in", &format!("{case}.in"), "-log", "none", "-screen", "none"]).current_dir(work).status().map_err(|e| format!("running lmp: {e}"))?;
+            std::fs::write(&path, deck).map_err(io_err(&path))?;
+            let status = std::process::Command::new("lmp")
+                .args(["-in", &format!("{case}.in"), "-log", "none", "-screen", "none"])
+                .current_dir(work)
+                .status()
+                .map_err(|e| PeerError::Lammps(format!("running lmp: {e}")))?;
             if !status.success() {
-                return Err(format!("lmp failed on {}", path.display()).into());
+                return Err(PeerError::Lammps(format!("lmp failed on {}", path.display())));
             }
-            let forces = std::fs::read_to_string(work.join(format!("{case}.txt")))?;
+            let forces_path = work.join(format!("{case}.txt"));
+            let forces = std::fs::read_to_string(&forces_path).map_err(io_err(&forces_path))?;
             let peak = forces.lines().filter_map(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()).fold(0.0f64, |m, f| m.max(f.abs()));
             let hertz = HertzCollision::new(r_star, mass, y_star, speed).peak_force;
-            println!("{name:<8} {label:<16} {peak:>12.1} {hertz:>12.1} {:>10.4}", peak / hertz);
+            let _ = writeln!(w, "{name:<8} {label:<16} {peak:>12.1} {hertz:>12.1} {:>10.4}", peak / hertz);
         }
     }
-    Ok(())
-}
-
-fn main() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: lammps_peer deck|compare GRANULA_OUT WORK, or lammps_peer one-ball WORK";
-    match args.as_slice() {
-        [c, w] if c == "one-ball" => one_ball(Path::new(w)),
-        [c, g, w] if c == "deck" => deck(Path::new(g), Path::new(w)),
-        [c, g, w] if c == "compare" => compare(Path::new(g), Path::new(w)),
-        _ => Err(usage.into()),
-    }
+    Ok(t)
 }
