@@ -56,8 +56,6 @@ pub mod testing;
 pub mod watch;
 pub mod world;
 
-#[cfg(feature = "cli")]
-pub mod peers;
 
 mod checkpoint;
 #[cfg(feature = "plots")]
