@@ -134,6 +134,7 @@
 //! widths are tested against the reference at every tail length.
 
 mod accumulate;
+mod dispatch;
 mod kernel;
 mod lanes;
 mod spheres;

@@ -1,18 +1,21 @@
-//! The contact pass in lanes: rejection (for [`Candidates::Listed`]), then the law in three
-//! phases (see the module documentation of [`crate::simd`]).
+//! The contact pass in lanes: rejection (for
+//! [`Candidates::Listed`](super::Candidates::Listed)), then the law in three phases (see the
+//! module documentation of [`crate::simd`]); [`super::dispatch`] runs it.
 
+pub(super) use super::dispatch::pair_forces_variant;
 use super::lanes::{per_lane, Lanes, Near};
 use super::spheres::{Quantity, Source};
-use super::springs::{SpringStore, SpringsMut};
-use super::{Candidates, LaneScratch, PairForcesMut, Spheres, Tally, Variant};
+use super::springs::SpringStore;
+use super::PairForcesMut;
 use crate::hertz_mindlin::PairLaw;
-use crate::reference::{LawTable, StageTally};
+use crate::reference::LawTable;
 use crate::vec3::Vec3;
 use core::mem::MaybeUninit;
 use wide::f64x4;
 
-/// The compile-time form of a [`Variant`]: which terms of the law the contact pass
-/// evaluates (see [`Variant`] for why leaving out the others is exact).
+/// The compile-time form of a [`Variant`](super::Variant): which terms of the law the
+/// contact pass evaluates (see [`Variant`](super::Variant) for why leaving out the others is
+/// exact).
 pub(super) trait Switches {
     /// The Coulomb cap `F_t (μ F_n/√|F_t|²)`; without it (every `μ = 0`) a sliding lane's
     /// `F_t` is 0.
@@ -21,8 +24,9 @@ pub(super) trait Switches {
     const DAMPING: bool;
     /// One law for every pair, hoisted out of the loop (every law of the table bitwise equal).
     const SINGLE_MATERIAL: bool;
-    /// The tally's energy sums ([`Tally::Energies`]); without them they stay 0 and only the
-    /// contacts are counted. The forces, levers and springs do not depend on it.
+    /// The tally's energy sums ([`Tally::Energies`](super::Tally::Energies)); without them
+    /// they stay 0 and only the contacts are counted. The forces, levers and springs do not
+    /// depend on it.
     const ENERGIES: bool;
 }
 
@@ -39,7 +43,7 @@ impl<const F: bool, const D: bool, const S: bool, const E: bool> Switches for Sw
 /// A pair list checked once, when it is built, to refer only to slots of its spheres, so
 /// that the spheres of listed particles are read without a bounds check per lane (the
 /// checks are a fifth of the instructions of the rejection pass otherwise).
-struct Pairs<'a, S> {
+pub(super) struct Pairs<'a, S> {
     i: &'a [u32],
     j: &'a [u32],
     /// Every entry of `i` and `j` is below `spheres.slots()`.
@@ -52,7 +56,7 @@ impl<'a, S: Source> Pairs<'a, S> {
     /// The list `(i[k], j[k])` on `spheres`; panics unless both columns have the same length
     /// and every entry is a slot of `spheres` (as the reference would panic on indexing).
     #[inline]
-    fn new(i: &'a [u32], j: &'a [u32], spheres: &'a S) -> Self {
+    pub(super) fn new(i: &'a [u32], j: &'a [u32], spheres: &'a S) -> Self {
         assert_eq!(i.len(), j.len(), "pair list columns differ in length");
         let (top, slots) = (i.iter().chain(j).fold(0u32, |m, &s| m.max(s)), spheres.slots());
         assert!(i.is_empty() || (top as usize) < slots, "pair list refers to slot {top} of {slots}");
@@ -130,7 +134,7 @@ pub(super) fn all_zero(x: &[f64]) -> bool {
 /// springs of a sparse packing), and the indices of the others appended to `maybe` in list
 /// order (`maybe` needs room for `pairs.len() + N` entries); returns their number.
 #[inline(always)]
-fn reject<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(
+pub(super) fn reject<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(
     pairs: &Pairs<S>,
     springs: &mut T,
     in_contact: &mut [bool],
@@ -185,7 +189,7 @@ fn reject<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(
 /// folded in: the reference's `4.0 / 3.0 * Y* * s` is `(fl(4/3) Y*) s`, so `fl(fl(4/3) Y*)`
 /// computed once gives the same `k_n` (likewise `8 G*`).
 #[derive(Clone, Copy)]
-struct LawLanes<V> {
+pub(super) struct LawLanes<V> {
     /// `(4/3) Y*`.
     normal_stiffness: V,
     /// `8 G*`.
@@ -198,7 +202,7 @@ struct LawLanes<V> {
 impl<V> LawLanes<V> {
     /// The constants of `law(l)` in lane `l`.
     #[inline(always)]
-    fn of<'a, const N: usize>(law: impl Fn(usize) -> &'a PairLaw) -> Self
+    pub(super) fn of<'a, const N: usize>(law: impl Fn(usize) -> &'a PairLaw) -> Self
     where
         V: Lanes<N>,
     {
@@ -267,29 +271,29 @@ struct Trial<V> {
 /// spheres have exactly these get `R*`, `m*` without the two divisions (the same bits),
 /// every lane of a [`Source::UNIFORM`] source without a test.
 #[derive(Clone, Copy)]
-struct Sizes<V> {
-    radius: V,
-    mass: V,
-    r_star: V,
-    m_star: V,
+pub(super) struct Sizes<V> {
+    pub(super) radius: V,
+    pub(super) mass: V,
+    pub(super) r_star: V,
+    pub(super) m_star: V,
 }
 
 /// Sums of the energy terms, lane by lane, and the contact count.
-struct TallyLanes<V> {
-    contacts: usize,
-    normal_energy: V,
-    spring_energy: V,
-    tangential_damping_loss: V,
+pub(super) struct TallyLanes<V> {
+    pub(super) contacts: usize,
+    pub(super) normal_energy: V,
+    pub(super) spring_energy: V,
+    pub(super) tangential_damping_loss: V,
 }
 
 /// Read-only inputs of the contact pass.
-struct Shared<'a, V, S> {
-    pairs: Pairs<'a, S>,
-    laws: &'a LawTable,
+pub(super) struct Shared<'a, V, S> {
+    pub(super) pairs: Pairs<'a, S>,
+    pub(super) laws: &'a LawTable,
     /// The law of every pair, for a single-material variant.
-    single: Option<LawLanes<V>>,
-    sizes: Sizes<V>,
-    dt: V,
+    pub(super) single: Option<LawLanes<V>>,
+    pub(super) sizes: Sizes<V>,
+    pub(super) dt: V,
 }
 
 /// Phase 1 of [`contacts`]: the kinematics of [`crate::reference::pair_kinematics`] and the
@@ -501,17 +505,17 @@ fn flag_bytes(bits: u32) -> u64 {
 
 /// The candidates the contact pass runs the law on, in list order.
 #[derive(Clone, Copy)]
-enum Scheduled<'a> {
+pub(super) enum Scheduled<'a> {
     /// Those listed (strictly increasing), after [`reject`].
     Listed(&'a [u32]),
-    /// Every candidate `0..n` ([`Candidates::Touching`]): no list to write and read back.
+    /// Every candidate `0..n` ([`Candidates::Touching`](super::Candidates::Touching)): no list to write and read back.
     All(usize),
 }
 
 impl Scheduled<'_> {
     /// Number of candidates scheduled.
     #[inline(always)]
-    fn len(self) -> usize {
+    pub(super) fn len(self) -> usize {
         match self {
             Scheduled::Listed(maybe) => maybe.len(),
             Scheduled::All(n) => n,
@@ -527,7 +531,7 @@ impl Scheduled<'_> {
 /// zeros). Chunks of consecutive candidates (the usual case in a dense packing) are read
 /// and written with contiguous accesses, any other chunk lane by lane.
 #[inline(always)]
-fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
+pub(super) fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(
     sh: &Shared<V, S>,
     springs: &mut T,
     scheduled: Scheduled,
@@ -543,7 +547,7 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
     let lane_index = V::from_array(per_lane(|l| l as f64));
     // A block's intermediates, each written by its phase before the next phase reads it:
     // left uninitialised, since filling them was a 10 kB memset per call (the world calls
-    // once per block of awake candidates), 1.5 % of a profile of the impact.
+    // once per block of awake candidates).
     let mut normals = [MaybeUninit::<Normal<V>>::uninit(); BLOCK_CHUNKS];
     let mut trials = [MaybeUninit::<Trial<V>>::uninit(); BLOCK_CHUNKS];
     let mut touching = [0u32; BLOCK_CHUNKS];
@@ -608,225 +612,9 @@ fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore 
     }
 }
 
-/// The arguments of a contact-stage call other than its spheres and springs.
-struct Stage<'a> {
-    candidates: Candidates,
-    pair_i: &'a [u32],
-    pair_j: &'a [u32],
-    laws: &'a LawTable,
-    dt: f64,
-    scratch: &'a mut LaneScratch,
-    out: PairForcesMut<'a>,
-}
-
-/// The contact stage of [`crate::reference::pair_forces`] in lanes of `N` on `spheres`,
-/// with the terms of `K`: see [`super::pair_forces_variant`]. [`Candidates::Listed`] runs
-/// the law on the candidates that pass [`reject`]; [`Candidates::Touching`] on every
-/// candidate, in list order: the same operations on each candidate, so the same results
-/// (the law's second test decides contact exactly, and writes `in_contact` and a zero
-/// spring for a candidate apart as [`reject`] does), with the tally's lanes holding other
-/// candidates.
-#[inline(always)]
-fn pair_forces<const WIDE: bool, const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
-    let Stage { candidates, pair_i, pair_j, laws, dt, scratch, mut out } = stage;
-    let pairs = Pairs::new(pair_i, pair_j, spheres);
-    let len = pair_i.len();
-    assert_eq!(springs.len(), len, "pair list and springs differ in length");
-    assert_eq!(out.len(), len, "pair list and output columns differ in length");
-    assert!(len <= u32::MAX as usize - N, "pair list too long for u32 candidate indices");
-    let scheduled = match candidates {
-        Candidates::Listed => {
-            let maybe = &mut scratch.maybe;
-            if maybe.len() < len + N {
-                maybe.resize(len + N, 0);
-            }
-            let count = reject_out_of_line::<WIDE, N, V, S, T>(&pairs, springs, out.in_contact, maybe);
-            Scheduled::Listed(&maybe[..count])
-        }
-        Candidates::Touching => Scheduled::All(len),
-    };
-    let count = scheduled.len();
-    let zero = V::splat(0.0);
-    let mut t = TallyLanes { contacts: 0, normal_energy: zero, spring_energy: zero, tangential_damping_loss: zero };
-    if count > 0 {
-        // Some candidate, hence some particle, exists: slot 0 does.
-        let (r0, m0) = spheres.size(0);
-        let sh = Shared {
-            pairs,
-            laws,
-            single: K::SINGLE_MATERIAL.then(|| LawLanes::of(|_| &laws.laws[0])),
-            sizes: Sizes {
-                radius: V::splat(r0),
-                mass: V::splat(m0),
-                r_star: V::splat(r0 * r0 / (r0 + r0)),
-                m_star: V::splat(m0 * m0 / (m0 + m0)),
-            },
-            dt: V::splat(dt),
-        };
-        contacts::<N, V, K, S, T>(&sh, springs, scheduled, &mut out, &mut t);
-    }
-    let sum = |v: V| v.to_array().iter().sum::<f64>();
-    StageTally {
-        contacts: t.contacts,
-        normal_energy: sum(t.normal_energy),
-        spring_energy: sum(t.spring_energy),
-        tangential_damping_loss: sum(t.tangential_damping_loss),
-    }
-}
-
-/// [`reject`] out of line, in the copy of the contact pass it is called from (`WIDE`: in
-/// [`pair_forces_wide_registers`], with AVX-512 enabled). Inlined into the pass, it changes
-/// how the compiler allocates the law's registers, and the eight-lane law ran 5-15 % slower
-/// (`pair_stage_compressed/simd_x8_touching_contacts_kernel` 550 / 507 against 470 / 486 µs),
-/// though it does not run there; compiled out of line without AVX-512, each of its eight-lane
-/// intrinsics is a call (the pass ran 3-10 times slower with eight lanes).
-#[inline(always)]
-fn reject_out_of_line<const WIDE: bool, const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(
-    pairs: &Pairs<S>,
-    springs: &mut T,
-    in_contact: &mut [bool],
-    maybe: &mut [u32],
-) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if WIDE {
-        // SAFETY: `WIDE` is set only in `pair_forces_wide_registers`, which runs only on a CPU
-        // with AVX-512F and AVX-512VL.
-        return unsafe { reject_wide_registers::<N, V, S, T>(pairs, springs, in_contact, maybe) };
-    }
-    reject_narrow_registers::<N, V, S, T>(pairs, springs, in_contact, maybe)
-}
-
-/// [`reject`] compiled on its own for the copy of the contact pass without AVX-512 enabled
-/// (never called from [`pair_forces_wide_registers`]).
-#[inline(never)]
-fn reject_narrow_registers<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(pairs: &Pairs<S>, springs: &mut T, in_contact: &mut [bool], maybe: &mut [u32]) -> usize {
-    reject::<N, V, S, T>(pairs, springs, in_contact, maybe)
-}
-
-/// [`reject`] compiled on its own with AVX-512F and AVX-512VL enabled.
-///
-/// # Safety
-/// The CPU must have AVX-512F and AVX-512VL (and the OS keep their state).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl")]
-#[inline(never)]
-unsafe fn reject_wide_registers<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?Sized>(pairs: &Pairs<S>, springs: &mut T, in_contact: &mut [bool], maybe: &mut [u32]) -> usize {
-    reject::<N, V, S, T>(pairs, springs, in_contact, maybe)
-}
-
-/// [`pair_forces`] compiled with AVX-512F and AVX-512VL enabled, for the same operations: the
-/// compiler may then keep the pass's vectors in 32 registers (`ymm0`–`ymm31`, with the same
-/// 256-bit instructions in their EVEX encoding) instead of 16, which spares stack traffic;
-/// the arithmetic is the same IEEE operations, so the results are the same bits.
-///
-/// # Safety
-/// The CPU must have AVX-512F and AVX-512VL (and the OS keep their state).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl")]
-unsafe fn pair_forces_wide_registers<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
-    pair_forces::<true, N, V, K, S, T>(spheres, springs, stage)
-}
-
-/// [`pair_forces_wide_registers`] where [`super::wide_registers`] says so, else
-/// [`pair_forces`].
-#[inline(always)]
-fn dispatch<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: SpringStore + ?Sized>(spheres: &S, springs: &mut T, stage: Stage) -> StageTally {
-    #[cfg(target_arch = "x86_64")]
-    if super::wide_registers() {
-        // SAFETY: `wide_registers` is true only on a CPU with AVX-512F and AVX-512VL.
-        return unsafe { pair_forces_wide_registers::<N, V, K, S, T>(spheres, springs, stage) };
-    }
-    pair_forces::<false, N, V, K, S, T>(spheres, springs, stage)
-}
-
-/// [`pair_forces`] with the switches of `variant` and `tally` on `spheres` with `springs`
-/// (monomorphised for each of the eight variants, the three sphere layouts and both spring
-/// layouts, with energies; and without, for the particle columns, uniform or not).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn pair_forces_variant<const N: usize, V: Lanes<N>>(
-    variant: Variant,
-    candidates: Candidates,
-    tally: Tally,
-    spheres: Spheres<'_>,
-    pair_i: &[u32],
-    pair_j: &[u32],
-    laws: &LawTable,
-    springs: SpringsMut<'_>,
-    dt: f64,
-    scratch: &mut LaneScratch,
-    out: PairForcesMut,
-) -> StageTally {
-    let stage = Stage { candidates, pair_i, pair_j, laws, dt, scratch, out };
-    // Without energies only the particle columns (the `World`'s layout) have their own
-    // copies; records run with energies and drop them, which gives the same results (the
-    // switch changes no force, lever or spring) and spares 32 more copies of the pass per
-    // lane width (8 variants, 2 spring layouts, 2 register sets).
-    let energies = tally == Tally::Energies;
-    macro_rules! with {
-        ($f:literal, $d:literal, $s:literal) => {
-            match (spheres, springs) {
-                (Spheres::Records(r), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(r, sp, stage),
-                (Spheres::Records(r), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(r, &mut sp, stage),
-                (Spheres::Columns(p), SpringsMut::InOrder(sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(p, sp, stage),
-                (Spheres::Columns(p), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(p, sp, stage),
-                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(p, &mut sp, stage),
-                (Spheres::Columns(p), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(p, &mut sp, stage),
-                (Spheres::Uniform(u), SpringsMut::InOrder(sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(&u, sp, stage),
-                (Spheres::Uniform(u), SpringsMut::InOrder(sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(&u, sp, stage),
-                (Spheres::Uniform(u), SpringsMut::Listed(mut sp)) if energies => dispatch::<N, V, Switch<$f, $d, $s, true>, _, _>(&u, &mut sp, stage),
-                (Spheres::Uniform(u), SpringsMut::Listed(mut sp)) => dispatch::<N, V, Switch<$f, $d, $s, false>, _, _>(&u, &mut sp, stage),
-            }
-        };
-    }
-    let sums = match (variant.friction, variant.damping, variant.single_material) {
-        (true, true, true) => with!(true, true, true),
-        (true, true, false) => with!(true, true, false),
-        (true, false, true) => with!(true, false, true),
-        (true, false, false) => with!(true, false, false),
-        (false, true, true) => with!(false, true, true),
-        (false, true, false) => with!(false, true, false),
-        (false, false, true) => with!(false, false, true),
-        (false, false, false) => with!(false, false, false),
-    };
-    match tally {
-        Tally::Energies => sums,
-        Tally::Contacts => StageTally { contacts: sums.contacts, ..StageTally::default() },
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::flag_bytes;
-
-    /// Every function over lanes (`V: Lanes<N>`) that the contact pass calls is
-    /// `#[inline(always)]`, so that it is compiled into [`super::pair_forces_wide_registers`]
-    /// with AVX-512 enabled. One that is only `#[inline]` may be compiled on its own, without
-    /// the feature, and every AVX-512 intrinsic in it becomes a call: the rejection pass once
-    /// ran 3-10 times slower with eight lanes that way. The exceptions: the entry point
-    /// `pair_forces_variant`, which selects the copy, and the narrow copy's out-of-line parts
-    /// (`…_narrow_registers`, `#[inline(never)]`).
-    #[test]
-    fn functions_over_lanes_are_inlined_into_the_wide_registers_copy() {
-        let sources = [("kernel.rs", include_str!("kernel.rs")), ("spheres.rs", include_str!("spheres.rs")), ("springs.rs", include_str!("springs.rs"))];
-        let mut checked = 0;
-        for (file, source) in sources {
-            let lines: Vec<&str> = source.lines().map(str::trim).collect();
-            for (n, line) in lines.iter().enumerate() {
-                let Some(at) = line.find("fn ") else { continue };
-                let generics = line[at..].split('(').next().unwrap_or("");
-                if !generics.contains("Lanes<N>") || line.ends_with(';') || generics.contains("pair_forces_variant") {
-                    continue;
-                }
-                let attributes: Vec<&str> = lines[..n].iter().rev().take_while(|l| l.starts_with("#[") || l.starts_with("///")).copied().collect();
-                // The narrow copy's out-of-line parts are never called from the wide copy.
-                let narrow = generics.contains("_narrow_registers<") && attributes.contains(&"#[inline(never)]");
-                let inlined = narrow || attributes.iter().any(|a| *a == "#[inline(always)]" || a.starts_with("#[target_feature"));
-                assert!(inlined, "{file}:{}: `{line}` is over lanes but not #[inline(always)]", n + 1);
-                checked += 1;
-            }
-        }
-        assert!(checked >= 10, "found only {checked} functions over lanes: has the signature style changed?");
-    }
 
     #[test]
     fn flag_bytes_spread_each_lane_bit_to_its_byte() {
