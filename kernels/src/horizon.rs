@@ -32,6 +32,7 @@ pub const TRAVEL_ROUNDING: f64 = 1.0 / (1u64 << 48) as f64;
 /// Horizon of a candidate that must be evaluated at the next step (in contact, or unknown).
 pub const ALWAYS: f64 = f64::NEG_INFINITY;
 
+// lemma horizon_storage: begin
 /// A horizon as the list stores it: the largest `f32` not above `h` (rounded toward −∞;
 /// [`ALWAYS`] stays −∞). The test [`wake`] compares a reach with this lower value, so it
 /// wakes every candidate the `f64` horizon would (`proofs/`, `horizon_stored`) and rarely
@@ -64,7 +65,9 @@ pub fn stored_speed(w: f64) -> f32 {
     let above = if bits >> 31 == 0 { bits + 1 } else { bits - 1 };
     f32::from_bits(if f64::from(stored) < w { above } else { bits })
 }
+// lemma horizon_storage: end
 
+// lemma horizon_formulas: begin
 /// Adds this step's displacement bound to each particle's travel, after the drift
 /// `x += v Δt` with the same velocities `v`: [`advanced_travel`] of every particle, with its
 /// frame velocity from the columns `frame`.
@@ -137,6 +140,7 @@ pub fn horizon(distance2: f64, radius_sum: f64, travel_sum: f64) -> f64 {
         ALWAYS
     }
 }
+// lemma horizon_formulas: end
 
 /// Where the horizon test writes the candidates it wakes, in list order: each one's list
 /// index and its two slots (the pair's `first` and `second` sphere), so that the contact
@@ -272,6 +276,7 @@ pub fn wake_reference(travel: &[f64], pair_i: &[u32], pair_j: &[u32], horizons: 
     wake_reference_from(0, 0, travel, pair_i, pair_j, horizons, speeds, time, &mut out)
 }
 
+// lemma wake_test: begin
 /// [`wake_reference`] from candidate `first` on, with `start` candidates before it already
 /// in `woken`; returns the number it adds.
 #[inline(always)]
@@ -289,6 +294,7 @@ fn wake_reference_from(first: usize, start: usize, travel: &[f64], pair_i: &[u32
     }
     count - start
 }
+// lemma wake_test: end
 
 /// Lane offsets of the set bits of a 4-bit mask, lowest first (the rest padded with 0).
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]

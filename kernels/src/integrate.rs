@@ -16,11 +16,13 @@ fn spun(w: f64, t: f64, inv_inertia: f64, h: f64) -> f64 {
     w + t * inv_inertia * h
 }
 
+// lemma drifted: begin
 /// One position component after a drift: `x + v Δt`.
 #[inline(always)]
 fn drifted(x: f64, v: f64, dt: f64) -> f64 {
     x + v * dt
 }
+// lemma drifted: end
 
 /// Half kick of one velocity column: `v ← v + (f/m + g) h` with `h = Δt/2`.
 #[inline]

@@ -7,6 +7,7 @@ pub const BITS: u32 = 21;
 /// Largest cell coordinate on one axis, `2²¹ − 1`.
 pub const MAX_COORD: u32 = (1 << BITS) - 1;
 
+// lemma morton_codes: begin
 /// Spreads the low 21 bits of `v` so that bit `k` moves to bit `3k`.
 ///
 /// The masks are the standard "magic bits" sequence: after each step the bits of `v` sit
@@ -55,6 +56,7 @@ pub fn encode(x: u32, y: u32, z: u32) -> u64 {
 pub fn decode(code: u64) -> (u32, u32, u32) {
     (compact(code), compact(code >> 1), compact(code >> 2))
 }
+// lemma morton_codes: end
 
 /// Cell coordinate of `x` in a grid starting at `lo` with cells of width `h`, clamped to
 /// `[0, 2²¹ − 1]` (a non-finite position maps to cell 0 and is caught elsewhere).

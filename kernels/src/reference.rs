@@ -269,6 +269,7 @@ impl<'a> ForceSums<'a> {
     }
 }
 
+// lemma scatter_pairs_range: begin
 /// [`scatter_pairs`] for the particle slots `lo .. lo + sums.fx.len()` only (radii
 /// `radius` of those slots), so that disjoint slot ranges can be summed by different
 /// threads with the bits of one serial pass. The list must be sorted by `first` with
@@ -336,6 +337,7 @@ pub fn scatter_pairs_range(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_
         tz[k] *= radius[k];
     }
 }
+// lemma scatter_pairs_range: end
 
 /// Per-wall material and state used by the wall stage.
 #[derive(Clone, Debug, PartialEq)]

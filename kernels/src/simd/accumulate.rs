@@ -221,6 +221,7 @@ fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pai
     let (fx, fy, fz, cx, cy, cz) = (&f.fx[..n], &f.fy[..n], &f.fz[..n], &f.cx[..n], &f.cy[..n], &f.cz[..n]);
     let force = |k: usize| f64x4::from([fx[k], fy[k], fz[k], 0.0]);
     let lever = |k: usize| f64x4::from([cx[k], cy[k], cz[k], 0.0]);
+    // lemma sum_lines_loops: begin
     // A slot `x` is the range's line `x − lo` if `(x − lo) mod 2⁶⁴ < len` (that is,
     // `lo ≤ x < lo + len`): one comparison, and the lines are then read and written without
     // a bounds check of their own (README, "One comparison per slot in the accumulation").
@@ -273,6 +274,7 @@ fn sum_lines(lo: usize, sums: ForceSums<'_>, radius: &[f64], pair_i: &[u32], pai
             }
         }
     }
+    // lemma sum_lines_loops: end
     if held != NONE {
         lines[held] = SumLine { force: held_force, lever: held_lever };
     }

@@ -121,13 +121,16 @@ fn may_touch<const N: usize, V: Lanes<N>>(i: [V; 4], j: [V; 4]) -> u32 {
     (rx * rx + ry * ry + rz * rz).le(s * s).bitmask()
 }
 
+// lemma all_zero: begin
 /// Whether every entry of `x` is `±0` (in vectors of four; `x.len()` is a multiple of 4).
 #[inline(always)]
 pub(super) fn all_zero(x: &[f64]) -> bool {
     let any = x.chunks_exact(4).fold(f64x4::splat(0.0), |a, c| a | f64x4::from(c));
     any.simd_ne(f64x4::splat(0.0)).to_bitmask() == 0
 }
+// lemma all_zero: end
 
+// lemma reject: begin
 /// Rejection pass over the candidates `k`: `in_contact[k] = false` for all, spring `k` = 0 for
 /// every candidate that cannot touch ([`may_touch`]; the springs of a chunk are written only
 /// if one is not zero already, which spares the memory traffic of rewriting the zero
@@ -184,6 +187,7 @@ pub(super) fn reject<const N: usize, V: Lanes<N>, S: Source, T: SpringStore + ?S
     }
     count
 }
+// lemma reject: end
 
 /// Pair constants in lanes, with the stiffness factors of [`crate::hertz_mindlin::hertz_mindlin`]
 /// folded in: the reference's `4.0 / 3.0 * Y* * s` is `(fl(4/3) Y*) s`, so `fl(fl(4/3) Y*)`
@@ -358,7 +362,9 @@ fn normal_phase<const N: usize, V: Lanes<N>, K: Switches, S: Source>(
     let s = (radius * overlap).sqrt();
     let k_n = law.normal_stiffness * s;
     let k_t = law.shear_stiffness * s;
+    // lemma live_lanes: begin
     let live = touching & k_t.gt(zero);
+    // lemma live_lanes: end
     let v_n = vrx * nx + vry * ny + vrz * nz;
     let (f_n, c_t) = if K::DAMPING {
         let c_n = law.gamma_n * (k_n * mass).sqrt();
@@ -481,6 +487,7 @@ fn cap_phase<const N: usize, V: Lanes<N>, K: Switches>(a: &Normal<V>, t: &Trial<
             tally.tangential_damping_loss = tally.tangential_damping_loss + (counted & !sliding).select(loss, zero);
         }
     }
+    // lemma live_or_zero: begin
     let live_or_zero = |v: V| live.select(v, zero);
     ChunkOut {
         force: [live_or_zero(nx * a.f_n + ftx), live_or_zero(ny * a.f_n + fty), live_or_zero(nz * a.f_n + ftz)],
@@ -491,6 +498,7 @@ fn cap_phase<const N: usize, V: Lanes<N>, K: Switches>(a: &Normal<V>, t: &Trial<
         ],
         spring: [live_or_zero(xx), live_or_zero(xy), live_or_zero(xz)],
     }
+    // lemma live_or_zero: end
 }
 
 /// The touching bits of up to eight lanes as bytes: byte `l` is bit `l` of `bits` (0 or 1).
@@ -556,6 +564,7 @@ pub(super) fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: S
     for start in (0..count).step_by(N * BLOCK_CHUNKS) {
         let end = count.min(start + N * BLOCK_CHUNKS);
         let nc = (end - start).div_ceil(N);
+        // lemma chunk_lanes: begin
         for (n, c) in chunks[..nc].iter_mut().enumerate() {
             let first = start + n * N;
             let valid = N.min(end - first);
@@ -569,6 +578,7 @@ pub(super) fn contacts<const N: usize, V: Lanes<N>, K: Switches, S: Source, T: S
             c.run = valid == N && (c.k[N - 1] - c.k[0]) as usize == N - 1;
         }
         let lanes = |c: &Chunk<N>| if c.valid == N { all } else { V::splat(c.valid as f64).gt(lane_index) };
+        // lemma chunk_lanes: end
         for ((c, a), t) in chunks[..nc].iter().zip(&mut normals[..nc]).zip(&mut touching[..nc]) {
             let (normal, bits) = normal_phase::<N, V, K, S>(sh, c, lanes(c), tally);
             a.write(normal);
