@@ -135,6 +135,7 @@
 //! length.
 
 mod accumulate;
+mod dispatch;
 mod kernel;
 mod lanes;
 mod spheres;
