@@ -194,9 +194,13 @@ mod tests {
         p
     }
 
+    /// What one force evaluation left: the results, the histories, the tally and the
+    /// accumulated force and torque columns.
+    type Evaluation = (PairForces, Vec<LinearHistory>, StageTally, [Vec<f64>; 6]);
+
     /// Three force evaluations of the linear model over a block's candidates on `threads`
-    /// threads: the results, histories, tallies and accumulated forces after each.
-    fn run(threads: usize) -> Vec<(PairForces, Vec<LinearHistory>, StageTally, [Vec<f64>; 6])> {
+    /// threads.
+    fn run(threads: usize) -> Vec<Evaluation> {
         let mut p = packed_block(12);
         let (mut first, mut second, mut keys) = (Vec::new(), Vec::new(), Vec::new());
         CellSearch::default().find(Spheres::of(&p), 0.0, &mut first, &mut second, &mut keys);
