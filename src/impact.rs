@@ -154,7 +154,7 @@ pub fn scene(options: &ImpactOptions) -> Result<(Scene, Rod), ImpactError> {
     }
     let steel = Material { restitution: options.restitution, friction: options.friction, ..Material::steel() };
     let mut particles: Vec<ParticleSpec> = Vec::new();
-    crate::packing::read_csv(&options.packing, 0, 0, [0.0, 0.0, options.velocity], &mut particles)?;
+    crate::scene::packing::read_csv(&options.packing, 0, 0, [0.0, 0.0, options.velocity], &mut particles)?;
     // The head just touching the packing: the tip as high as the first ball the head would
     // meet. A ball of radius r at distance ρ < R + r from the axis touches the head's sphere
     // (centre R above the tip) when its centre is √((R + r)² − ρ²) − R below the tip.

@@ -65,7 +65,6 @@ mod force_curve;
 mod job;
 mod neighbour;
 mod output;
-mod packing;
 #[cfg(feature = "plots")]
 mod plot;
 #[cfg(feature = "plots")]
@@ -73,7 +72,6 @@ mod render;
 mod stl;
 mod team;
 mod vtk;
-mod walls;
 
 pub use granula_kernels as kernels;
 pub use kernels::contact::{ContactForce, ContactKinematics, ContactModel};
@@ -117,7 +115,7 @@ pub mod internals {
     }
     /// Packing files and lattice packings.
     pub mod packing {
-        pub use crate::packing::*;
+        pub use crate::scene::packing::*;
     }
     /// Plots (feature `plots`).
     #[cfg(feature = "plots")]
@@ -136,10 +134,6 @@ pub mod internals {
     /// ParaView files.
     pub mod vtk {
         pub use crate::vtk::*;
-    }
-    /// The scene's walls as kernel shapes.
-    pub mod walls {
-        pub use crate::walls::*;
     }
 }
 

@@ -20,7 +20,6 @@ use granula_kernels::reference::WallBody;
 use granula_kernels::walls::WallShape;
 use granula_kernels::vec3::Vec3;
 
-use crate::scene::{Scene, SceneError, MAX_INITIAL_OVERLAP};
 use crate::team::{Disjoint, Team};
 use std::ops::Range;
 
@@ -455,68 +454,3 @@ impl Csr {
     }
 }
 
-/// Rejects a scene whose particles overlap each other (or coincide) by more than
-/// [`MAX_INITIAL_OVERLAP`] of the smaller radius, or overlap a wall likewise.
-pub fn check_initial_overlaps(scene: &Scene) -> Result<(), SceneError> {
-    let n = scene.particles.len();
-    let col = |d: usize| -> Vec<f64> { scene.particles.iter().map(|p| p.position[d]).collect() };
-    let (x, y, z) = (col(0), col(1), col(2));
-    let radius: Vec<f64> = scene.particles.iter().map(|p| p.radius).collect();
-    let id: Vec<u32> = (0..n as u32).collect();
-    let spheres = Spheres { x: &x, y: &y, z: &z, radius: &radius, id: &id };
-    let (mut pi, mut pj, mut keys) = (Vec::new(), Vec::new(), Vec::new());
-    CellSearch::default().find(spheres, 0.0, &mut pi, &mut pj, &mut keys);
-    for (&a, &b) in pi.iter().zip(&pj) {
-        let (a, b) = (a as usize, b as usize);
-        let r = [x[a] - x[b], y[a] - y[b], z[a] - z[b]];
-        let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-        let r_min = radius[a].min(radius[b]);
-        if d == 0.0 {
-            return Err(SceneError {
-                file: None,
-                line: None,
-                field: format!("particle[{b}].position"),
-                message: format!("particle[{b}] has the same centre as particle[{a}]; move one of them"),
-            });
-        }
-        let overlap = radius[a] + radius[b] - d;
-        if overlap > MAX_INITIAL_OVERLAP * r_min {
-            return Err(SceneError {
-                file: None,
-                line: None,
-                field: format!("particle[{b}].position"),
-                message: format!(
-                    "particle[{b}] overlaps particle[{a}] by {:.3} % of the smaller radius (at most {} % allowed): \
-                     centres {d:e} m apart, radii {:e} and {:e} m; move them apart",
-                    100.0 * overlap / r_min,
-                    100.0 * MAX_INITIAL_OVERLAP,
-                    radius[a],
-                    radius[b]
-                ),
-            });
-        }
-    }
-    for (w, wall) in scene.walls.iter().enumerate() {
-        let shape = crate::walls::shape(&wall.kind);
-        for (k, p) in scene.particles.iter().enumerate() {
-            use granula_kernels::walls::WallShape;
-            let Some(sp) = shape.surface(p.position) else { continue };
-            let overlap = sp.overlap(p.radius);
-            if overlap > MAX_INITIAL_OVERLAP * p.radius {
-                return Err(SceneError {
-                    file: None,
-                    line: None,
-                    field: format!("particle[{k}].position"),
-                    message: format!(
-                        "particle[{k}] overlaps wall[{w}] \"{}\" by {:.3} % of its radius (at most {} % allowed){}",
-                        wall.name,
-                        100.0 * overlap / p.radius,
-                        100.0 * MAX_INITIAL_OVERLAP,
-                        if sp.distance <= 0.0 { "; its centre is on the wrong side of the wall" } else { "" }
-                    ),
-                });
-            }
-        }
-    }
-    Ok(())
-}

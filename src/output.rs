@@ -274,7 +274,7 @@ pub const WALL_CONTACTS_HEADER: &str = "id,part,overlap_m,normal_force_N,tangent
 /// Writes the particle–wall contacts of the world's last force evaluation to `path`
 /// ([`WALL_CONTACTS_HEADER`]; [`crate::world::World::wall_contacts`]), one row per contact,
 /// sorted by particle id and part: the particle's stable id, the wall part's name (`parts`,
-/// in the order of [`crate::walls::part_names`]), the overlap, the force `F` of the wall on
+/// in the order of [`crate::scene::walls::part_names`]), the overlap, the force `F` of the wall on
 /// the particle, its normal part `F·n` (`n` from the wall towards the particle; positive
 /// pushes it off) and the length of its tangential part. Written like [`write_particles`].
 pub fn write_wall_contacts(path: &Path, world: &World, parts: &[String]) -> Result<(), OutputError> {

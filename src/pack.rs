@@ -87,7 +87,7 @@
 //! # Determinism
 //!
 //! Every phase is a fixed sequence of floating-point operations on the state: the random
-//! numbers come from [`crate::packing::rng`] with the seed, the world's step is bitwise
+//! numbers come from [`crate::scene::packing::rng`] with the seed, the world's step is bitwise
 //! deterministic and independent of its thread count, the spin reset, the separation sweeps
 //! and the stopping tests (every [`CHECK_EVERY`] steps, sums in stable-id order) run in a
 //! fixed order. So a seed gives the same packing bit for bit on every run of the same build
@@ -106,7 +106,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::checkpoint::{fnv1a, CheckpointError, Decoder, Encoder};
 use crate::kernels::material::{effective_youngs_modulus, sphere_mass};
-use crate::packing::{rng, uniform};
+use crate::scene::packing::{rng, uniform};
 use crate::scales::{rayleigh_time, HertzCollision};
 use crate::scene::{Material, ParticleSpec, Scene, SceneError, WallKind};
 use crate::world::{World, WorldOptions};

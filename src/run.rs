@@ -122,7 +122,7 @@ pub fn resume(checkpoint: &Path, out: Option<&Path>, threads: usize, control: &C
 }
 
 fn part_names(scene: &Scene) -> Vec<String> {
-    scene.walls.iter().flat_map(crate::walls::part_names).collect()
+    scene.walls.iter().flat_map(crate::scene::walls::part_names).collect()
 }
 
 /// A run in progress: its outputs and what its checkpoints hold beside the world.

@@ -11,8 +11,10 @@ use std::path::{Path, PathBuf};
 
 use granula_kernels::damping::DampingMode;
 
+pub(crate) mod packing;
 mod parse;
 mod validate;
+pub mod walls;
 
 /// Largest initial overlap between two particles (or a particle and a wall), as a fraction of
 /// the smaller radius, that a scene may contain. A packing at rest at E = 200 GPa overlaps by
@@ -254,7 +256,10 @@ impl Scene {
     }
 
     /// Adds a particle at rest in spin; returns its stable id.
-    pub fn add_particle(&mut self, material: usize, radius: f64, position: [f64; 3], velocity: [f64; 3]) -> usize {
+    /// `position` and `velocity` are anything that converts into `[f64; 3]`: an array, or a
+    /// nalgebra `Point3<f64>` or `Vector3<f64>` ([`crate::geometry`]).
+    pub fn add_particle(&mut self, material: usize, radius: f64, position: impl Into<[f64; 3]>, velocity: impl Into<[f64; 3]>) -> usize {
+        let (position, velocity) = (position.into(), velocity.into());
         self.particles.push(ParticleSpec { material, radius, position, velocity, angular_velocity: [0.0; 3] });
         self.particles.len() - 1
     }

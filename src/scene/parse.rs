@@ -327,7 +327,7 @@ fn lower(
         let velocity = set.velocity.map(|v| take(v, format!("particles[{g}].velocity"), lines, spans)).unwrap_or([0.0; 3]);
         let file = base.join(set.file.into_inner());
         let first = particles.len();
-        let csv_lines = crate::packing::read_csv(&file, g, material, velocity, &mut particles)?;
+        let csv_lines = crate::scene::packing::read_csv(&file, g, material, velocity, &mut particles)?;
         for k in first..particles.len() {
             spans.insert(format!("particle[{k}]"), set_line);
         }

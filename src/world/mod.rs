@@ -163,7 +163,7 @@ pub struct Overlap {
 pub struct WallContact {
     /// Storage slot of the particle (see [`World::slot_of`]).
     pub slot: usize,
-    /// Wall part, an index into [`World::wall_forces`] (see [`crate::walls::part_names`]).
+    /// Wall part, an index into [`World::wall_forces`] (see [`crate::scene::walls::part_names`]).
     pub part: usize,
     /// Overlap `δ = R − (distance from the centre to the surface)`, m.
     pub overlap: f64,
@@ -239,7 +239,7 @@ impl World {
         let mut walls = WallSet::default();
         let mut parts = 0;
         for w in &scene.walls {
-            let body = WallBody { shape: crate::walls::shape(&w.kind), material: w.material as u16, velocity: [0.0; 3] };
+            let body = WallBody { shape: crate::scene::walls::shape(&w.kind), material: w.material as u16, velocity: [0.0; 3] };
             walls.part_offset.push(parts);
             parts += body.shape.parts();
             walls.bodies.push(body);
@@ -311,7 +311,7 @@ impl World {
     }
 
     /// Force exerted by the particles on each wall part in the last force evaluation, N,
-    /// in part order (see [`crate::walls::part_names`]).
+    /// in part order (see [`crate::scene::walls::part_names`]).
     pub fn wall_forces(&self) -> &[Vec3] {
         &self.forces.wall_force
     }
