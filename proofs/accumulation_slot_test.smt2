@@ -22,6 +22,7 @@
 ;   (a slot range of the particle columns, whose length fits in memory); slots are u32
 ;   widened to usize (a subset of the 64-bit values proved here).
 ; Kind: bit vectors (QF_BV).
+; Code: sum_lines_loops ac1d8722769eb384
 ; Expect: unsat (proved)
 (set-logic QF_BV)
 (declare-const lo (_ BitVec 64))

@@ -15,6 +15,9 @@
 ; Assumes: the IEEE 754 binary32/binary64 formats and Rust's `as f32` rounding to nearest
 ;   (ties to even); `f32::from_bits` of a bit pattern is the IEEE value it encodes.
 ; Kind: bit-precise floating point and bit vectors (QF_FPBV), exact IEEE semantics.
+; Code: horizon_storage b5500b60575fe123
+; Code: write_back_horizon 563dd0b407f566dc
+; Code: set_frame_speeds f664df567bc60004
 ; Expect: unsat (proved)
 (set-logic QF_FPBV)
 (declare-const h (_ FloatingPoint 11 53))

@@ -14,6 +14,7 @@
 ;   fallback is `!=`, also true for NaN); lanes_all_zero_ordered_refuted shows that an
 ;   ordered compare would be wrong.
 ; Kind: bit vectors and floating point (QF_BVFP), one lane of six values.
+; Code: all_zero c14af3b8519e9d2f
 ; Expect: unsat (proved)
 (set-logic QF_BVFP)
 (declare-const b1 (_ BitVec 64))

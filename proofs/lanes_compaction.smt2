@@ -17,6 +17,8 @@
 ; Assumes: nothing beyond the bit-vector semantics (count is a usize: 64 bits, no wrap,
 ;   as count <= len + N < 2^64; the kernel asserts len <= u32::MAX - N).
 ; Kind: bit vectors and arrays (QF_ABV).
+; Code: reject 1cc2bbb335876762
+; Code: wake_test 5a36cfb6b2e6198f
 ; Expect: unsat (proved)
 (set-logic QF_ABV)
 (declare-const mask (_ BitVec 32))

@@ -19,6 +19,8 @@
 ;   of these usize values exceeds 2^32 or wraps); `as f64` of an integer below 2^53 is
 ;   exact (to_fp_unsigned with RNE models it).
 ; Kind: bit vectors and floating point (QF_BVFP).
+; Code: reject 1cc2bbb335876762
+; Code: chunk_lanes 900a9f68294271c4
 ; Expect: unsat (proved)
 (set-logic QF_BVFP)
 (declare-const len (_ BitVec 32))

@@ -15,6 +15,8 @@
 ; Assumes: the comparisons (vcmppd: simd_gt, simd_le, simd_eq) write all ones or all zeros
 ;   per lane (their hardware definition; not proved here); bit 63 is the lane's top bit.
 ; Kind: bit vectors (QF_BV), one 64-bit lane.
+; Code: live_lanes 0f5fbc494fbd8b3f
+; Code: live_or_zero 84570de764272ea6
 ; Expect: unsat (proved)
 (set-logic QF_BV)
 (define-fun ones () (_ BitVec 64) #xffffffffffffffff)

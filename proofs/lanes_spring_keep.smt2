@@ -15,6 +15,7 @@
 ; Assumes: nothing beyond the bit-vector semantics of u32/u64 and that f64::from_bits(0)
 ;   is +0.0 (checked below in QF_FP terms).
 ; Kind: bit vectors and floating point (QF_BVFP), one lane.
+; Code: reject 1cc2bbb335876762
 ; Expect: unsat (proved)
 (set-logic QF_BVFP)
 (declare-const mask (_ BitVec 32))

@@ -15,11 +15,11 @@ pub const MAX_COORD: u32 = (1 << BITS) - 1;
 #[inline]
 pub fn spread(v: u32) -> u64 {
     let mut x = (v & MAX_COORD) as u64;
-    x = (x | (x << 32)) & SPREAD_MASKS[0];
-    x = (x | (x << 16)) & SPREAD_MASKS[1];
-    x = (x | (x << 8)) & SPREAD_MASKS[2];
-    x = (x | (x << 4)) & SPREAD_MASKS[3];
-    x = (x | (x << 2)) & SPREAD_MASKS[4];
+    x = (x | (x << SPREAD_SHIFTS[0])) & SPREAD_MASKS[0];
+    x = (x | (x << SPREAD_SHIFTS[1])) & SPREAD_MASKS[1];
+    x = (x | (x << SPREAD_SHIFTS[2])) & SPREAD_MASKS[2];
+    x = (x | (x << SPREAD_SHIFTS[3])) & SPREAD_MASKS[3];
+    x = (x | (x << SPREAD_SHIFTS[4])) & SPREAD_MASKS[4];
     x
 }
 
@@ -32,15 +32,19 @@ pub const SPREAD_MASKS: [u64; 5] = [
     0x1249_2492_4924_9249,
 ];
 
+/// Shifts of [`spread`]'s steps, step `s` shifting left by `SPREAD_SHIFTS[s]` before the mask
+/// `SPREAD_MASKS[s]` (and [`compact`]'s, in reverse order, right).
+pub const SPREAD_SHIFTS: [u32; 5] = [32, 16, 8, 4, 2];
+
 /// Inverse of [`spread`]: gathers bits `3k` of `x` into bit `k`.
 #[inline]
 pub fn compact(x: u64) -> u32 {
     let mut x = x & SPREAD_MASKS[4];
-    x = (x | (x >> 2)) & SPREAD_MASKS[3];
-    x = (x | (x >> 4)) & SPREAD_MASKS[2];
-    x = (x | (x >> 8)) & SPREAD_MASKS[1];
-    x = (x | (x >> 16)) & SPREAD_MASKS[0];
-    x = (x | (x >> 32)) & MAX_COORD as u64;
+    x = (x | (x >> SPREAD_SHIFTS[4])) & SPREAD_MASKS[3];
+    x = (x | (x >> SPREAD_SHIFTS[3])) & SPREAD_MASKS[2];
+    x = (x | (x >> SPREAD_SHIFTS[2])) & SPREAD_MASKS[1];
+    x = (x | (x >> SPREAD_SHIFTS[1])) & SPREAD_MASKS[0];
+    x = (x | (x >> SPREAD_SHIFTS[0])) & MAX_COORD as u64;
     x as u32
 }
 

@@ -26,8 +26,11 @@
 ;   of first < lo; the torque columns follow the force columns (the same loop bodies add
 ;   +c to both slots).
 ; Kind: linear integer arithmetic (QF_LIA), one pair and one slot (two checks). Generated
-;   by tests/proofs.rs from the loop conditions of scatter_pairs_range in
-;   kernels/src/reference.rs; do not edit (GRANULA_BLESS_PROOFS=1 regenerates it).
+;   by proofs/src/accumulation.rs from the loop conditions of scatter_pairs_range in
+;   kernels/src/reference.rs (the code it models: its `; Code:` lines); do not edit
+;   (GRANULA_BLESS_PROOFS=1 regenerates it).
+; Code: scatter_pairs_range 9289f60ecc2a529a
+; Code: sum_lines_loops ac1d8722769eb384
 ; Expect: unsat (proved)
 (set-logic QF_LIA)
 (declare-const n Int)
