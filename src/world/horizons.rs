@@ -65,7 +65,9 @@ impl Horizons {
         let [fx, fy, fz] = &self.frames;
         let frame = |k: u32| [fx[k as usize], fy[k as usize], fz[k as usize]];
         self.frame_speeds.clear();
+        // lemma set_frame_speeds: begin
         self.frame_speeds.extend(first.iter().zip(second).map(|(&i, &j)| horizon::stored_speed(horizon::frame_speed(frame(i), frame(j)))));
+        // lemma set_frame_speeds: end
     }
 
     /// The frame speeds and the frames' time `steps_since_build` steps of `dt` after the build.
@@ -97,7 +99,9 @@ pub(crate) fn write_back(awake: &[u32], list_start: usize, first: &[u32], second
         if !in_contact[q] {
             let (i, j) = (first[q], second[q]);
             let reach = horizon::reach(travel[i as usize], travel[j as usize], f64::from(frames.speeds[k as usize]), frames.time);
+            // lemma write_back_horizon: begin
             horizons[k as usize - list_start] = horizon::stored_horizon(pair_horizon(p, i, j, reach));
+            // lemma write_back_horizon: end
         }
     }
 }
