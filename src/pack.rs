@@ -595,7 +595,7 @@ pub fn pack(options: &PackOptions, progress: &mut dyn FnMut(PackProgress)) -> Re
 }
 
 /// Checkpoints and stops of [`pack_with`] (`granula pack --checkpoint-every T`, SIGINT and
-/// SIGTERM in the CLI; see [`crate::job`]).
+/// SIGTERM in the CLI; see [`crate::internals::job`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PackControl<'a> {
     /// The checkpoint file; `None`: no checkpoints, and the pack does not stop early.

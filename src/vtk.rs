@@ -21,7 +21,7 @@ use granula_kernels::particles::Particles;
 
 /// A failure to write a file: the file it concerns, what was being done, and the I/O error.
 ///
-/// Shared by [`crate::plot`] and [`crate::render`], which write their files the same way.
+/// Shared by the plots and the pictures (`plot`, `render`), which write their files the same way.
 #[derive(Debug, thiserror::Error)]
 #[error("{}: {action}: {source}", path.display())]
 pub struct FileWriteError {
