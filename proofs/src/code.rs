@@ -277,7 +277,7 @@ fn literal_end(c: &[char], i: usize) -> Option<usize> {
 /// (`let mut x`, `as u64`); literals kept as written; a comma before `)`, `]`, `}`, `>` or `{`
 /// (a trailing comma, of a where clause too) and a semicolon before `}` dropped (rustfmt adds
 /// both), and the braces of a closure's or a match arm's body that is a single expression
-/// taken off ([`unbrace`]: rustfmt adds them where the body spans lines). Not normalised:
+/// taken off (`unbrace`: rustfmt adds them where the body spans lines). Not normalised:
 /// nested parentheses (rustfmt's `remove_nested_parens`).
 pub fn normalise(code: &str) -> String {
     let c: Vec<char> = code.chars().collect();
