@@ -17,7 +17,7 @@
 ; Kind: bit-precise floating point and bit vectors (QF_FPBV), exact IEEE semantics.
 ; Code: horizon_storage b5500b60575fe123
 ; Code: write_back_horizon 563dd0b407f566dc
-; Code: set_frame_speeds f664df567bc60004
+; Code: set_frame_speeds eb93183097a39c7c
 ; Expect: unsat (proved)
 (set-logic QF_FPBV)
 (declare-const h (_ FloatingPoint 11 53))
