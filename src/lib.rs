@@ -13,8 +13,9 @@
 //! ```
 //! use granula::{Material, Scene, WallKind, World};
 //!
-//! // A 1 mm steel ball dropped from 2 mm onto a steel floor under gravity.
-//! let mut scene = Scene::new(1e-7, 2e-2, vec![Material::steel()]);
+//! // A 1 mm steel ball dropped from 2 mm onto a steel floor under gravity: it lands after
+//! // 20 ms at 0.2 m/s and bounces.
+//! let mut scene = Scene::new(1e-7, 3e-2, vec![Material::steel()]);
 //! scene.gravity = [0.0, 0.0, -9.81];
 //! scene.skin = 1e-4;
 //! scene.add_wall("floor", WallKind::Plane { point: [0.0; 3], normal: [0.0, 0.0, 1.0] }, 0);
