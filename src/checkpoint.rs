@@ -358,13 +358,10 @@ pub fn write_with(path: &Path, world: &World, scene: &Scene, job: &[u8]) -> Resu
 
 /// Writes the checkpoint `bytes` to `path` atomically, as [`write()`].
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
-    let io = |source| CheckpointError::Io { path: path.to_path_buf(), source };
-    let tmp = path.with_extension("tmp");
-    let mut f = std::fs::File::create(&tmp).map_err(io)?;
-    f.write_all(bytes).map_err(io)?;
-    f.sync_all().map_err(io)?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(io)
+    // The temporary file is `path` with the extension `tmp` (run.ckpt → run.tmp), where
+    // tests/checkpoint.rs and tests/resume.rs block it to make a write fail.
+    crate::atomic::write_atomic_via(path, &path.with_extension("tmp"), |f| f.write_all(bytes))
+        .map_err(|e| CheckpointError::Io { path: path.to_path_buf(), source: e.source })
 }
 
 /// Reads the checkpoint at `path` into a world of `scene` with `options`.

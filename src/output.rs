@@ -199,13 +199,17 @@ pub fn write_state(path: &Path, world: &World) -> Result<(), OutputError> {
 /// Writes a CSV file `header` then `rows` to `NAME.tmp`, syncs it and renames it to `path`,
 /// so that a crash never leaves a file that looks complete.
 fn write_csv_atomic(path: &Path, header: &str, rows: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>) -> Result<(), OutputError> {
-    let tmp = path.with_extension("csv.tmp");
-    let mut w = BufWriter::new(File::create(&tmp).at(&tmp)?);
-    writeln!(w, "{header}").at(&tmp)?;
-    rows(&mut w).at(&tmp)?;
-    let f = w.into_inner().map_err(|e| e.into_error()).at(&tmp)?;
-    f.sync_all().at(&tmp)?;
-    std::fs::rename(&tmp, path).at(path)
+    crate::atomic::write_atomic(path, |w| {
+        writeln!(w, "{header}")?;
+        rows(w)
+    })
+    .map_err(atomic_error)
+}
+
+/// An atomic write's failure as an [`OutputError`] naming the file that failed: the
+/// temporary file, or `path` for the rename.
+fn atomic_error(e: crate::atomic::AtomicWriteError) -> OutputError {
+    OutputError { path: e.file().to_path_buf(), source: e.source }
 }
 
 /// [`write_state`] for particle columns; written to `NAME.tmp`, synced and renamed, so that
@@ -298,13 +302,10 @@ pub fn write_wall_contacts(path: &Path, world: &World, parts: &[String]) -> Resu
 
 /// Writes `value` as pretty JSON to `path` through a temporary file and a rename.
 pub fn write_json_atomic(path: &Path, value: &serde_json::Value) -> Result<(), OutputError> {
-    let tmp = path.with_extension("json.tmp");
-    {
-        let mut f = File::create(&tmp).at(&tmp)?;
-        let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other).at(&tmp)?;
-        f.write_all(text.as_bytes()).at(&tmp)?;
-        f.write_all(b"\n").at(&tmp)?;
-        f.sync_all().at(&tmp)?;
-    }
-    std::fs::rename(&tmp, path).at(path)
+    crate::atomic::write_atomic(path, |f| {
+        let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
+        f.write_all(text.as_bytes())?;
+        f.write_all(b"\n")
+    })
+    .map_err(atomic_error)
 }

@@ -95,8 +95,7 @@
 //! report does). Parameters such as the time steps go through `powf`, and the world's
 //! damping solve through `ln`/`exp`, whose last bit may differ between C libraries.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -1657,7 +1656,7 @@ pub fn write_packing(path: &Path, packing: &Packing) -> Result<(), PackError> {
     for (p, radius) in packing.positions.iter().zip(&packing.radii) {
         text.push_str(&format!("{},{},{},{}\n", p[0], p[1], p[2], radius));
     }
-    write_atomic(path, text.as_bytes()).map_err(io(path))?;
+    write_atomic(path, text.as_bytes())?;
 
     let json_path = path.with_extension("json");
     let value = serde_json::json!({
@@ -1670,7 +1669,7 @@ pub fn write_packing(path: &Path, packing: &Packing) -> Result<(), PackError> {
     });
     let mut json = serde_json::to_string_pretty(&value).map_err(|e| PackError::Io { path: json_path.clone(), source: e.into() })?;
     json.push('\n');
-    write_atomic(&json_path, json.as_bytes()).map_err(io(&json_path))
+    write_atomic(&json_path, json.as_bytes())
 }
 
 /// How the fill height is measured (also written into the CSV and JSON).
@@ -1750,16 +1749,7 @@ fn csv_header(o: &PackOptions, r: &PackReport) -> String {
     h
 }
 
-/// Writes `bytes` to `path` through `path.tmp`, synced, then renamed over `path`.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut w = BufWriter::new(File::create(&tmp)?);
-        w.write_all(bytes)?;
-        let f = w.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
+/// Writes `bytes` to `path` atomically ([`crate::atomic`]); an error names `path`.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PackError> {
+    crate::atomic::write_atomic(path, |w| w.write_all(bytes)).map_err(|e| PackError::Io { path: path.to_path_buf(), source: e.source })
 }

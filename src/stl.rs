@@ -17,8 +17,7 @@
 //! in rings `shaft_cell` apart along the axis, each quad split into two triangles. All
 //! triangles face outwards.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use granula_kernels::vec3::{add, cross, dot, norm, scale, sub, Vec3};
@@ -224,21 +223,7 @@ pub fn rod_mesh(rod: &RodGeometry, head_cell: f64, shaft_cell: f64) -> Result<Ro
 
 /// Writes `path` atomically: into `path.tmp`, flushed and fsynced, then renamed over `path`.
 pub fn write_atomic(path: &Path, body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), StlError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    let io = |p: &Path| {
-        let p = p.to_path_buf();
-        move |cause| StlError::Io { path: p, cause }
-    };
-    {
-        let f = File::create(&tmp).map_err(io(&tmp))?;
-        let mut w = BufWriter::new(f);
-        body(&mut w).map_err(io(&tmp))?;
-        let f = w.into_inner().map_err(|e| e.into_error()).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-    }
-    std::fs::rename(&tmp, path).map_err(io(path))
+    crate::atomic::write_atomic(path, |w| body(w)).map_err(|e| StlError::Io { path: e.file().to_path_buf(), cause: e.source })
 }
 
 /// Writes `triangles` as an ASCII STL solid named `name`, coordinates divided by `unit`

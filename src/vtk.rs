@@ -13,7 +13,7 @@
 //! and `fsync`ed, then renamed over `NAME`, so a crash never leaves a file that looks complete.
 
 use std::fmt::Write as _;
-use std::fs::{self, File};
+use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -141,36 +141,7 @@ pub fn write_atomic<F>(path: &Path, write: F) -> Result<(), FileWriteError>
 where
     F: FnOnce(&mut BufWriter<File>) -> io::Result<()>,
 {
-    let fail = |action: String, source: io::Error| FileWriteError { path: path.to_path_buf(), action, source };
-    let Some(name) = path.file_name() else {
-        return Err(fail("not a file name".into(), io::Error::from(io::ErrorKind::InvalidInput)));
-    };
-    let mut tmp_name = name.to_os_string();
-    tmp_name.push(".tmp");
-    let tmp = path.with_file_name(tmp_name);
-    let file =
-        File::create(&tmp).map_err(|e| fail(format!("cannot create the temporary file {}", tmp.display()), e))?;
-    let mut out = BufWriter::new(file);
-    let written = write(&mut out)
-        .and_then(|()| out.flush())
-        .map_err(|e| fail(format!("cannot write {}", tmp.display()), e))
-        .and_then(|()| out.get_ref().sync_all().map_err(|e| fail(format!("cannot sync {}", tmp.display()), e)));
-    drop(out);
-    let renamed = written
-        .and_then(|()| fs::rename(&tmp, path).map_err(|e| fail(format!("cannot rename {} to it", tmp.display()), e)));
-    if renamed.is_err() {
-        // Best effort: the error that matters is the one already in `renamed`.
-        let _ = fs::remove_file(&tmp);
-        return renamed;
-    }
-    if let Some(dir) = path.parent() {
-        let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
-        // Makes the rename durable; not every file system allows syncing a directory.
-        if let Ok(d) = File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
-    Ok(())
+    crate::atomic::write_atomic(path, write).map_err(|e| FileWriteError { path: e.path.clone(), action: e.action(), source: e.source })
 }
 
 /// Writes a particle snapshot as VTK PolyData to `path` (conventionally `*.vtp`): points at the
