@@ -278,3 +278,130 @@ fn a_pack_interrupted_in_every_phase_and_resumed_is_bitwise_the_straight_pack() 
     assert_eq!(phases(&packing), phases(&straight));
     assert_eq!(packing.report.fill_height.to_bits(), straight.report.fill_height.to_bits());
 }
+
+/// Random sequential addition written out plainly (every earlier ball tested): the balls and
+/// the tries of `granula::pack`'s placement (its module docs, step 1), with the same
+/// generator, the same draws and the same distance test.
+fn sequential_addition(o: &PackOptions) -> (Vec<[f64; 3]>, u64) {
+    let r = o.radius;
+    let gap = granula::pack::PLACEMENT_GAP * r;
+    let rho_max = o.container_radius - r - gap;
+    let (z_lo, z_hi) = (r + gap, (o.initial_height() - r).max(r + gap));
+    let d_min2 = (2.0 * r + gap) * (2.0 * r + gap);
+    let mut g = granula::packing::rng(o.seed);
+    let uniform = granula::packing::uniform;
+    let (mut out, mut tries): (Vec<[f64; 3]>, u64) = (Vec::new(), 0);
+    while out.len() < o.count {
+        tries += 1;
+        let x = (2.0 * uniform(&mut g) - 1.0) * rho_max;
+        let y = (2.0 * uniform(&mut g) - 1.0) * rho_max;
+        let z = z_lo + uniform(&mut g) * (z_hi - z_lo);
+        if x * x + y * y > rho_max * rho_max {
+            continue;
+        }
+        if out.iter().any(|q| (x - q[0]).powi(2) + (y - q[1]).powi(2) + (z - q[2]).powi(2) < d_min2) {
+            continue;
+        }
+        out.push([x, y, z]);
+    }
+    (out, tries)
+}
+
+/// Issue 34: the placement, which finds its conflicts with the project's neighbour search in
+/// batches of tries, is the sequential addition bit for bit, with as many tries: for the
+/// test pack and for a dense cloud (initial fraction 0.3, where most tries fail and the
+/// batches grow), read from the checkpoint of a pack stopped after its placement.
+#[test]
+fn the_placement_is_the_sequential_addition_bit_for_bit() {
+    use granula::checkpoint::Decoder;
+    use granula::pack::{pack_with, PackControl, PackPhase};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("pack-placement");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let dense = PackOptions { count: 2000, initial_fraction: 0.3, seed: 11, ..PackOptions::default() };
+    for (k, o) in [small(), dense].into_iter().enumerate() {
+        let checkpoint = dir.join(format!("placement{k}.checkpoint.bin"));
+        let flag = AtomicBool::new(false);
+        let control = PackControl { checkpoint: Some(&checkpoint), packing: None, checkpoint_every: None, interrupt: Some(&flag) };
+        let halted = pack_with(&o, &control, &mut |p| {
+            if p.phase == PackPhase::Placement && p.finished {
+                flag.store(true, Ordering::Relaxed);
+            }
+        });
+        assert!(matches!(halted, Err(PackError::Halted { .. })), "{:?}", halted.map(|p| p.report));
+        // The pack's job section: kind, options, packing file, phases done (each: code, stage,
+        // steps and ten numbers), then the positions (the layout of src/pack/job.rs).
+        let bytes = std::fs::read(&checkpoint).expect("checkpoint");
+        let opened = granula::checkpoint::open(&bytes, &checkpoint).expect("a checkpoint");
+        let mut d = Decoder::new(opened.job);
+        granula::job::expect_kind(&mut d, granula::job::JobKind::Pack).expect("a pack");
+        d.bytes().expect("options");
+        d.str().expect("packing file");
+        assert_eq!(d.u64().expect("phases done"), 1);
+        let (code, _stage, tries) = (d.u64().expect("code"), d.u64().expect("stage"), d.u64().expect("tries"));
+        assert_eq!(code, 0, "the placement");
+        for _ in 0..10 {
+            d.f64().expect("report");
+        }
+        let placed = d.vec3s().expect("positions");
+        let (expected, expected_tries) = sequential_addition(&o);
+        assert_eq!(tries, expected_tries, "tries");
+        assert_eq!(placed.len(), o.count);
+        let bits = |v: &[[f64; 3]]| v.iter().flat_map(|c| c.map(f64::to_bits)).collect::<Vec<_>>();
+        assert!(bits(&placed) == bits(&expected), "the placed balls differ from the sequential addition's");
+        let _ = std::fs::remove_file(&checkpoint);
+    }
+}
+
+/// Issue 34: `measure`, which finds its pairs with the project's neighbour search, counts
+/// the touching pairs and finds the largest overlaps of every pair tested, here balls of
+/// radii from 0.5 to 1.5 mm thrown into a box and overlapping freely (a contact at up to
+/// 2 R_max, so the search's reach is the largest radius's).
+#[test]
+fn measure_finds_every_overlap_of_a_polydisperse_cloud() {
+    let mut g = granula::packing::rng(5);
+    let mut u = || granula::packing::uniform(&mut g);
+    let n = 600;
+    let (mut positions, mut radii) = (Vec::new(), Vec::new());
+    for _ in 0..n {
+        positions.push([(2.0 * u() - 1.0) * 8e-3, (2.0 * u() - 1.0) * 8e-3, u() * 16e-3]);
+        radii.push(0.5e-3 + u() * 1e-3);
+    }
+    let m = granula::pack::measure(&positions, &radii, 10e-3, 7800.0);
+    let (mut pair, mut contacts) = (0.0f64, 0);
+    for i in 0..n {
+        for j in i + 1..n {
+            let (a, b) = (positions[i], positions[j]);
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            let overlap = radii[i] + radii[j] - d;
+            if overlap > 0.0 {
+                contacts += 1;
+                pair = pair.max(overlap);
+            }
+        }
+    }
+    assert!(contacts > n, "a dense cloud: {contacts} contacts");
+    assert_eq!(m.contacts, contacts);
+    assert_eq!(m.max_pair_overlap.to_bits(), pair.to_bits());
+}
+
+/// Issue 34: a packing file that cannot be put in place (a directory stands at its name)
+/// fails naming it, and leaves no temporary file; the next write succeeds.
+#[test]
+fn a_failed_packing_write_names_the_file_and_leaves_no_temporary() {
+    let o = PackOptions { count: 40, container_radius: 4e-3, seed: 3, ..PackOptions::default() };
+    let p = pack(&o, &mut |_| {}).expect("pack");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("pack-write-fail");
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = dir.join("p.csv");
+    std::fs::create_dir_all(path.join("in the way")).expect("blocking dir");
+    match write_packing(&path, &p) {
+        Err(e @ PackError::Io { .. }) => assert!(e.to_string().contains("cannot write") && e.to_string().contains("p.csv"), "{e}"),
+        other => panic!("expected an I/O error, got {other:?}"),
+    }
+    assert!(!dir.join("p.csv.tmp").exists(), "a temporary file is left");
+    std::fs::remove_dir_all(&path).expect("unblock");
+    write_packing(&path, &p).expect("write");
+    assert_eq!(read(&path).len(), o.count);
+    assert!(!dir.join("p.csv.tmp").exists() && !dir.join("p.json.tmp").exists());
+}

@@ -100,13 +100,13 @@
 //! The public API and the phase sequence's types are here; [`PackOptions`] and its checks in
 //! `options`; the placement in `place`; the dynamic phases (pour, freeze, settlings) in
 //! `settle`; the separation in `separate`; the driver that runs the phases in order and
-//! checkpoints them in `job`; the measurements and the written files in `report`; the cell
-//! grid of the neighbour queries of the placement, the separation and the measurements in
-//! `grid`.
+//! checkpoints them in `job`; the measurements and the written files in `report`; the close
+//! pairs the placement, the separation and the measurements need, found by the project's
+//! neighbour search ([`crate::neighbour::CellSearch`]), in `pairs`.
 
-mod grid;
 mod job;
 mod options;
+mod pairs;
 mod place;
 mod report;
 mod separate;

@@ -6,8 +6,9 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::separate::close_pairs;
+use super::pairs::close_pairs;
 use super::{PackError, PackOptions, PackPhase, PackReport, Packing, PROFILE_SLAB};
+use crate::neighbour::CellSearch;
 
 /// Largest ball–ball overlap, largest ball–wall overlap (floor z = 0 and the cylinder of
 /// radius `rc` about the z axis), both m, and the number of touching pairs.
@@ -15,7 +16,7 @@ fn overlaps(positions: &[[f64; 3]], radii: &[f64], rc: f64) -> (f64, f64, usize)
     let r_max = radii.iter().fold(0.0f64, |a, &b| a.max(b));
     let mut pair = 0.0f64;
     let mut contacts = 0;
-    for (i, j) in close_pairs(positions, 2.0 * r_max) {
+    for (i, j) in close_pairs(&mut CellSearch::default(), positions, 2.0 * r_max) {
         let (a, b) = (positions[i as usize], positions[j as usize]);
         let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
         let overlap = radii[i as usize] + radii[j as usize] - d;

@@ -3,9 +3,10 @@
 
 use std::time::Instant;
 
-use super::grid::Grid;
 use super::job::{Paused, PhaseEnd, State};
+use super::pairs::close_pairs;
 use super::{PackControl, PackError, PackOptions, PackPhase, PackProgress, PhaseReport, MAX_SEPARATION_SWEEPS};
+use crate::neighbour::CellSearch;
 
 /// The loop state of a separation between sweeps.
 pub(super) struct Sweeps {
@@ -47,11 +48,12 @@ pub(super) fn separate(
     // Pairs closer than 2R + margin; rebuilt once a ball may have moved margin/2, so that no
     // unlisted pair can overlap (the skin argument of the world's Verlet list).
     let margin = 0.05 * r;
+    let mut search = CellSearch::default();
     let Sweeps { mut pairs, mut moved, mut rebuild, mut sweeps } =
         resumed.unwrap_or_else(|| Sweeps { pairs: Vec::new(), moved: vec![0.0f64; n], rebuild: true, sweeps: 0 });
     loop {
         if rebuild {
-            pairs = close_pairs(positions, 2.0 * r + margin);
+            pairs = close_pairs(&mut search, positions, 2.0 * r + margin);
             moved.iter_mut().for_each(|m| *m = 0.0);
             rebuild = false;
         }
@@ -129,35 +131,4 @@ pub(super) fn separate(
             return Ok(PhaseEnd::Paused(Paused::Separation(Sweeps { pairs, moved, rebuild, sweeps }), seconds, true));
         }
     }
-}
-
-/// Pairs `(i, j)`, `i < j`, with centres closer than `reach`, in ascending order.
-pub(super) fn close_pairs(positions: &[[f64; 3]], reach: f64) -> Vec<(u32, u32)> {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in positions {
-        for d in 0..3 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
-    let mut grid = Grid::new(lo, hi, reach);
-    for (k, &p) in positions.iter().enumerate() {
-        grid.insert(p, k as u32);
-    }
-    let reach2 = reach * reach;
-    let mut out = Vec::new();
-    for (i, &p) in positions.iter().enumerate() {
-        grid.for_each_near(p, |j| {
-            if (j as usize) > i {
-                let q = positions[j as usize];
-                let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-                if d2 < reach2 {
-                    out.push((i as u32, j));
-                }
-            }
-        });
-    }
-    out.sort_unstable();
-    out
 }
