@@ -58,6 +58,7 @@ pub mod watch;
 pub mod world;
 
 
+mod atomic;
 mod checkpoint;
 #[cfg(feature = "plots")]
 mod convergence;
