@@ -5,7 +5,8 @@
 //! `kernels/src/` (they are looked for in every such file, so code may move between files).
 //! Its code is the text between the two lines, compared in a [`normalise`]d form that
 //! `cargo fmt` cannot change: comments and whitespace removed (one space kept between two
-//! words), a comma or semicolon before a closing bracket dropped. Each lemma that models a
+//! words), a trailing comma or a semicolon before a closing bracket dropped, the braces of a
+//! single-expression closure or match-arm body taken off. Each lemma that models a
 //! region records its [`fingerprint`] in a header line `; Code: <region> <fingerprint>`;
 //! `tests/code.rs` fails, naming the lemmas to review, where the code no longer has that
 //! fingerprint (and `GRANULA_BLESS_PROOFS=1` records the new one).
